@@ -1,0 +1,139 @@
+"""Response metrics of a run, MODEL.md §4 / article eq. (21).
+
+v(t) = sqrt(ẏ_o² + ż_o²) is the outer ring's velocity at its 12 o'clock reference point.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Harmonic orders reported (k·f_r), article Figures 9–10.
+HARMONIC_ORDERS = (1, 2, 3, 4, 5, 6)
+#: Number of equal sub-windows for the RMS scatter.
+SCATTER_SUBWINDOWS = 4
+#: Angular bins of the clearance circle for the track coverage.
+COVERAGE_BINS = 72
+#: The track "reaches" the clearance circle where e_o ≥ this fraction of δ/2.
+COVERAGE_REACH = 0.9
+
+
+def harmonic_amplitudes(signal, dt_s: float, frequency_Hz: float, orders=HARMONIC_ORDERS) -> np.ndarray:
+    """Amplitudes (same unit as ``signal``) of the components at k·f, k in ``orders``.
+
+    Hann-windowed discrete Fourier transform evaluated exactly at each k·f (no bin
+    rounding), scaled by 2/Σw so that a sinusoid A·sin(2πkft) gives A. The mean is removed
+    first; leakage from other components is suppressed by the Hann window (side lobes
+    −31 dB) once the window spans several periods.
+    """
+    x = np.asarray(signal, dtype=float)
+    x = x - x.mean()
+    n = x.size
+    w = np.hanning(n)
+    t = np.arange(n) * dt_s
+    amps = []
+    for k in orders:
+        ph = np.exp(-2j * np.pi * k * frequency_Hz * t)
+        amps.append(2.0 * abs(np.sum(w * x * ph)) / w.sum())
+    return np.asarray(amps)
+
+
+def amplitude_spectrum(signal, dt_s: float, max_frequency_Hz: float = 2000.0):
+    """One-sided Hann-windowed amplitude spectrum (frequency_Hz, amplitude), scaled so a
+    sinusoid on a bin shows its amplitude; mean removed."""
+    x = np.asarray(signal, dtype=float)
+    x = x - x.mean()
+    w = np.hanning(x.size)
+    spec = 2.0 * np.abs(np.fft.rfft(x * w)) / w.sum()
+    f = np.fft.rfftfreq(x.size, dt_s)
+    keep = f <= max_frequency_Hz
+    return f[keep], spec[keep]
+
+
+def track_coverage(y_m, z_m, clearance_m: float, bins: int = COVERAGE_BINS, reach: float = COVERAGE_REACH) -> float:
+    """Fraction of the clearance circle's angle (0–1) where the ring-centre track reaches
+    within ``reach``·δ/2 of the circle. 0 for an interference fit (no circle)."""
+    if clearance_m <= 0:
+        return 0.0
+    y, z = np.asarray(y_m), np.asarray(z_m)
+    e = np.hypot(y, z)
+    far = e >= reach * 0.5 * clearance_m
+    if not far.any():
+        return 0.0
+    ang = np.arctan2(z[far], y[far])
+    idx = np.floor((ang + np.pi) / (2 * np.pi) * bins).astype(int) % bins
+    return float(np.unique(idx).size / bins)
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """Scalars of one run (units in the names). Keys are the dataset's metric columns."""
+
+    rms_velocity_mm_s: float
+    peak_velocity_mm_s: float
+    harmonics_mm_s: tuple[float, ...]       # of |v|, k = 1…6
+    harmonics_y_mm_s: tuple[float, ...]     # of ẏ_o
+    harmonics_z_mm_s: tuple[float, ...]     # of ż_o
+    rotation_frequency_Hz: float
+    clearance_mm: float
+    contact_fraction: float
+    impacts_per_s: float
+    max_impact_speed_mm_s: float
+    max_pedestal_force_N: float
+    max_ball_force_N: float
+    track_coverage: float
+    rms_velocity_scatter_mm_s: float
+
+    def to_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        for k in ("harmonics_mm_s", "harmonics_y_mm_s", "harmonics_z_mm_s"):
+            d[k] = [float(x) for x in d[k]]
+        return d
+
+    def to_flat_dict(self) -> dict[str, float]:
+        """Flat scalar columns: harmonic lists become ``harmonic_<k>x_mm_s`` etc."""
+        d = self.to_dict()
+        out = {}
+        for k, v in d.items():
+            if isinstance(v, list):
+                stem = k[:-len("_mm_s")]
+                prefix = stem.replace("harmonics", "harmonic")
+                for order, a in zip(HARMONIC_ORDERS, v):
+                    out[f"{prefix}_{order}x_mm_s"] = a
+            else:
+                out[k] = float(v)
+        return out
+
+
+def compute_metrics(t_s, y_m, z_m, vy_m_s, vz_m_s, rotation_frequency_Hz: float, clearance_m: float,
+                    contact_fraction: float, impacts: float, max_impact_speed_m_s: float,
+                    max_pedestal_force_N: float, max_ball_force_N: float) -> Metrics:
+    """Metrics of the analysis window from the recorded outer-ring series (SI in)."""
+    t = np.asarray(t_s)
+    if t.size < 16:
+        raise ValueError("too few samples in the analysis window to compute metrics")
+    vy, vz = np.asarray(vy_m_s), np.asarray(vz_m_s)
+    if not (np.all(np.isfinite(vy)) and np.all(np.isfinite(vz))):
+        raise ValueError("non-finite velocities in the analysis window: refusing to compute metrics")
+    dt = float(t[1] - t[0])
+    duration = t.size * dt
+    v = np.hypot(vy, vz) * 1e3
+    subs = np.array_split(v, SCATTER_SUBWINDOWS)
+    sub_rms = np.array([np.sqrt(np.mean(s ** 2)) for s in subs])
+    return Metrics(
+        rms_velocity_mm_s=float(np.sqrt(np.mean(v ** 2))),
+        peak_velocity_mm_s=float(v.max()),
+        harmonics_mm_s=tuple(harmonic_amplitudes(v, dt, rotation_frequency_Hz)),
+        harmonics_y_mm_s=tuple(harmonic_amplitudes(vy * 1e3, dt, rotation_frequency_Hz)),
+        harmonics_z_mm_s=tuple(harmonic_amplitudes(vz * 1e3, dt, rotation_frequency_Hz)),
+        rotation_frequency_Hz=float(rotation_frequency_Hz),
+        clearance_mm=float(clearance_m * 1e3),
+        contact_fraction=float(contact_fraction),
+        impacts_per_s=float(impacts / duration),
+        max_impact_speed_mm_s=float(max_impact_speed_m_s * 1e3),
+        max_pedestal_force_N=float(max_pedestal_force_N),
+        max_ball_force_N=float(max_ball_force_N),
+        track_coverage=track_coverage(y_m, z_m, clearance_m),
+        rms_velocity_scatter_mm_s=float(np.std(sub_rms, ddof=1)),
+    )

@@ -1,0 +1,188 @@
+"""Assemble the dynamic model from the parameter objects: the flat parameter vector for
+the kernels, the ball set, and the static equilibrium the runs start from."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import root
+
+from . import _kernels as K
+from .geometry import ball_diameters_m, groove_geometry, hertz_constant
+from .params import ModelParams, ParameterError, check_range
+from .reference import accelerations, ball_forces
+from .thermal import fit_clearance_m, lame_fit, validate_temperature_K
+
+#: Upper end of the speed range the model is meant for (rpm); beyond it the kinematic
+#: cage and the neglect of gyroscopic moments are not defensible for this bearing size.
+MAX_SPEED_RPM = 100_000.0
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """One operating point in SI, validated (the API speaks K, rpm, mm at its edges)."""
+
+    temperature_K: float
+    speed_rad_s: float
+    clearance_m: float          # diametral δ(T), eq. (20)
+    initial_clearance_m: float  # δ0 at T0
+    friction: float
+    ring_temperature_K: float
+
+    @property
+    def speed_rpm(self) -> float:
+        return self.speed_rad_s * 60.0 / (2.0 * math.pi)
+
+    @property
+    def rotation_frequency_Hz(self) -> float:
+        return self.speed_rad_s / (2.0 * math.pi)
+
+
+def operating_point(params: ModelParams, temperature_K: float, speed_rpm: float,
+                    initial_clearance_mm: float | None = None, friction: float | None = None,
+                    ring_temperature_K: float | None = None) -> OperatingPoint:
+    """Validate the user's operating point and compute δ(T) (eq. (20))."""
+    T = float(validate_temperature_K(temperature_K))
+    Tr = T if ring_temperature_K is None else float(validate_temperature_K(ring_temperature_K, "ring_temperature_K"))
+    n = check_range("speed_rpm", speed_rpm, 0.0, MAX_SPEED_RPM, low_inclusive=False, unit="rpm")
+    d0 = (params.thermal.initial_clearance_m if initial_clearance_mm is None
+          else check_range("initial_clearance_mm", initial_clearance_mm, -1.0, 2.0, unit="mm") * 1e-3)
+    f = params.loads.friction if friction is None else check_range("friction", friction, 0.0, 1.0)
+    delta = float(fit_clearance_m(T, params, d0, Tr))
+    return OperatingPoint(T, n * 2.0 * math.pi / 60.0, delta, d0, f, Tr)
+
+
+def pack(params: ModelParams, op: OperatingPoint, ball_d: np.ndarray) -> np.ndarray:
+    """Flat parameter vector ``p`` for :mod:`highfi._kernels` (indices ``P_*``).
+
+    The static-equilibrium fields (support bias and neutral position) are filled by
+    :func:`static_equilibrium`. An interference (δ ≤ 0) bonds the ring to the bore and
+    shrinks the outer raceway by the Lamé contraction.
+    """
+    b, dyn, loads = params.bearing, params.dynamics, params.loads
+    shrink = 0.0
+    if op.clearance_m < 0:
+        shrink = 0.5 * float(lame_fit(-op.clearance_m, params, op.temperature_K).internal_clearance_loss_m)
+    geo = groove_geometry(b, outer_race_shrink_m=shrink)
+    p = np.zeros(K.N_PARAMS)
+    p[K.P_MI] = dyn.rotor_mass_kg
+    p[K.P_MO] = b.outer_ring_mass_kg(params.ring_material)
+    p[K.P_MB] = b.ball_mass_kg(params.ball_material)
+    p[K.P_KI] = hertz_constant(b, "inner", params.ball_material, params.ring_material)
+    p[K.P_KO] = hertz_constant(b, "outer", params.ball_material, params.ring_material)
+    p[K.P_ZETA] = dyn.contact_damping_ratio
+    p[K.P_AIC] = geo.inner_centre_axial_m
+    p[K.P_RIC] = geo.inner_centre_radial_m
+    p[K.P_AOC] = geo.outer_centre_axial_m
+    p[K.P_ROC] = geo.outer_centre_radial_m
+    p[K.P_RI] = geo.inner_groove_radius_m
+    p[K.P_RO] = geo.outer_groove_radius_m
+    p[K.P_KSY] = dyn.support_stiffness_y_N_m
+    p[K.P_KSZ] = dyn.support_stiffness_z_N_m
+    p[K.P_CS] = dyn.support_damping_N_s_m
+    p[K.P_FSZ] = dyn.static_load_share * (loads.radial_load_N + dyn.rotor_mass_kg * loads.gravity_m_s2)
+    p[K.P_DELTA] = op.clearance_m
+    p[K.P_KP] = dyn.pedestal_stiffness_N_m
+    p[K.P_CP] = dyn.pedestal_damping_N_s_m
+    p[K.P_F] = op.friction
+    p[K.P_VEPS] = dyn.friction_regularisation_m_s
+    p[K.P_BONDED] = 1.0 if op.clearance_m <= 0.0 else 0.0
+    p[K.P_KAX] = dyn.axial_shoulder_stiffness_N_m
+    p[K.P_CAX] = dyn.axial_shoulder_damping_N_s_m
+    p[K.P_FA] = loads.axial_load_N
+    p[K.P_FR] = loads.radial_load_N
+    p[K.P_G] = loads.gravity_m_s2
+    p[K.P_U] = dyn.unbalance_kg_m
+    p[K.P_OMEGA] = op.speed_rad_s
+    p[K.P_OMEGAC] = cage_speed_rad_s(params, op.speed_rad_s)
+    return p
+
+
+def cage_speed_rad_s(params: ModelParams, speed_rad_s: float) -> float:
+    """Kinematic cage speed ωc = ω/2·(1 − D·cos α0/dm) (rad/s), outer ring still."""
+    b = params.bearing
+    return 0.5 * speed_rad_s * (1.0 - b.ball_diameter_m * math.cos(b.contact_angle_rad) / b.pitch_diameter_m)
+
+
+def ball_azimuths_rad(Z: int) -> np.ndarray:
+    """Initial orbit angles ψj = 2π(j−1)/Z (rad)."""
+    return 2.0 * math.pi * np.arange(Z) / Z
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    q: np.ndarray                 # positions (m), kernel layout
+    inner_ball_force_N: np.ndarray
+    outer_ball_force_N: np.ndarray
+    inner_contact_angle_rad: np.ndarray
+    outer_contact_angle_rad: np.ndarray
+
+
+def static_equilibrium(p: np.ndarray, ball_d: np.ndarray, psi0: np.ndarray) -> Equilibrium:
+    """Static equilibrium of all DOF at t = 0 with the cage's centrifugal forces and no
+    unbalance (scipy ``root``), with the rotor support carrying only its static share
+    (``P_FSZ``); the support spring's neutral position is then set to this equilibrium, so
+    the dynamic run starts at rest in it. ``p`` is updated in place (``P_YREF``, ``P_ZREF``).
+    """
+    Z = ball_d.shape[0]
+    n = 6 + 2 * Z
+    work = p.copy()
+    work[K.P_U] = 0.0
+    work[K.P_KSY] = 0.0
+    work[K.P_KSZ] = 0.0
+    scale = 1e-6  # solve in micrometres
+    zero_v = np.zeros(n)
+    masses = np.concatenate([[work[K.P_MI]] * 3, [work[K.P_MO]] * 3, [work[K.P_MB]] * (2 * Z)])
+
+    def residual(x):
+        return accelerations(0.0, x * scale, zero_v, work, ball_d, psi0) * masses
+
+    # guess: every contact loaded under the axial preload, ring resting on the bore bottom
+    Q_guess = work[K.P_FA] / (Z * math.sin(max(math.atan2(work[K.P_AIC] - work[K.P_AOC],
+                                                            work[K.P_RIC] - work[K.P_ROC]), 0.05)))
+    d_i = (Q_guess / work[K.P_KI]) ** (2 / 3)
+    d_o = (Q_guess / work[K.P_KO]) ** (2 / 3)
+    n_a = math.sin(math.atan2(work[K.P_AIC] - work[K.P_AOC], work[K.P_RIC] - work[K.P_ROC]))
+    ball_centre_radial_m = work[K.P_RIC] - (work[K.P_RI] - 0.5 * ball_d.mean()) * math.cos(math.asin(n_a))
+    x0 = np.zeros(n)
+    sag = -(0.5 * max(work[K.P_DELTA], 0.0) + 1e-8)
+    x0[0] = (d_i + d_o) / max(n_a, 0.05) * 1.2
+    x0[2] = sag
+    x0[5] = sag
+    x0[6:6 + Z] = x0[0] * 0.5
+    # unloaded ball centre: on the line of the groove centres, at dm/2 (a = 0 before the shift)
+    x0[6 + Z:] = ball_centre_radial_m + sag * np.sin(psi0)
+    sol = None
+    for method in ("hybr", "lm"):
+        sol = root(residual, x0 / scale, method=method, options={"xtol": 1e-12} if method == "hybr" else {})
+        if sol.success and np.max(np.abs(residual(sol.x))) < 1e-6 * max(work[K.P_FA], 1.0):
+            break
+    else:
+        raise RuntimeError(f"static equilibrium not found: {sol.message if sol else 'no attempt'}")
+    q = sol.x * scale
+    p[K.P_YREF] = q[1]
+    p[K.P_ZREF] = q[2]
+    Qi, Qo, ui, uo, _, _ = ball_forces(0.0, q, zero_v, work, ball_d, psi0)
+    return Equilibrium(q, Qi, Qo, np.arctan2(ui[0], ui[1]), np.arctan2(-uo[0], -uo[1]))
+
+
+@dataclass(frozen=True)
+class Assembly:
+    params: ModelParams
+    op: OperatingPoint
+    p: np.ndarray
+    ball_d: np.ndarray
+    psi0: np.ndarray
+    equilibrium: Equilibrium
+
+
+def assemble(params: ModelParams, op: OperatingPoint, seed: int | None = 0, given_ball_diameters_m=None) -> Assembly:
+    """Parameter vector, ball set and static equilibrium for one operating point."""
+    if not isinstance(params, ModelParams):
+        raise ParameterError(f"params must be a highfi.ModelParams, got {type(params).__name__}")
+    ball_d = ball_diameters_m(params.bearing, seed, given_ball_diameters_m)
+    psi0 = ball_azimuths_rad(params.bearing.ball_count)
+    p = pack(params, op, ball_d)
+    eq = static_equilibrium(p, ball_d, psi0)
+    return Assembly(params, op, p, ball_d, psi0, eq)

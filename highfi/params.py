@@ -1,0 +1,389 @@
+"""Parameter model: frozen dataclasses for the bearing, materials, pedestal, loads and the
+assumed dynamic parameters.
+
+Everything is SI inside (m, kg, s, N, Pa, K). Defaults are the article's values (7009C
+bearing, Table 1; pedestal D0/d0/L0; steel and Si3N4 properties, MODEL.md §1–§2); values
+the article does not give are marked *assumed* in the field's comment, with their source
+or calibration (docs/calibration.md).
+
+A parameter set can be written to and read from TOML or JSON with unit-free SI keys that
+match the field names (`ModelParams.to_dict` / `from_dict`, `load_params`, `save_params`).
+Unknown keys and impossible values raise :class:`ParameterError` naming the field and
+the allowed range.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, Mapping
+
+try:  # Python 3.11+
+    import tomllib
+except ModuleNotFoundError:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+GRAVITY_M_S2 = 9.80665
+#: The temperature range over which the thermal model is trusted (K). The article covers
+#: 100–600 K; below 20 K or above 1000 K the linear expansion laws are meaningless.
+TEMPERATURE_RANGE_K = (20.0, 1000.0)
+
+
+class ParameterError(ValueError):
+    """A user-supplied parameter is missing, unknown, non-finite or out of range."""
+
+
+def check_range(name: str, value: Any, low: float | None = None, high: float | None = None,
+                *, low_inclusive: bool = True, high_inclusive: bool = True,
+                unit: str = "") -> float:
+    """Return ``value`` as float after checking it is finite and inside [low, high].
+
+    The one place where user numbers are validated: the message names the field, the
+    value and the allowed range.
+    """
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number, got {value!r}") from None
+    u = f" {unit}" if unit else ""
+    if not math.isfinite(x):
+        raise ParameterError(f"{name} must be finite, got {value!r}")
+    lo_ok = low is None or (x >= low if low_inclusive else x > low)
+    hi_ok = high is None or (x <= high if high_inclusive else x < high)
+    if not (lo_ok and hi_ok):
+        lo = "-inf" if low is None else f"{low:g}"
+        hi = "inf" if high is None else f"{high:g}"
+        lb = "[" if low_inclusive else "("
+        hb = "]" if high_inclusive else ")"
+        raise ParameterError(f"{name} = {x:g}{u} is outside the allowed range {lb}{lo}, {hi}{hb}{u}")
+    return x
+
+
+def _positive(obj: Any, *names: str) -> None:
+    for n in names:
+        check_range(f"{type(obj).__name__}.{n}", getattr(obj, n), 0.0, None, low_inclusive=False)
+
+
+def _non_negative(obj: Any, *names: str) -> None:
+    for n in names:
+        check_range(f"{type(obj).__name__}.{n}", getattr(obj, n), 0.0, None)
+
+
+@dataclass(frozen=True)
+class Material:
+    """Isotropic elastic material with linear thermal expansion."""
+
+    name: str
+    youngs_modulus_Pa: float
+    poisson_ratio: float
+    density_kg_m3: float
+    thermal_expansion_1_K: float
+    #: dE/dT / E0 (1/K), article eq. (12); only used for the pedestal.
+    modulus_temperature_coefficient_1_K: float = 0.0
+
+    def __post_init__(self) -> None:
+        _positive(self, "youngs_modulus_Pa", "density_kg_m3")
+        check_range(f"{self.name}.poisson_ratio", self.poisson_ratio, 0.0, 0.5, high_inclusive=False)
+        check_range(f"{self.name}.thermal_expansion_1_K", self.thermal_expansion_1_K, 0.0, 1e-4)
+        check_range(f"{self.name}.modulus_temperature_coefficient_1_K",
+                    self.modulus_temperature_coefficient_1_K, -1e-2, 1e-2)
+
+
+def silicon_nitride() -> Material:
+    """Si3N4 of the rings and balls: E = 310 GPa, ν = 0.27, ρ = 3200 kg/m³ (MODEL.md §2,
+    vendor tables), α = 2.8e-6 /K (article)."""
+    return Material("Si3N4", 310e9, 0.27, 3200.0, 2.8e-6)
+
+
+def pedestal_steel() -> Material:
+    """Steel of the pedestal: E0 = 216 GPa, αE = −2e-4 /K, ρ = 7850 kg/m³, α = 1.25e-5 /K
+    (article); ν = 0.3 *assumed* (typical steel, only used in the Lamé fit equations)."""
+    return Material("steel", 2.16e11, 0.30, 7850.0, 1.25e-5, -2e-4)
+
+
+@dataclass(frozen=True)
+class BearingGeometry:
+    """Angular-contact ball bearing geometry (SI). Default: 7009C, article Table 1."""
+
+    outer_diameter_m: float = 0.075
+    bore_m: float = 0.045
+    width_m: float = 0.016
+    ball_count: int = 17
+    ball_diameter_m: float = 0.0095
+    contact_angle_deg: float = 15.0
+    pitch_diameter_m: float = 0.060
+    inner_ring_outer_diameter_m: float = 0.0542
+    outer_ring_max_thickness_m: float = 0.00455
+    cage_bore_m: float = 0.0621
+    cage_thickness_m: float = 0.00145
+    cage_width_m: float = 0.01475
+    #: ri / D, *assumed* 0.52 (typical for angular-contact bearings, MODEL.md §2).
+    inner_groove_curvature: float = 0.52
+    #: ro / D, *assumed* 0.53.
+    outer_groove_curvature: float = 0.53
+    #: Standard deviation of the ball diameters about the nominal (m). *Assumed* 0.25 µm,
+    #: the lot diameter variation of a grade-G5 ball set (ISO 3290-2); 0 gives equal balls.
+    ball_diameter_scatter_m: float = 0.25e-6
+
+    def __post_init__(self) -> None:
+        _positive(self, "outer_diameter_m", "bore_m", "width_m", "ball_diameter_m",
+                  "pitch_diameter_m", "inner_ring_outer_diameter_m",
+                  "outer_ring_max_thickness_m")
+        _non_negative(self, "cage_bore_m", "cage_thickness_m", "cage_width_m",
+                      "ball_diameter_scatter_m")
+        if int(self.ball_count) != self.ball_count or not 3 <= self.ball_count <= 100:
+            raise ParameterError(f"BearingGeometry.ball_count = {self.ball_count!r} must be an integer in [3, 100]")
+        check_range("BearingGeometry.contact_angle_deg", self.contact_angle_deg, 0.0, 60.0)
+        check_range("BearingGeometry.inner_groove_curvature", self.inner_groove_curvature, 0.5, 0.6,
+                    low_inclusive=False)
+        check_range("BearingGeometry.outer_groove_curvature", self.outer_groove_curvature, 0.5, 0.6,
+                    low_inclusive=False)
+        if self.bore_m >= self.outer_diameter_m:
+            raise ParameterError(
+                f"BearingGeometry.bore_m = {self.bore_m:g} m must be smaller than outer_diameter_m = {self.outer_diameter_m:g} m")
+        if not self.bore_m < self.pitch_diameter_m < self.outer_diameter_m:
+            raise ParameterError(
+                f"BearingGeometry.pitch_diameter_m = {self.pitch_diameter_m:g} m must lie between bore_m and outer_diameter_m")
+        # The ball must fit between the inner-ring land and the outer ring's bore.
+        outer_land_d = self.outer_diameter_m - 2 * self.outer_ring_max_thickness_m
+        gap = 0.5 * (outer_land_d - self.inner_ring_outer_diameter_m)
+        if not self.bore_m < self.inner_ring_outer_diameter_m < outer_land_d:
+            raise ParameterError(
+                "BearingGeometry: inner_ring_outer_diameter_m must lie between bore_m and the outer-ring land "
+                f"diameter outer_diameter_m - 2*outer_ring_max_thickness_m = {outer_land_d:g} m")
+        if self.ball_diameter_m <= gap:
+            raise ParameterError(
+                f"BearingGeometry.ball_diameter_m = {self.ball_diameter_m:g} m must exceed the radial gap between "
+                f"the ring lands ({gap:g} m), or the balls fall out")
+        groove_bottom_o = 0.5 * (self.pitch_diameter_m + self.ball_diameter_m)
+        groove_bottom_i = 0.5 * (self.pitch_diameter_m - self.ball_diameter_m)
+        if groove_bottom_o >= 0.5 * self.outer_diameter_m or groove_bottom_i <= 0.5 * self.bore_m:
+            raise ParameterError(
+                f"BearingGeometry.ball_diameter_m = {self.ball_diameter_m:g} m is too large for the rings: the "
+                "raceway grooves would cut through the ring (need bore < dm - D and dm + D < outer diameter)")
+        if self.ball_count * self.ball_diameter_m >= math.pi * self.pitch_diameter_m:
+            raise ParameterError(
+                f"BearingGeometry: {self.ball_count} balls of {self.ball_diameter_m:g} m do not fit on the pitch "
+                f"circle (need Z*D < pi*dm = {math.pi * self.pitch_diameter_m:g} m)")
+
+    @property
+    def contact_angle_rad(self) -> float:
+        return math.radians(self.contact_angle_deg)
+
+    @property
+    def outer_raceway_diameter_m(self) -> float:
+        """Groove-bottom diameter of the outer race, dm + D (m)."""
+        return self.pitch_diameter_m + self.ball_diameter_m
+
+    def ball_mass_kg(self, material: Material) -> float:
+        return material.density_kg_m3 * math.pi / 6.0 * self.ball_diameter_m ** 3
+
+    def outer_ring_mass_kg(self, material: Material) -> float:
+        """Mass of the outer ring (kg): a hollow cylinder from the outside diameter to the
+        land diameter, less the groove (a torus sector of the ball's size, approximated as
+        half a ball's volume per unit pitch circumference)."""
+        d_land = self.outer_diameter_m - 2 * self.outer_ring_max_thickness_m
+        v_ring = math.pi / 4 * (self.outer_diameter_m ** 2 - d_land ** 2) * self.width_m
+        depth = 0.5 * (self.outer_raceway_diameter_m - d_land)
+        r = 0.5 * self.ball_diameter_m * self.outer_groove_curvature * 2
+        # circular-segment area of the groove of radius ro and depth `depth`
+        h = max(depth, 0.0)
+        seg = r * r * math.acos(max(-1.0, min(1.0, (r - h) / r))) - (r - h) * math.sqrt(max(2 * r * h - h * h, 0.0))
+        v_groove = seg * math.pi * d_land
+        return material.density_kg_m3 * max(v_ring - v_groove, 0.2 * v_ring)
+
+
+@dataclass(frozen=True)
+class Pedestal:
+    """Steel pedestal (bearing housing) as a hollow cylinder at the initial temperature T0.
+    Article values: D0 = 170 mm, d0 = 75 mm (equal to the ring's outside diameter at T0),
+    L0 = 50 mm."""
+
+    outer_diameter_m: float = 0.170
+    bore_m: float = 0.075
+    length_m: float = 0.050
+
+    def __post_init__(self) -> None:
+        _positive(self, "outer_diameter_m", "bore_m", "length_m")
+        if self.bore_m >= self.outer_diameter_m:
+            raise ParameterError(
+                f"Pedestal.bore_m = {self.bore_m:g} m must be smaller than Pedestal.outer_diameter_m = {self.outer_diameter_m:g} m")
+
+
+@dataclass(frozen=True)
+class Thermal:
+    """Thermal state of the fit (article §3)."""
+
+    #: Temperature at which the fit is made and δ0 is measured (K); article T0 = 100 K.
+    initial_temperature_K: float = 100.0
+    #: Initial diametral fit clearance δ0 at T0 (m); article 0.003 mm. Negative = interference.
+    initial_clearance_m: float = 0.003e-3
+
+    def __post_init__(self) -> None:
+        check_range("Thermal.initial_temperature_K", self.initial_temperature_K, *TEMPERATURE_RANGE_K, unit="K")
+        check_range("Thermal.initial_clearance_m", self.initial_clearance_m, -1e-3, 2e-3, unit="m")
+
+
+@dataclass(frozen=True)
+class Loads:
+    """External loads on the inner ring + rotor (article: Fa = 1000 N, Fr = 100 N, f = 0.2)."""
+
+    axial_load_N: float = 1000.0
+    #: Radial load on the inner ring, acting downwards (−z, with gravity).
+    radial_load_N: float = 100.0
+    #: Friction coefficient between outer ring and pedestal bore (article f = 0.2).
+    friction: float = 0.2
+    gravity_m_s2: float = GRAVITY_M_S2
+
+    def __post_init__(self) -> None:
+        check_range("Loads.axial_load_N", self.axial_load_N, 0.0, 1e5, low_inclusive=False, unit="N")
+        check_range("Loads.radial_load_N", self.radial_load_N, 0.0, 1e5, unit="N")
+        check_range("Loads.friction", self.friction, 0.0, 1.0)
+        check_range("Loads.gravity_m_s2", self.gravity_m_s2, 0.0, 100.0)
+
+
+@dataclass(frozen=True)
+class Dynamics:
+    """Assumed dynamic parameters: none of these is given by the article.
+
+    Starting values are the feasibility study's (MODEL.md §3); the calibration that fixed
+    them is `benchmarks/../docs/calibration.md` (script `docs/calibration.py`).
+    """
+
+    #: Mass of the inner ring + the share of the rotor it carries (kg). *Assumed* 3 kg
+    #: (a spindle rotor of ~6 kg on two bearings).
+    rotor_mass_kg: float = 3.0
+    #: Rotor support to ground (shaft + the other bearing) in y and z (N/m). *Assumed*:
+    #: sized so that the free-ring critical speeds fall near 20000 and 30000 rpm (MODEL.md §3).
+    #: Zero reproduces the article's equations literally (no critical speeds at high T).
+    support_stiffness_y_N_m: float = 1.2e7
+    support_stiffness_z_N_m: float = 3.0e7
+    #: Viscous damping of the rotor support (N·s/m). *Assumed* 400 (ζ ≈ 3 % on the support modes).
+    support_damping_N_s_m: float = 400.0
+    #: Fraction of the static radial load (Fr + rotor weight) carried by the rotor support;
+    #: the rest passes through this bearing's ring onto the bore bottom. *Assumed* 0.5.
+    static_load_share: float = 0.5
+    #: Radial contact stiffness of the pedestal bore (N/m). *Assumed* 1e9: must be stiff, or
+    #: the penetration swamps the µm-sized play at low temperature (MODEL.md §3).
+    pedestal_stiffness_N_m: float = 1.0e9
+    #: Viscous damping of the pedestal contact, acting only while in contact (N·s/m). *Assumed* 2000.
+    pedestal_damping_N_s_m: float = 2000.0
+    #: Axial stiffness and damping of the pedestal shoulder holding the outer ring.
+    axial_shoulder_stiffness_N_m: float = 1.0e9
+    axial_shoulder_damping_N_s_m: float = 2000.0
+    #: Rotor unbalance U (kg·m) giving the 1× rotating force U·ω². *Assumed* 7.94e-5 kg·m
+    #: (ISO 21940 grade G2.5 for a 3 kg rotor at 3000 rpm-equivalent; MODEL.md §3).
+    unbalance_kg_m: float = 7.94e-5
+    #: Friction regularisation velocity v_ε in F = f·Q·tanh(v_t/v_ε) (m/s). *Assumed* 1e-3,
+    #: well below (δ/2)·ω; 1e-3 → 1e-4 changes RMS by ≤ 8 % (MODEL.md §3).
+    friction_regularisation_m_s: float = 1.0e-3
+    #: Damping ratio of each ball–race Hertz contact, applied as c = 2ζ·sqrt(k_lin·m_ball)
+    #: with k_lin = 1.5·K·δ^0.5 (vanishes with δ, so the force stays continuous). *Assumed* 0.05.
+    contact_damping_ratio: float = 0.05
+
+    def __post_init__(self) -> None:
+        _positive(self, "rotor_mass_kg", "pedestal_stiffness_N_m", "axial_shoulder_stiffness_N_m",
+                  "friction_regularisation_m_s")
+        _non_negative(self, "support_stiffness_y_N_m", "support_stiffness_z_N_m", "support_damping_N_s_m",
+                      "pedestal_damping_N_s_m", "axial_shoulder_damping_N_s_m", "unbalance_kg_m")
+        check_range("Dynamics.static_load_share", self.static_load_share, 0.0, 1.0)
+        check_range("Dynamics.contact_damping_ratio", self.contact_damping_ratio, 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """The complete parameter set of the high-fidelity model."""
+
+    bearing: BearingGeometry = field(default_factory=BearingGeometry)
+    ring_material: Material = field(default_factory=silicon_nitride)
+    ball_material: Material = field(default_factory=silicon_nitride)
+    pedestal_material: Material = field(default_factory=pedestal_steel)
+    pedestal: Pedestal = field(default_factory=Pedestal)
+    thermal: Thermal = field(default_factory=Thermal)
+    loads: Loads = field(default_factory=Loads)
+    dynamics: Dynamics = field(default_factory=Dynamics)
+
+    def __post_init__(self) -> None:
+        if abs(self.pedestal.bore_m - self.bearing.outer_diameter_m) > 0.01 * self.bearing.outer_diameter_m:
+            raise ParameterError(
+                f"Pedestal.bore_m = {self.pedestal.bore_m:g} m must equal the bearing's outer_diameter_m = "
+                f"{self.bearing.outer_diameter_m:g} m (within 1 %): the fit clearance is set by Thermal.initial_clearance_m")
+
+    def replace(self, **sections: Any) -> "ModelParams":
+        """Copy with whole sections or dotted fields replaced, e.g.
+        ``p.replace(**{"dynamics.rotor_mass_kg": 4.0})``."""
+        out = self
+        for key, value in sections.items():
+            if "." in key:
+                sec, name = key.split(".", 1)
+                out = dataclasses.replace(out, **{sec: dataclasses.replace(getattr(out, sec), **{name: value})})
+            else:
+                out = dataclasses.replace(out, **{key: value})
+        return out
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        return {f.name: dataclasses.asdict(getattr(self, f.name)) for f in fields(self)}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "ModelParams":
+        """Build from a nested mapping; sections and keys not given keep their defaults.
+        Unknown sections or keys raise :class:`ParameterError`."""
+        if not isinstance(data, Mapping):
+            raise ParameterError("parameter file must contain a table/object of sections")
+        default = cls()
+        kwargs: dict[str, Any] = {}
+        known = {f.name: f for f in fields(cls)}
+        for sec, values in data.items():
+            if sec not in known:
+                raise ParameterError(f"unknown parameter section {sec!r}; allowed: {', '.join(known)}")
+            if not isinstance(values, Mapping):
+                raise ParameterError(f"parameter section {sec!r} must be a table/object")
+            base = getattr(default, sec)
+            allowed = {f.name for f in fields(base)}
+            unknown = set(values) - allowed
+            if unknown:
+                raise ParameterError(
+                    f"unknown key(s) {', '.join(sorted(unknown))} in section {sec!r}; allowed: {', '.join(sorted(allowed))}")
+            try:
+                kwargs[sec] = dataclasses.replace(base, **dict(values))
+            except TypeError as exc:  # pragma: no cover - defensive
+                raise ParameterError(f"section {sec!r}: {exc}") from None
+        return cls(**kwargs)
+
+
+def load_params(path: str | Path) -> ModelParams:
+    """Read a parameter file (``.toml`` or ``.json``); missing keys keep the defaults."""
+    p = Path(path)
+    if not p.is_file():
+        raise ParameterError(f"parameter file not found: {p}")
+    text = p.read_text(encoding="utf-8")
+    try:
+        if p.suffix.lower() == ".json":
+            data = json.loads(text)
+        elif p.suffix.lower() == ".toml":
+            data = tomllib.loads(text)
+        else:
+            raise ParameterError(f"parameter file {p} must end in .toml or .json")
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise ParameterError(f"cannot parse parameter file {p}: {exc}") from None
+    return ModelParams.from_dict(data)
+
+
+def save_params(params: ModelParams, path: str | Path) -> Path:
+    """Write a parameter set to ``.toml`` or ``.json`` (atomically)."""
+    from .io import atomic_write_text
+
+    p = Path(path)
+    d = params.to_dict()
+    if p.suffix.lower() == ".json":
+        text = json.dumps(d, indent=2)
+    elif p.suffix.lower() == ".toml":
+        import tomli_w
+
+        text = tomli_w.dumps(d)
+    else:
+        raise ParameterError(f"parameter file {p} must end in .toml or .json")
+    atomic_write_text(p, text)
+    return p

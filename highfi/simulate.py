@@ -1,0 +1,179 @@
+"""The friendly API of the high-fidelity model: :func:`simulate` one operating point."""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import _kernels as K
+from .metrics import Metrics, compute_metrics
+from .model import Assembly, OperatingPoint, assemble, operating_point
+from .params import ModelParams, ParameterError, check_range
+
+#: Default time step (s). RK4 is stable up to ≈ 4 µs in regular cases (ball modes along
+#: the contact line ≈ 60 kHz); 2 µs keeps RMS within ≈ 1 % of 0.5 µs (docs/calibration.md,
+#: tests/test_highfi_dynamics.py::test_step_halving).
+DEFAULT_DT_S = 2e-6
+#: Smallest step the blow-up retry goes down to (s).
+MIN_DT_S = 0.5e-6
+#: Start-up transient rule: discard max(SETTLE_MIN_S, SETTLE_REVOLUTIONS / f_r). The
+#: slowest decaying mode (rotor on its support, ζ ≈ 3 %, ≈ 300 Hz) decays by e^-3 in 0.05 s.
+SETTLE_MIN_S = 0.05
+SETTLE_REVOLUTIONS = 10
+#: Default analysis window (s), as the article's 0.1 s tracks.
+DEFAULT_DURATION_S = 0.1
+#: Recorded sample interval = RECORD_EVERY steps (10 µs at the default step: 100 kHz).
+RECORD_EVERY = 5
+
+
+class SimulationError(RuntimeError):
+    """The integration failed (non-finite or exploding state) even at the smallest step."""
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """One high-fidelity run: operating point, recorded series of the analysis window
+    (SI, columns :data:`highfi._kernels.REC_COLUMNS`) and the metrics."""
+
+    params: ModelParams
+    op: OperatingPoint
+    series: dict[str, np.ndarray]
+    metrics: Metrics
+    dt_s: float
+    settle_s: float
+    duration_s: float
+    seed: int | None
+    wall_s: float
+    retries: int
+    ball_diameters_m: np.ndarray = field(repr=False)
+
+    def metrics_dict(self) -> dict:
+        """Metrics as a JSON-ready dict (keys of DESIGN.md) plus the operating point."""
+        d = {"temperature_K": self.op.temperature_K, "speed_rpm": self.op.speed_rpm,
+             "initial_clearance_mm": self.op.initial_clearance_m * 1e3, "friction": self.op.friction}
+        d.update(self.metrics.to_dict())
+        return d
+
+    def to_frame(self):
+        """The analysis-window time series as a pandas DataFrame in user units
+        (t_s, y_o_um, z_o_um, vy_o_mm_s, vz_o_mm_s, v_mm_s, forces in N)."""
+        import pandas as pd
+
+        s = self.series
+        return pd.DataFrame({
+            "t_s": s["t_s"],
+            "y_o_um": s["y_o_m"] * 1e6,
+            "z_o_um": s["z_o_m"] * 1e6,
+            "vy_o_mm_s": s["vy_o_m_s"] * 1e3,
+            "vz_o_mm_s": s["vz_o_m_s"] * 1e3,
+            "v_mm_s": np.hypot(s["vy_o_m_s"], s["vz_o_m_s"]) * 1e3,
+            "pedestal_force_N": s["pedestal_force_N"],
+            "friction_force_N": s["friction_force_N"],
+            "max_ball_force_N": s["max_ball_force_N"],
+            "y_i_um": s["y_i_m"] * 1e6,
+            "z_i_um": s["z_i_m"] * 1e6,
+        })
+
+    def to_parquet(self, path: str | Path) -> Path:
+        """Write the time series to Parquet (atomically), operating point in the metadata."""
+        import json
+
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        from .io import atomic_write
+
+        table = pa.Table.from_pandas(self.to_frame(), preserve_index=False)
+        meta = {"fitadvisor.run": json.dumps({**self.metrics_dict(), "dt_s": self.dt_s, "settle_s": self.settle_s,
+                                               "seed": self.seed})}
+        table = table.replace_schema_metadata({**(table.schema.metadata or {}), **meta})
+        return atomic_write(path, lambda p: pq.write_table(table, p))
+
+    # plots live in highfi.plots (matplotlib imported lazily)
+    def plot_velocity(self, ax=None):
+        from .plots import plot_velocity
+        return plot_velocity(self, ax)
+
+    def plot_spectrum(self, ax=None, max_frequency_Hz: float = 2000.0):
+        from .plots import plot_spectrum
+        return plot_spectrum(self, ax, max_frequency_Hz)
+
+    def plot_track(self, ax=None):
+        from .plots import plot_track
+        return plot_track(self, ax)
+
+
+def settle_time_s(speed_rpm: float) -> float:
+    """Start-up transient discarded before the analysis window (s): the larger of
+    SETTLE_MIN_S and SETTLE_REVOLUTIONS shaft revolutions."""
+    return max(SETTLE_MIN_S, SETTLE_REVOLUTIONS * 60.0 / speed_rpm)
+
+
+def run_kernel(asm: Assembly, dt_s: float, settle_s: float, duration_s: float, record_every: int = RECORD_EVERY):
+    """Integrate one assembled model with the compiled RK4 kernel. Returns
+    (status, series dict, accumulators)."""
+    n_skip = int(round(settle_s / dt_s))
+    n_win = int(round(duration_s / dt_s))
+    n_rec = (n_win + record_every - 1) // record_every
+    q = asm.equilibrium.q.copy()
+    v = np.zeros_like(q)
+    rec = np.full((n_rec, K.N_REC), np.nan)
+    acc = np.zeros(K.N_ACC)
+    status, _ = K.integrate_rk4(q, v, asm.p, asm.ball_d, asm.psi0, 0.0, dt_s, n_skip + n_win, n_skip,
+                                record_every, rec, acc)
+    series = {name: rec[:, i].copy() for i, name in enumerate(K.REC_COLUMNS)}
+    return status, series, acc
+
+
+def simulate(params: ModelParams | None = None, *, temperature_K: float, speed_rpm: float,
+             initial_clearance_mm: float | None = None, friction: float | None = None,
+             duration_s: float = DEFAULT_DURATION_S, seed: int | None = 0, settle_s: float | None = None,
+             dt_s: float = DEFAULT_DT_S, ring_temperature_K: float | None = None,
+             ball_diameters_m=None) -> SimulationResult:
+    """Simulate the bearing at one operating point and return its series and metrics.
+
+    Starts from the static equilibrium, discards the start-up transient
+    (:func:`settle_time_s` unless ``settle_s`` is given), then records ``duration_s`` of
+    outer-ring motion. The step is ``dt_s``; a run that goes non-finite or explodes is
+    retried with half the step down to MIN_DT_S, then raises :class:`SimulationError`.
+
+    Units: K, rpm, mm (``initial_clearance_mm``, default the parameter set's δ0), s.
+    ``seed`` draws the ball-diameter scatter; same seed → identical result.
+    """
+    params = params or ModelParams()
+    op = operating_point(params, temperature_K, speed_rpm, initial_clearance_mm, friction, ring_temperature_K)
+    dt = check_range("dt_s", dt_s, 1e-8, 1e-5, unit="s")
+    f_r = op.rotation_frequency_Hz
+    min_window = max(0.01, 6.0 / f_r)
+    duration = check_range("duration_s", duration_s, 0.0, 10.0, low_inclusive=False, unit="s")
+    if duration < min_window:
+        raise ParameterError(f"duration_s = {duration:g} s is too short for the analysis window: need at least "
+                             f"{min_window:g} s (0.01 s and 6 revolutions at {op.speed_rpm:g} rpm)")
+    settle = settle_time_s(op.speed_rpm) if settle_s is None else check_range("settle_s", settle_s, 0.0, 10.0, unit="s")
+    t0 = time.perf_counter()
+    asm = assemble(params, op, seed, ball_diameters_m)
+    retries = 0
+    while True:
+        status, series, acc = run_kernel(asm, dt, settle, duration)
+        if status == K.STATUS_OK:
+            break
+        if dt / 2 < MIN_DT_S * (1 - 1e-9):
+            raise SimulationError(
+                f"integration went non-finite at T = {op.temperature_K:g} K, {op.speed_rpm:g} rpm even with "
+                f"dt = {dt:g} s; no metrics computed")
+        dt /= 2
+        retries += 1
+    n_steps = max(acc[K.A_STEPS], 1.0)
+    metrics = compute_metrics(series["t_s"], series["y_o_m"], series["z_o_m"], series["vy_o_m_s"],
+                              series["vz_o_m_s"], f_r, op.clearance_m, acc[K.A_CONTACT_STEPS] / n_steps,
+                              acc[K.A_IMPACTS], acc[K.A_MAX_IMPACT_SPEED], acc[K.A_MAX_QP], acc[K.A_MAX_QBALL])
+    return SimulationResult(params, op, series, metrics, dt, settle, duration, seed,
+                            time.perf_counter() - t0, retries, asm.ball_d)
+
+
+def rotation_frequency_Hz(speed_rpm: float) -> float:
+    """Shaft rotation frequency f_r = n/60 (Hz)."""
+    return float(speed_rpm) / 60.0
