@@ -24,9 +24,9 @@ def validate_temperature_K(temperature_K, name: str = "temperature_K") -> np.nda
     lo, hi = TEMPERATURE_RANGE_K
     bad = ~np.isfinite(t) | (t < lo) | (t > hi)
     if bad.any():
-        first = t[bad].flat[0]
+        first = float(t[bad].flat[0])
         raise ParameterError(
-            f"{name} = {first!r} K is outside the model's range [{lo:g}, {hi:g}] K (kelvin, not °C)")
+            f"{name} = {first:g} K is outside the model's range [{lo:g}, {hi:g}] K (kelvin, not °C)")
     return t
 
 

@@ -1,0 +1,293 @@
+"""The ``fitadvisor`` command-line interface (typer).
+
+Every command that answers a question has ``--json`` (one JSON value on stdout; logs and
+progress on stderr). User errors print one line on stderr and exit with status 2.
+Heavy imports happen inside the commands so ``fitadvisor --help`` starts fast.
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+try:  # typer ≥ 0.20 vendors its own copy of click
+    from typer._click import exceptions as _cx
+except ImportError:  # pragma: no cover
+    from click import exceptions as _cx
+
+app = typer.Typer(
+    name="fitadvisor",
+    help="Fit clearance and speed-window advisor for full-ceramic ball bearings in steel pedestals.",
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+)
+
+#: Options that take several space-separated values (``--temperature-K 100 300 600``).
+MULTI_VALUE_OPTIONS = ("--temperature-K", "--friction", "--initial-clearance-mm")
+
+
+class UserError(Exception):
+    """A mistake of the user's (bad value, missing file): one line on stderr, exit 2."""
+
+
+def _version_callback(value: bool) -> None:
+    if value:
+        from highfi.version import code_version
+
+        typer.echo(f"fitadvisor {code_version()}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(version: bool = typer.Option(False, "--version", help="Print the version and exit.",
+                                       callback=_version_callback, is_eager=True)) -> None:
+    """Fit clearance and speed-window advisor for full-ceramic ball bearings in steel pedestals."""
+
+
+def _params(config: Optional[Path]):
+    from highfi.params import ModelParams, load_params
+
+    return load_params(config) if config is not None else ModelParams()
+
+
+def _emit_json(value) -> None:
+    sys.stdout.write(json.dumps(value, indent=2, allow_nan=False, default=_json_default) + "\n")
+
+
+def _json_default(o):
+    import numpy as np
+
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def _fmt(x, digits=4) -> str:
+    if isinstance(x, float):
+        if x == 0 or (1e-3 <= abs(x) < 1e6):
+            return f"{x:.{digits}g}" if abs(x) < 1 else f"{x:.{max(digits - int(math.log10(abs(x))) - 1, 0) if x else 0}f}"
+        return f"{x:.{digits}g}"
+    return str(x)
+
+
+def print_table(rows: list[dict], columns: list[str] | None = None) -> None:
+    """Readable fixed-width table of ``rows`` on stdout."""
+    if not rows:
+        typer.echo("(no rows)")
+        return
+    cols = columns or list(rows[0])
+    cells = [[_fmt(r.get(c, "")) for c in cols] for r in rows]
+    widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(cols)]
+    typer.echo("  ".join(c.rjust(w) for c, w in zip(cols, widths)))
+    typer.echo("  ".join("-" * w for w in widths))
+    for row in cells:
+        typer.echo("  ".join(v.rjust(w) for v, w in zip(row, widths)))
+
+
+# ----------------------------------------------------------------------------- clearance
+@app.command()
+def clearance(
+    temperature_K: List[float] = typer.Option(..., "--temperature-K", help="Temperatures in kelvin (one or more)."),
+    initial_clearance_mm: Optional[float] = typer.Option(None, "--initial-clearance-mm",
+                                                         help="Initial diametral fit clearance δ0 at T0 (mm); negative = interference."),
+    ring_temperature_K: Optional[float] = typer.Option(None, "--ring-temperature-K",
+                                                       help="Outer-ring temperature if it differs from the pedestal's (K)."),
+    config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
+    as_json: bool = typer.Option(False, "--json", help="Print a JSON array of records."),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Write δ(T) (and its parts) to this PNG."),
+) -> None:
+    """Thermal fit clearance δ(T) between outer ring and pedestal (article eqs. 11–20)."""
+    from highfi.thermal import clearance_table
+
+    params = _params(config)
+    table = clearance_table(temperature_K, params, initial_clearance_mm,
+                            None if ring_temperature_K is None else [ring_temperature_K] * len(temperature_K))
+    records = table.to_records()
+    if plot is not None:
+        _plot_clearance(params, initial_clearance_mm, plot, min(temperature_K), max(temperature_K))
+    if as_json:
+        _emit_json(records)
+        return
+    cols = ["temperature_K", "clearance_mm", "pedestal_growth_mm", "ring_growth_mm"]
+    if any(r["interference"] for r in records):
+        cols += ["fit_pressure_MPa", "ring_hoop_stress_MPa", "internal_clearance_loss_um"]
+    print_table(records, cols)
+
+
+def _plot_clearance(params, initial_clearance_mm, path: Path, t_lo: float, t_hi: float) -> None:
+    import numpy as np
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from highfi.io import atomic_write
+    from highfi.thermal import clearance_table
+
+    lo, hi = min(t_lo, 100.0), max(t_hi, 600.0)
+    tab = clearance_table(np.linspace(lo, hi, 101), params, initial_clearance_mm)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(tab.temperature_K, tab.pedestal_growth_m * 1e3, "s-", markevery=10, label="pedestal bore growth δp")
+    ax.plot(tab.temperature_K, tab.ring_growth_m * 1e3, "o-", markevery=10, label="outer ring growth δo")
+    ax.plot(tab.temperature_K, tab.clearance_m * 1e3, "^-", markevery=10, label="fit clearance δ")
+    ax.axhline(0, color="0.6", lw=0.6)
+    ax.set_xlabel("temperature (K)")
+    ax.set_ylabel("mm")
+    ax.set_title("Thermal fit clearance (article Fig. 4)")
+    ax.legend()
+    fig.tight_layout()
+    atomic_write(path, lambda p: fig.savefig(p, dpi=110, format="png"))
+    plt.close(fig)
+
+
+# ----------------------------------------------------------------------------- simulate
+@app.command()
+def simulate(
+    temperature_K: float = typer.Option(..., "--temperature-K", help="Temperature (K)."),
+    speed_rpm: float = typer.Option(..., "--speed-rpm", help="Shaft speed (rpm)."),
+    initial_clearance_mm: Optional[float] = typer.Option(None, "--initial-clearance-mm", help="δ0 at T0 (mm)."),
+    friction: Optional[float] = typer.Option(None, "--friction", help="Ring–bore friction coefficient (article 0.2)."),
+    duration_s: float = typer.Option(0.1, "--duration-s", help="Analysis window after the transient (s)."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the ball-diameter scatter."),
+    config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Directory for the time series (Parquet) and figures."),
+    as_json: bool = typer.Option(False, "--json", help="Print the metrics as one JSON object."),
+) -> None:
+    """Run the high-fidelity model at one operating point and print its metrics."""
+    from highfi.simulate import simulate as run
+
+    params = _params(config)
+    res = run(params, temperature_K=temperature_K, speed_rpm=speed_rpm, initial_clearance_mm=initial_clearance_mm,
+              friction=friction, duration_s=duration_s, seed=seed)
+    if out is not None:
+        from highfi.plots import save_run_figures
+
+        out.mkdir(parents=True, exist_ok=True)
+        res.to_parquet(out / "timeseries.parquet")
+        save_run_figures(res, out)
+        from highfi.io import atomic_write_text
+
+        atomic_write_text(out / "metrics.json", json.dumps(res.metrics_dict(), indent=2))
+    if as_json:
+        _emit_json(res.metrics_dict())
+        return
+    d = res.metrics_dict()
+    for k, v in d.items():
+        if isinstance(v, list):
+            v = "  ".join(f"{x:.3g}" for x in v)
+        typer.echo(f"{k:>28}  {_fmt(v) if not isinstance(v, str) else v}")
+    typer.echo(f"{'(wall time)':>28}  {res.wall_s:.2f} s at dt = {res.dt_s * 1e6:g} µs", err=True)
+
+
+# ----------------------------------------------------------------------------- sweep
+@app.command()
+def sweep(
+    speed_rpm: str = typer.Option("10000:40000:5000", "--speed-rpm", help="START:STOP:STEP or a comma list (rpm)."),
+    temperature_K: List[float] = typer.Option([100.0, 300.0, 600.0], "--temperature-K", help="Temperatures (K)."),
+    friction: List[float] = typer.Option([], "--friction", help="Friction coefficients (default: the parameter set's)."),
+    initial_clearance_mm: Optional[float] = typer.Option(None, "--initial-clearance-mm", help="δ0 at T0 (mm)."),
+    duration_s: float = typer.Option(0.1, "--duration-s", help="Analysis window per run (s)."),
+    seed: int = typer.Option(0, "--seed"),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Worker processes (default: all cores)."),
+    config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Directory for sweep.csv and sweep.png."),
+    as_json: bool = typer.Option(False, "--json", help="Print the table as a JSON array."),
+) -> None:
+    """Vibration vs speed at several temperatures (article Figures 6, 13, 16)."""
+    from highfi.sweep import grid_specs, parse_range, run_many
+
+    params = _params(config)
+    speeds = parse_range(speed_rpm)
+    specs = grid_specs(temperature_K, speeds, [initial_clearance_mm], friction or [None], duration_s, seed)
+    rows = run_many(params, specs, workers, desc="sweep")
+    if out is not None:
+        _write_sweep(rows, out)
+    if as_json:
+        _emit_json(rows)
+        return
+    print_table(rows, ["temperature_K", "speed_rpm", "friction", "rms_velocity_mm_s", "peak_velocity_mm_s",
+                       "contact_fraction", "track_coverage", "status"])
+
+
+def _write_sweep(rows: list[dict], out: Path) -> None:
+    import pandas as pd
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from highfi.io import atomic_write, atomic_write_text
+
+    out.mkdir(parents=True, exist_ok=True)
+    df = pd.DataFrame(rows)
+    atomic_write_text(out / "sweep.csv", df.to_csv(index=False))
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    ok = df[df["status"] == "ok"]
+    for (t, f), g in ok.groupby(["temperature_K", "friction"]):
+        ax.plot(g["speed_rpm"], g["rms_velocity_mm_s"], "o-", label=f"{t:g} K, f = {f:g}")
+    ax.set_xlabel("speed (rpm)")
+    ax.set_ylabel("RMS outer-ring velocity (mm/s)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    atomic_write(out / "sweep.png", lambda p: fig.savefig(p, dpi=110, format="png"))
+    plt.close(fig)
+
+
+# ----------------------------------------------------------------------------- entry point
+def expand_multi_value_options(argv: list[str], names=MULTI_VALUE_OPTIONS) -> list[str]:
+    """Turn ``--temperature-K 100 300 600`` into repeated options, which click understands:
+    values are the following tokens up to the next one that starts with ``--``."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        tok = argv[i]
+        out.append(tok)
+        i += 1
+        if tok in names:
+            first = True
+            while i < len(argv) and not argv[i].startswith("--"):
+                if not first:
+                    out.append(tok)
+                out.append(argv[i])
+                first = False
+                i += 1
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Console-script entry point: runs the app, turning user errors into one line + exit 2."""
+    from highfi.params import ParameterError
+
+    args = expand_multi_value_options(list(sys.argv[1:] if argv is None else argv))
+    try:
+        app(args=args, prog_name="fitadvisor", standalone_mode=False)
+    except _cx.NoArgsIsHelpError as exc:  # pragma: no cover - depends on click version
+        typer.echo(exc.ctx.get_help() if exc.ctx else str(exc))
+        return 0
+    except _cx.UsageError as exc:
+        sys.stderr.write(f"fitadvisor: error: {exc.format_message()}\n")
+        return 2
+    except (ParameterError, UserError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+        sys.stderr.write(f"fitadvisor: error: {exc}\n")
+        return 2
+    except _cx.Abort:
+        sys.stderr.write("fitadvisor: aborted\n")
+        return 130
+    except _cx.Exit as exc:
+        return exc.exit_code
+    return 0
+
+
+def run() -> None:  # pragma: no cover
+    sys.exit(main())
+
+
+if __name__ == "__main__":  # pragma: no cover
+    run()

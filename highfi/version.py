@@ -1,0 +1,31 @@
+"""Version strings that datasets and models record so every number can be traced back."""
+from __future__ import annotations
+
+import hashlib
+from functools import lru_cache
+from importlib import metadata
+from pathlib import Path
+
+
+def package_version() -> str:
+    """The installed fitadvisor version (``0.0.0+unknown`` when run from an uninstalled tree)."""
+    try:
+        return metadata.version("fitadvisor")
+    except metadata.PackageNotFoundError:  # pragma: no cover
+        return "0.0.0+unknown"
+
+
+@lru_cache(maxsize=1)
+def model_code_hash() -> str:
+    """SHA-256 (first 12 hex digits) of the high-fidelity model's source files: changes
+    whenever the physics code changes, so cached runs and dataset rows can be invalidated."""
+    h = hashlib.sha256()
+    for path in sorted(Path(__file__).parent.glob("*.py")):
+        h.update(path.name.encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()[:12]
+
+
+def code_version() -> str:
+    """``<package version>+model.<code hash>``."""
+    return f"{package_version()}+model.{model_code_hash()}"
