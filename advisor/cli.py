@@ -161,7 +161,7 @@ def simulate(
     as_json: bool = typer.Option(False, "--json", help="Print the metrics as one JSON object."),
 ) -> None:
     """Run the high-fidelity model at one operating point and print its metrics."""
-    from highfi.simulate import simulate as run
+    from highfi.simulation import simulate as run
 
     params = _params(config)
     res = run(params, temperature_K=temperature_K, speed_rpm=speed_rpm, initial_clearance_mm=initial_clearance_mm,

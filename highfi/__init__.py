@@ -9,7 +9,7 @@ Main entry points::
 """
 from .params import (BearingGeometry, Dynamics, Loads, Material, ModelParams, ParameterError, Pedestal,
                      Thermal, load_params, save_params)
-from .simulate import SimulationError, SimulationResult, simulate, settle_time_s
+from .simulation import SimulationError, SimulationResult, simulate, settle_time_s
 from .thermal import clearance_table, fit_clearance_m, lame_fit
 from .metrics import HARMONIC_ORDERS, Metrics
 from .version import code_version, package_version

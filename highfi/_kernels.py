@@ -92,6 +92,9 @@ def rhs(t, q, v, acc, p, ball_d, psi0, diag):
     Ball–race contacts: Q = K·δ^1.5 + c(δ)·δ̇ (≥ 0), c = 2ζ·sqrt(1.5·K·δ^0.5·m_b), along the
     line of groove centre and ball centre (eqs. (1)–(3)). Pedestal: eqs. (4)–(7) with the
     sign of the slip velocity regularised as tanh(v_t/v_ε). Rings: eqs. (8)–(10).
+    Balls feel the centrifugal force m_b·r·ωc² and the radial part of their weight; the
+    tangential part (with the Coriolis force) is taken by the kinematic cage and not passed
+    on (half the balls' weight, 0.2 % of the static radial load).
     """
     Z = ball_d.shape[0]
     mi = p[P_MI]

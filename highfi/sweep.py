@@ -25,7 +25,7 @@ class RunSpec:
 def run_metrics(params: ModelParams, spec: RunSpec) -> dict:
     """Simulate one spec and return ``{**inputs, **metrics, "status": "ok"}``, or the
     inputs with ``status = "failed"`` and the error text (never raises for a failed run)."""
-    from .simulate import simulate
+    from .simulation import simulate
 
     row = {"temperature_K": spec.temperature_K, "speed_rpm": spec.speed_rpm,
            "initial_clearance_mm": (params.thermal.initial_clearance_m * 1e3 if spec.initial_clearance_mm is None

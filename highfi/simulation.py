@@ -128,11 +128,49 @@ def run_kernel(asm: Assembly, dt_s: float, settle_s: float, duration_s: float, r
     return status, series, acc
 
 
+def run_reference(asm: Assembly, dt_s: float, settle_s: float, duration_s: float,
+                  record_every: int = RECORD_EVERY, method: str = "RK45", rtol: float = 1e-7):
+    """The same run through the numpy equations and ``solve_ivp`` (:mod:`highfi.reference`).
+
+    Samples at the kernel's record times; contact time, impacts and the largest forces are
+    taken from those samples (the kernel gathers them at every step)."""
+    from .reference import ball_forces, integrate_reference, pedestal_force
+
+    n_skip = int(round(settle_s / dt_s))
+    n_win = int(round(duration_s / dt_s))
+    t_eval = (n_skip + np.arange(0, n_win, record_every)) * dt_s
+    q0 = asm.equilibrium.q.copy()
+    sol = integrate_reference(q0, np.zeros_like(q0), asm.p, asm.ball_d, asm.psi0, 0.0, t_eval[-1], t_eval,
+                              method=method, rtol=rtol)
+    n = q0.shape[0]
+    rec = np.empty((t_eval.size, K.N_REC))
+    contact = np.zeros(t_eval.size, dtype=bool)
+    edot = np.zeros(t_eval.size)
+    for k, t in enumerate(t_eval):
+        q, v = sol.y[:n, k], sol.y[n:, k]
+        fy, fz, qp, fp = pedestal_force(q, v, asm.p)
+        Qi, Qo, *_ = ball_forces(t, q, v, asm.p, asm.ball_d, asm.psi0)
+        e = np.hypot(q[4], q[5])
+        contact[k] = asm.p[K.P_BONDED] > 0.5 or e > 0.5 * asm.p[K.P_DELTA]
+        edot[k] = (q[4] * v[4] + q[5] * v[5]) / e if e > 0 else 0.0
+        rec[k] = (t, q[4], q[5], v[4], v[5], qp, fp, max(Qi.max(), Qo.max()), q[1], q[2])
+    acc = np.zeros(K.N_ACC)
+    acc[K.A_STEPS] = t_eval.size
+    acc[K.A_CONTACT_STEPS] = contact.sum()
+    onsets = np.flatnonzero(contact[1:] & ~contact[:-1]) + 1 if asm.p[K.P_BONDED] < 0.5 else np.array([], int)
+    acc[K.A_IMPACTS] = onsets.size
+    acc[K.A_MAX_IMPACT_SPEED] = edot[onsets].max() if onsets.size else 0.0
+    acc[K.A_MAX_QP] = rec[:, 5].max()
+    acc[K.A_MAX_QBALL] = rec[:, 7].max()
+    series = {name: rec[:, i].copy() for i, name in enumerate(K.REC_COLUMNS)}
+    return K.STATUS_OK, series, acc
+
+
 def simulate(params: ModelParams | None = None, *, temperature_K: float, speed_rpm: float,
              initial_clearance_mm: float | None = None, friction: float | None = None,
              duration_s: float = DEFAULT_DURATION_S, seed: int | None = 0, settle_s: float | None = None,
              dt_s: float = DEFAULT_DT_S, ring_temperature_K: float | None = None,
-             ball_diameters_m=None) -> SimulationResult:
+             ball_diameters_m=None, method: str = "kernel") -> SimulationResult:
     """Simulate the bearing at one operating point and return its series and metrics.
 
     Starts from the static equilibrium, discards the start-up transient
@@ -142,7 +180,11 @@ def simulate(params: ModelParams | None = None, *, temperature_K: float, speed_r
 
     Units: K, rpm, mm (``initial_clearance_mm``, default the parameter set's δ0), s.
     ``seed`` draws the ball-diameter scatter; same seed → identical result.
+    ``method="reference"`` integrates the plain-numpy twin with solve_ivp (RK45) instead of
+    the compiled RK4 kernel: hundreds of times slower, used to validate it.
     """
+    if method not in ("kernel", "reference"):
+        raise ParameterError(f"method = {method!r}; allowed: 'kernel', 'reference'")
     params = params or ModelParams()
     op = operating_point(params, temperature_K, speed_rpm, initial_clearance_mm, friction, ring_temperature_K)
     dt = check_range("dt_s", dt_s, 1e-8, 1e-5, unit="s")
@@ -157,7 +199,8 @@ def simulate(params: ModelParams | None = None, *, temperature_K: float, speed_r
     asm = assemble(params, op, seed, ball_diameters_m)
     retries = 0
     while True:
-        status, series, acc = run_kernel(asm, dt, settle, duration)
+        runner = run_kernel if method == "kernel" else run_reference
+        status, series, acc = runner(asm, dt, settle, duration)
         if status == K.STATUS_OK:
             break
         if dt / 2 < MIN_DT_S * (1 - 1e-9):

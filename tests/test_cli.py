@@ -1,0 +1,74 @@
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from advisor.cli import expand_multi_value_options, main
+
+
+def _console_script() -> str:
+    exe = Path(sys.executable).with_name("fitadvisor")
+    return str(exe) if exe.exists() else (shutil.which("fitadvisor") or "fitadvisor")
+
+
+def test_console_script_help():
+    out = subprocess.run([_console_script(), "--help"], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0
+    assert "clearance" in out.stdout and "simulate" in out.stdout
+
+
+def test_version(capsys):
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.startswith("fitadvisor ")
+
+
+def test_clearance_json_six_values(capsys):
+    assert main(["clearance", "--temperature-K", "100", "200", "300", "400", "500", "600", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [r["temperature_K"] for r in rows] == [100, 200, 300, 400, 500, 600]
+    assert rows[2]["clearance_mm"] == pytest.approx(0.1514, abs=2e-4)
+    for key in ("clearance_mm", "pedestal_growth_mm", "ring_growth_mm", "fit_pressure_MPa", "ring_hoop_stress_MPa"):
+        assert key in rows[0]
+    diffs = [b["clearance_mm"] - a["clearance_mm"] for a, b in zip(rows, rows[1:])]
+    assert all(d > 0 for d in diffs)
+
+
+def test_clearance_table_and_plot(tmp_path, capsys):
+    png = tmp_path / "c.png"
+    assert main(["clearance", "--temperature-K", "100", "300", "--initial-clearance-mm", "-0.01", "--plot", str(png)]) == 0
+    out = capsys.readouterr().out
+    assert "fit_pressure_MPa" in out and "temperature_K" in out
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["clearance", "--temperature-K", "-5"], "temperature_K"),
+    (["clearance", "--temperature-K", "nan"], "temperature_K"),
+    (["clearance", "--temperature-K", "abc"], "temperature-K"),
+    (["clearance", "--temperature-K", "300", "--config", "/no/such/file.toml"], "not found"),
+    (["clearance"], "temperature-K"),
+    (["simulate", "--temperature-K", "300", "--speed-rpm", "-100"], "speed_rpm"),
+    (["simulate", "--temperature-K", "300", "--speed-rpm", "0"], "speed_rpm"),
+    (["nonsense"], "nonsense"),
+])
+def test_user_errors_exit_2_one_line(args, needle, capsys):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and needle in err and "Traceback" not in err
+
+
+def test_bad_config_key_exit_2(tmp_path, capsys):
+    f = tmp_path / "p.toml"
+    f.write_text("[dynamics]\nrotor_mas_kg = 3\n")
+    assert main(["clearance", "--temperature-K", "300", "--config", str(f)]) == 2
+    assert "rotor_mas_kg" in capsys.readouterr().err
+
+
+def test_expand_multi_value_options():
+    assert expand_multi_value_options(["clearance", "--temperature-K", "1", "2", "--json"]) == [
+        "clearance", "--temperature-K", "1", "--temperature-K", "2", "--json"]
+    assert expand_multi_value_options(["x", "--temperature-K", "-5"]) == ["x", "--temperature-K", "-5"]

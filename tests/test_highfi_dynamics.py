@@ -1,0 +1,180 @@
+"""Dynamics: energy, kernel vs reference, step convergence, metrics, bad input."""
+import math
+
+import numpy as np
+import pytest
+
+import highfi.simulation as hs
+from highfi import ModelParams, ParameterError, SimulationError, simulate
+from highfi import _kernels as K
+from highfi.metrics import harmonic_amplitudes, track_coverage
+from highfi.model import assemble, operating_point
+from highfi.reference import accelerations, mechanical_energy_J
+
+
+def _conservative(asm):
+    p = asm.p.copy()
+    for i in (K.P_ZETA, K.P_CS, K.P_CP, K.P_CAX, K.P_F, K.P_U, K.P_OMEGA, K.P_OMEGAC):
+        p[i] = 0.0
+    return p
+
+
+def _energy_drift(asm, p, dt):
+    q = asm.equilibrium.q.copy()
+    v = np.zeros_like(q)
+    v[2] = 0.05   # rotor kicked downwards
+    v[4] = 0.03   # ring kicked sideways across the 150 µm clearance, into the bore
+    e0 = mechanical_energy_J(q, v, p, asm.ball_d, asm.psi0)
+    n = int(round(0.02 / dt))  # 20 ms: ~800 periods of the ball contact modes
+    status, _ = K.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, 0.0, dt, n, n, 1, np.zeros((1, K.N_REC)),
+                                np.zeros(K.N_ACC))
+    assert status == K.STATUS_OK
+    return mechanical_energy_J(q, v, p, asm.ball_d, asm.psi0) - e0
+
+
+def test_energy_conserved_without_damping(params):
+    """With damping, friction, unbalance and rotation off the equations conserve energy:
+    the RK4 drift is small and falls at the integrator's order as the step halves."""
+    asm = assemble(params, operating_point(params, 300.0, 18000.0))
+    p = _conservative(asm)
+    kin0 = 0.5 * (p[K.P_MI] * 0.05 ** 2 + p[K.P_MO] * 0.03 ** 2)
+    d_half = _energy_drift(asm, p, 0.5e-6)
+    d_quarter = _energy_drift(asm, p, 0.25e-6)
+    assert abs(d_quarter) < 1e-4 * kin0
+    assert abs(d_quarter) < abs(d_half) / 8  # ≥ 3rd order convergence to zero drift
+
+
+def test_energy_check_detects_damping(params):
+    """The same check fails when damping is on (so it can fail)."""
+    asm = assemble(params, operating_point(params, 300.0, 18000.0))
+    p = _conservative(asm)
+    p[K.P_CS] = 400.0
+    q = asm.equilibrium.q.copy()
+    v = np.zeros_like(q)
+    v[2] = 0.05
+    kin0 = 0.5 * p[K.P_MI] * 0.05 ** 2
+    e0 = mechanical_energy_J(q, v, p, asm.ball_d, asm.psi0)
+    K.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, 0.0, 0.5e-6, 20000, 20000, 1, np.zeros((1, K.N_REC)),
+                    np.zeros(K.N_ACC))
+    assert e0 - mechanical_energy_J(q, v, p, asm.ball_d, asm.psi0) > 1e-2 * kin0
+
+
+def test_kernel_rhs_matches_reference(params):
+    asm = assemble(params, operating_point(params, 600.0, 27000.0))
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q = asm.equilibrium.q + rng.normal(0, 2e-7, asm.equilibrium.q.size)
+        q[4:6] = rng.normal(0, 2e-4, 2)  # ring anywhere in and beyond the clearance
+        v = rng.normal(0, 0.05, q.size)
+        t = rng.uniform(0, 0.01)
+        a_k = np.empty_like(q)
+        K.rhs(t, q, v, a_k, asm.p, asm.ball_d, asm.psi0, np.empty(K.N_DIAG))
+        a_r = accelerations(t, q, v, asm.p, asm.ball_d, asm.psi0)
+        assert np.allclose(a_k, a_r, rtol=1e-9, atol=1e-9 * np.abs(a_r).max())
+
+
+@pytest.mark.parametrize("temperature_K", [100.0, 600.0])
+def test_kernel_trajectory_matches_reference(temperature_K):
+    kw = dict(temperature_K=temperature_K, speed_rpm=18000, settle_s=0.0, duration_s=0.02, dt_s=1e-6)
+    fast = simulate(**kw)
+    ref = simulate(**kw, method="reference")
+    scale = max(0.5 * fast.op.clearance_m, 1e-6)
+    # first 5 ms: the same trajectory
+    first = slice(0, 500)
+    for key in ("y_o_m", "z_o_m"):
+        assert np.abs(fast.series[key][first] - ref.series[key][first]).max() < 1e-4 * scale
+    assert fast.metrics.rms_velocity_mm_s == pytest.approx(ref.metrics.rms_velocity_mm_s, rel=0.01)
+    assert fast.metrics.harmonics_mm_s[0] == pytest.approx(ref.metrics.harmonics_mm_s[0], rel=0.03, abs=0.05)
+
+
+@pytest.mark.slow
+def test_kernel_metrics_match_reference_longer_run():
+    kw = dict(temperature_K=300.0, speed_rpm=24000, settle_s=0.02, duration_s=0.05, dt_s=2e-6)
+    fast = simulate(**kw)
+    ref = simulate(**kw, method="reference")
+    for key in ("rms_velocity_mm_s", "peak_velocity_mm_s", "contact_fraction"):
+        assert getattr(fast.metrics, key) == pytest.approx(getattr(ref.metrics, key), rel=0.05)
+
+
+@pytest.mark.parametrize("temperature_K,tol", [(100.0, 0.02), (300.0, 0.05)])
+def test_step_halving(temperature_K, tol):
+    a = simulate(temperature_K=temperature_K, speed_rpm=18000, dt_s=2e-6)
+    b = simulate(temperature_K=temperature_K, speed_rpm=18000, dt_s=1e-6)
+    assert a.metrics.rms_velocity_mm_s == pytest.approx(b.metrics.rms_velocity_mm_s, rel=tol)
+
+
+def test_harmonics_of_synthetic_signal():
+    fr, dt = 291.7, 1e-5
+    t = np.arange(10000) * dt
+    amps = [3.0, 1.5, 0.0, 0.7, 0.2, 0.05]
+    x = 5.0 + sum(a * np.sin(2 * np.pi * (k + 1) * fr * t + 0.3 * k) for k, a in enumerate(amps))
+    got = harmonic_amplitudes(x, dt, fr)
+    assert np.allclose(got, amps, atol=0.02)
+
+
+def test_track_coverage():
+    th = np.linspace(-np.pi, np.pi, 1000)
+    assert track_coverage(1e-4 * np.cos(th), 1e-4 * np.sin(th), 2e-4) == pytest.approx(1.0)
+    half = th[th < 0]
+    assert track_coverage(1e-4 * np.cos(half), 1e-4 * np.sin(half), 2e-4) == pytest.approx(0.5, abs=0.03)
+    assert track_coverage(np.zeros(10), np.zeros(10), 2e-4) == 0.0
+
+
+def test_interference_holds_the_ring():
+    r = simulate(temperature_K=100.0, speed_rpm=18000, initial_clearance_mm=-0.02)
+    m = r.metrics
+    assert m.impacts_per_s == 0 and m.contact_fraction == 1.0 and m.track_coverage == 0.0
+    assert np.abs(r.series["z_o_m"]).max() < 1e-6
+    loose = simulate(temperature_K=600.0, speed_rpm=18000)
+    assert loose.metrics.impacts_per_s > 0 and loose.metrics.contact_fraction < 1.0
+
+
+def test_same_seed_same_result_other_seed_other_balls():
+    a = simulate(temperature_K=450.0, speed_rpm=27000, duration_s=0.03, seed=7)
+    b = simulate(temperature_K=450.0, speed_rpm=27000, duration_s=0.03, seed=7)
+    c = simulate(temperature_K=450.0, speed_rpm=27000, duration_s=0.03, seed=8)
+    assert a.metrics == b.metrics
+    assert not np.array_equal(a.ball_diameters_m, c.ball_diameters_m)
+
+
+@pytest.mark.parametrize("kw,match", [
+    (dict(speed_rpm=0.0), "speed_rpm"),
+    (dict(speed_rpm=-100.0), "speed_rpm"),
+    (dict(speed_rpm=float("nan")), "speed_rpm"),
+    (dict(temperature_K=float("nan")), "temperature_K"),
+    (dict(temperature_K=-3.0), "temperature_K"),
+    (dict(duration_s=0.001), "too short"),
+    (dict(friction=1.5), "friction"),
+    (dict(initial_clearance_mm=float("inf")), "initial_clearance_mm"),
+    (dict(dt_s=1e-3), "dt_s"),
+])
+def test_bad_input(kw, match):
+    args = dict(temperature_K=300.0, speed_rpm=18000.0)
+    args.update(kw)
+    with pytest.raises(ParameterError, match=match):
+        simulate(**args)
+
+
+def test_blow_up_is_retried_then_reported(monkeypatch):
+    r = simulate(temperature_K=600.0, speed_rpm=40000, friction=0.0, duration_s=0.02, dt_s=1e-5)
+    assert r.retries >= 1 and r.dt_s < 1e-5 and math.isfinite(r.metrics.rms_velocity_mm_s)
+    monkeypatch.setattr(hs, "MIN_DT_S", 1e-5)
+    with pytest.raises(SimulationError, match="non-finite"):
+        simulate(temperature_K=600.0, speed_rpm=40000, friction=0.0, duration_s=0.02, dt_s=1e-5)
+
+
+def test_result_exports(tmp_path):
+    r = simulate(temperature_K=300.0, speed_rpm=18000, duration_s=0.02)
+    df = r.to_frame()
+    assert len(df) == 2000 and "v_mm_s" in df
+    import pyarrow.parquet as pq
+
+    path = r.to_parquet(tmp_path / "ts.parquet")
+    t = pq.read_table(path)
+    assert t.num_rows == 2000 and b"fitadvisor.run" in t.schema.metadata
+    d = r.metrics_dict()
+    for key in ("rms_velocity_mm_s", "peak_velocity_mm_s", "harmonics_mm_s", "rotation_frequency_Hz", "clearance_mm",
+                "contact_fraction", "impacts_per_s", "max_pedestal_force_N", "max_ball_force_N", "track_coverage",
+                "rms_velocity_scatter_mm_s"):
+        assert key in d
+    assert len(d["harmonics_mm_s"]) == 6 and d["rotation_frequency_Hz"] == pytest.approx(300.0)
