@@ -28,7 +28,7 @@ app = typer.Typer(
 )
 
 #: Options that take several space-separated values (``--temperature-K 100 300 600``).
-MULTI_VALUE_OPTIONS = ("--temperature-K", "--friction", "--initial-clearance-mm")
+MULTI_VALUE_OPTIONS = ("--temperature-K", "--friction", "--initial-clearance-mm", "--bounds")
 
 
 class UserError(Exception):
@@ -238,6 +238,88 @@ def _write_sweep(rows: list[dict], out: Path) -> None:
     fig.tight_layout()
     atomic_write(out / "sweep.png", lambda p: fig.savefig(p, dpi=110, format="png"))
     plt.close(fig)
+
+
+# ----------------------------------------------------------------------------- dataset
+@app.command()
+def dataset(
+    out: Path = typer.Option(..., "--out", help="Dataset file (*.parquet) or directory (→ DIR/dataset.parquet)."),
+    design: str = typer.Option("lhs", "--design", help="lhs | sobol | grid."),
+    runs: int = typer.Option(200, "--runs", help="Number of design points (grid: levels^d, see --levels)."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the design and of the ball sets."),
+    bounds: List[str] = typer.Option([], "--bounds", help="NAME=LOW:HIGH, repeatable; names: temperature_K, speed_rpm, "
+                                                          "initial_clearance_mm, friction, axial_load_N, radial_load_N."),
+    levels: int = typer.Option(5, "--levels", help="Grid levels per variable (--design grid)."),
+    block_size: int = typer.Option(512, "--block-size", help="LHS block size (kept when a campaign is extended)."),
+    duration_s: float = typer.Option(0.1, "--duration-s", help="Analysis window of each run (s)."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes (default: all cores)."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786."),
+    dask_local: Optional[int] = typer.Option(None, "--dask-local", help="Start a Dask LocalCluster with N workers."),
+    timeout_s: float = typer.Option(120.0, "--timeout-s", help="Per-run timeout (s)."),
+    config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+) -> None:
+    """Run a design of experiments through the high-fidelity model into a resumable Parquet dataset."""
+    from surrogate.campaign import command_line, run_campaign
+    from surrogate.design import make_design, parse_bounds
+
+    if runs < 1:
+        raise UserError(f"--runs = {runs} must be ≥ 1")
+    b = parse_bounds(bounds)
+    kw = {"block_size": block_size} if design == "lhs" else ({"levels": levels} if design == "grid" else {})
+    d = make_design(design, b, seed, **kw)
+    summary = run_campaign(out, d, runs, _params(config), workers=workers, seed=seed, duration_s=duration_s,
+                           timeout_s=timeout_s, scheduler=scheduler, dask_local=dask_local, command=command_line())
+    s = summary.to_dict()
+    if as_json:
+        _emit_json(s)
+        return
+    typer.echo(f"dataset {s['path']}: {s['done']} done, {s['failed']} failed, {s['skipped']} skipped (already there) "
+               f"of {s['total']}; {s['wall_s']} s wall, {s['runs_per_min']} runs/min")
+
+
+@app.command()
+def inspect(
+    path: Path = typer.Argument(..., help="A dataset (.parquet) or a model directory."),
+    as_json: bool = typer.Option(False, "--json", help="Print as JSON."),
+) -> None:
+    """Describe a dataset (rows, failures, coverage, metadata) or a model directory (model card)."""
+    if path.is_dir() and (path / "model_card.json").exists():
+        from surrogate.persist import read_model_card
+
+        card = read_model_card(path)
+        if as_json:
+            _emit_json(card)
+            return
+        _print_nested(card)
+        return
+    from surrogate.store import read_dataset, summarize
+
+    df, meta = read_dataset(path)
+    s = summarize(df, meta)
+    if as_json:
+        _emit_json(s)
+        return
+    typer.echo(f"dataset {path}: {s['rows']} rows, {s['ok']} ok, {s['failed']} failed")
+    for c, v in s["coverage"].items():
+        typer.echo(f"  {c:>22}: {v['min']:g} … {v['max']:g} ({v['unique']} distinct)")
+    if s["rms_velocity_mm_s"]:
+        r = s["rms_velocity_mm_s"]
+        typer.echo(f"  {'rms_velocity_mm_s':>22}: min {r['min']:.3g}, median {r['median']:.3g}, max {r['max']:.3g}")
+    for e, n in s["top_errors"].items():
+        typer.echo(f"  failed ×{n}: {e}")
+    m = s["metadata"]
+    typer.echo(f"  design {m.get('design')}, seed {m.get('seed')}, code {m.get('code_version')}, created {m.get('created')}")
+    typer.echo(f"  command: {m.get('command')}")
+
+
+def _print_nested(d: dict, indent: int = 0) -> None:
+    for k, v in d.items():
+        if isinstance(v, dict):
+            typer.echo(" " * indent + f"{k}:")
+            _print_nested(v, indent + 2)
+        else:
+            typer.echo(" " * indent + f"{k}: {v}")
 
 
 # ----------------------------------------------------------------------------- entry point

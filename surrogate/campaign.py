@@ -1,0 +1,265 @@
+"""Dataset campaigns: run a design through ``highfi.simulate`` in parallel (local worker
+processes, or Dask distributed), into a resumable Parquet dataset.
+
+A campaign writes its file atomically every few seconds (``flush_every_s``) and on exit,
+so killing it at any moment loses at most the runs in flight; rerunning the same command
+skips every run id already in the file. A run that fails is a row with ``status =
+"failed"`` and its error — never dropped, never fatal.
+"""
+from __future__ import annotations
+
+import datetime as dt
+import math
+import os
+import shlex
+import signal
+import sys
+import threading
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterable
+
+import numpy as np
+import pandas as pd
+
+from highfi.params import ModelParams, ParameterError
+from highfi.version import code_version
+
+from . import store
+from .design import _Design, design_from_spec
+
+
+@dataclass(frozen=True)
+class CampaignSummary:
+    path: Path
+    total: int
+    done: int
+    failed: int
+    skipped: int
+    wall_s: float
+
+    @property
+    def runs_per_min(self) -> float:
+        return 60.0 * (self.done + self.failed) / self.wall_s if self.wall_s > 0 else float("nan")
+
+    def to_dict(self) -> dict:
+        return {"path": str(self.path), "total": self.total, "done": self.done, "failed": self.failed,
+                "skipped": self.skipped, "wall_s": round(self.wall_s, 2), "runs_per_min": round(self.runs_per_min, 1)}
+
+
+class RunTimeout(Exception):
+    pass
+
+
+def execute_run(params: ModelParams, inputs: dict, timeout_s: float | None = None, dt_s: float | None = None) -> dict:
+    """One campaign run: inputs → a row (inputs, metrics, status, error, wall time).
+
+    Any exception, a non-finite metric or the per-run timeout gives ``status = "failed"``
+    with the message. The timeout uses SIGALRM where the run owns the main thread (local
+    worker processes); in threaded Dask workers it is not enforced.
+    """
+    from highfi.simulation import DEFAULT_DT_S, simulate
+
+    row = dict(inputs)
+    p = params
+    if inputs["axial_load_N"] != params.loads.axial_load_N or inputs["radial_load_N"] != params.loads.radial_load_N:
+        p = params.replace(**{"loads.axial_load_N": inputs["axial_load_N"], "loads.radial_load_N": inputs["radial_load_N"]})
+    use_alarm = bool(timeout_s) and threading.current_thread() is threading.main_thread() and hasattr(signal, "setitimer")
+    t0 = time.perf_counter()
+    old = None
+    try:
+        if use_alarm:
+            def _alarm(signum, frame):
+                raise RunTimeout(f"run exceeded the per-run timeout of {timeout_s:g} s")
+            old = signal.signal(signal.SIGALRM, _alarm)
+            signal.setitimer(signal.ITIMER_REAL, float(timeout_s))
+        res = simulate(p, temperature_K=inputs["temperature_K"], speed_rpm=inputs["speed_rpm"],
+                       initial_clearance_mm=inputs["initial_clearance_mm"], friction=inputs["friction"],
+                       duration_s=inputs["duration_s"], seed=int(inputs["seed"]), dt_s=dt_s or DEFAULT_DT_S)
+        metrics = res.metrics.to_flat_dict()
+        bad = [k for k, v in metrics.items() if not math.isfinite(v)]
+        if bad:
+            raise FloatingPointError(f"non-finite metrics: {', '.join(bad)}")
+        row.update(metrics)
+        row.update(status=store.STATUS_OK, error="", dt_s=res.dt_s)
+    except Exception as exc:  # recorded, never fatal
+        row.update(status=store.STATUS_FAILED, error=f"{type(exc).__name__}: {exc}"[:500], dt_s=float("nan"))
+    finally:
+        if use_alarm:
+            signal.setitimer(signal.ITIMER_REAL, 0.0)
+            signal.signal(signal.SIGALRM, old)
+    row["wall_s"] = time.perf_counter() - t0
+    return row
+
+
+def design_rows(design: _Design, n_runs: int, params: ModelParams, seed: int, duration_s: float) -> pd.DataFrame:
+    """The design's first ``n_runs`` points with every input column filled (fixed inputs
+    from ``params``) and their run ids."""
+    pts = design(n_runs)
+    n = len(pts)
+    rows = pd.DataFrame({
+        "temperature_K": np.full(n, np.nan), "speed_rpm": np.full(n, np.nan),
+        "initial_clearance_mm": np.full(n, params.thermal.initial_clearance_m * 1e3),
+        "friction": np.full(n, params.loads.friction), "axial_load_N": np.full(n, params.loads.axial_load_N),
+        "radial_load_N": np.full(n, params.loads.radial_load_N), "seed": np.full(n, float(seed)),
+        "duration_s": np.full(n, float(duration_s)),
+    })
+    for c in pts.columns:
+        rows[c] = pts[c].to_numpy(dtype=float)
+    missing = [c for c in ("temperature_K", "speed_rpm") if rows[c].isna().any()]
+    if missing:
+        raise ParameterError(f"the design must vary or fix {', '.join(missing)}")
+    pdict = params.to_dict()
+    cv = code_version()
+    rows["run_id"] = [store.run_id(r, pdict, cv) for r in rows[store.INPUT_COLUMNS].to_dict("records")]
+    rows["design_index"] = np.arange(n, dtype=np.int64)
+    return rows
+
+
+def _check_compatible(meta: dict, design: _Design, params: ModelParams, path: Path) -> None:
+    if meta.get("params") != params.to_dict():
+        raise store.DatasetError(f"{path} was made with other model parameters; resume with the same --config "
+                                 "or write to another --out")
+    if meta.get("design") != design.spec():
+        raise store.DatasetError(f"{path} was made with another design ({meta.get('design')}); resume with the same "
+                                 "--design/--seed/--bounds or write to another --out")
+
+
+class _Backend:
+    """Submit runs and yield (index, row) as they finish."""
+
+    def __init__(self, workers: int, scheduler: str | None, dask_local: int | None):
+        self.workers, self.scheduler, self.dask_local = workers, scheduler, dask_local
+        self.client = self.cluster = None
+
+    def __enter__(self):
+        if self.scheduler or self.dask_local:
+            try:
+                from distributed import Client, LocalCluster
+            except ImportError:
+                raise ParameterError("the Dask backend needs `pip install fitadvisor[dask]`") from None
+            if self.scheduler:
+                self.client = Client(self.scheduler, timeout="10s")
+            else:
+                self.cluster = LocalCluster(n_workers=int(self.dask_local), threads_per_worker=1, processes=True,
+                                            dashboard_address=None)
+                self.client = Client(self.cluster)
+        return self
+
+    def __exit__(self, *exc):
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+    def run(self, fn: Callable, tasks: list[tuple[int, dict]], *args) -> Iterable[tuple[int, dict]]:
+        if self.client is not None:
+            from distributed import as_completed as dask_completed
+
+            futs = {self.client.submit(fn, *args[:1], inp, *args[1:], pure=False): i for i, inp in tasks}
+            for fut in dask_completed(futs):
+                yield futs[fut], fut.result()
+        elif self.workers <= 1:
+            for i, inp in tasks:
+                yield i, fn(args[0], inp, *args[1:])
+        else:
+            with ProcessPoolExecutor(max_workers=self.workers) as pool:
+                futs = {pool.submit(fn, args[0], inp, *args[1:]): i for i, inp in tasks}
+                try:
+                    for fut in as_completed(futs):
+                        yield futs[fut], fut.result()
+                except BaseException:
+                    for f in futs:
+                        f.cancel()
+                    raise
+
+
+def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelParams | None = None, *,
+                 workers: int | None = None, seed: int = 0, duration_s: float = 0.1,
+                 timeout_s: float | None = 120.0, dt_s: float | None = None, scheduler: str | None = None,
+                 dask_local: int | None = None, flush_every_s: float = 5.0, progress: bool = True,
+                 command: str | None = None) -> CampaignSummary:
+    """Run (or resume, or extend) a campaign into the Parquet file at ``out``.
+
+    ``seed`` is the ball-set seed of every run (the design has its own seed). Existing
+    rows with the same run id are skipped; the design and parameters must match the file's.
+    """
+    from tqdm import tqdm
+
+    params = params or ModelParams()
+    path = store.resolve_path(out)
+    workers = (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1) \
+        if workers is None else int(workers)
+    if workers < 1:
+        raise ParameterError(f"workers = {workers} must be ≥ 1")
+    rows = design_rows(design, n_runs, params, seed, duration_s)
+    now = dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")
+    if path.exists():
+        existing, meta = store.read_dataset(path)
+        _check_compatible(meta, design, params, path)
+        meta["n_runs"] = max(int(meta.get("n_runs", 0)), int(n_runs))
+        meta.setdefault("history", []).append({"time": now, "command": command, "n_runs": int(n_runs)})
+    else:
+        existing = store.empty_frame()
+        meta = {"params": params.to_dict(), "design": design.spec(), "n_runs": int(n_runs), "seed": int(seed),
+                "duration_s": float(duration_s), "code_version": code_version(), "created": now,
+                "command": command or "surrogate.campaign.run_campaign(...)", "history": []}
+    meta["code_version_last"] = code_version()
+    done_ids = set(existing["run_id"])
+    todo = rows[~rows["run_id"].isin(done_ids)]
+    skipped = len(rows) - len(todo)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    store.write_dataset(path, existing, meta)  # claim the path early: a foreign file fails before any work
+
+    t0 = time.perf_counter()
+    buffer: list[dict] = []
+    n_ok = n_fail = 0
+    frame = existing
+    last_flush = time.monotonic()
+
+    def flush() -> None:
+        nonlocal frame, buffer, last_flush
+        if buffer:
+            new = pd.DataFrame(buffer)
+            frame = pd.concat([frame, new], ignore_index=True) if len(frame) else new
+            frame = frame.drop_duplicates("run_id", keep="first")
+            buffer = []
+        store.write_dataset(path, frame, meta)
+        last_flush = time.monotonic()
+
+    tasks = [(int(r.design_index), {**{c: float(r[c]) for c in store.INPUT_COLUMNS}})
+             for _, r in todo.iterrows()]
+    ids = dict(zip(todo["design_index"].astype(int), todo["run_id"]))
+    bar = tqdm(total=len(rows), initial=skipped, desc="campaign", unit="run", disable=not progress,
+               dynamic_ncols=True, file=sys.stderr)
+    try:
+        with _Backend(workers, scheduler, dask_local) as backend:
+            for idx, row in backend.run(execute_run, tasks, params, timeout_s, dt_s):
+                row.update(run_id=ids[idx], design_index=idx)
+                buffer.append(row)
+                if row["status"] == store.STATUS_OK:
+                    n_ok += 1
+                else:
+                    n_fail += 1
+                bar.update()
+                bar.set_postfix(failed=n_fail, refresh=False)
+                if time.monotonic() - last_flush > flush_every_s:
+                    flush()
+    finally:
+        bar.close()
+        flush()
+    summary = CampaignSummary(path, len(rows), n_ok, n_fail, skipped, time.perf_counter() - t0)
+    return summary
+
+
+def command_line() -> str:
+    """The command that is running, for the dataset's metadata."""
+    return " ".join(shlex.quote(a) for a in ["fitadvisor", *sys.argv[1:]]) if sys.argv else ""
+
+
+def resume_design(path: str | Path) -> tuple[_Design, dict]:
+    """Design and metadata of an existing dataset (to extend it without restating them)."""
+    _, meta = store.read_dataset(path)
+    return design_from_spec(meta["design"]), meta

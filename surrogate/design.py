@@ -1,0 +1,174 @@
+"""Designs of experiments over temperature × speed × initial clearance (and optionally
+friction and loads): small seeded callables, ``LatinHypercube(bounds, seed)(n)``.
+
+Every design is reproducible from (kind, bounds, seed, block size) — the ``spec`` a
+dataset stores — and extendable: asking the same design for more points returns the old
+points first, unchanged.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+import warnings
+from dataclasses import dataclass, field
+from typing import Mapping
+
+import numpy as np
+import pandas as pd
+from scipy.stats import qmc
+
+from highfi.params import ParameterError
+
+#: Variables a design may vary, with their hard limits (what the high-fi model accepts).
+VARIABLE_LIMITS = {
+    "temperature_K": (20.0, 1000.0),
+    "speed_rpm": (100.0, 100_000.0),
+    "initial_clearance_mm": (-1.0, 2.0),
+    "friction": (0.0, 1.0),
+    "axial_load_N": (1.0, 1e5),
+    "radial_load_N": (0.0, 1e5),
+}
+#: Default bounds: the article's temperatures, the studied speeds, and initial clearances
+#: from a small interference to a loose fit.
+DEFAULT_BOUNDS = {
+    "temperature_K": (100.0, 600.0),
+    "speed_rpm": (9000.0, 40000.0),
+    "initial_clearance_mm": (-0.02, 0.05),
+}
+
+
+def validate_bounds(bounds: Mapping[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
+    """Check variable names and that low < high inside each variable's limits."""
+    out = {}
+    if not bounds:
+        raise ParameterError("a design needs at least one variable")
+    for name, lohi in bounds.items():
+        if name not in VARIABLE_LIMITS:
+            raise ParameterError(f"unknown design variable {name!r}; allowed: {', '.join(VARIABLE_LIMITS)}")
+        try:
+            lo, hi = (float(x) for x in lohi)
+        except (TypeError, ValueError):
+            raise ParameterError(f"bounds of {name} must be two numbers (low, high)") from None
+        vlo, vhi = VARIABLE_LIMITS[name]
+        if not (math.isfinite(lo) and math.isfinite(hi)) or not (vlo <= lo < hi <= vhi):
+            raise ParameterError(f"bounds of {name} = ({lo:g}, {hi:g}) must satisfy {vlo:g} ≤ low < high ≤ {vhi:g}")
+        out[name] = (lo, hi)
+    return out
+
+
+def parse_bounds(items: list[str]) -> dict[str, tuple[float, float]]:
+    """``["temperature_K=100:600", "speed_rpm=9000:40000"]`` → bounds dict (defaults for the rest)."""
+    bounds = dict(DEFAULT_BOUNDS)
+    for item in items:
+        try:
+            name, rng = item.split("=", 1)
+            lo, hi = rng.split(":")
+            bounds[name.strip()] = (float(lo), float(hi))
+        except ValueError:
+            raise ParameterError(f"cannot read bounds {item!r}: use NAME=LOW:HIGH, e.g. temperature_K=100:600") from None
+    return validate_bounds(bounds)
+
+
+@dataclass(frozen=True)
+class _Design:
+    bounds: Mapping[str, tuple[float, float]]
+    seed: int = 0
+    kind: str = field(default="", init=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "bounds", validate_bounds(self.bounds))
+
+    @property
+    def names(self) -> list[str]:
+        return list(self.bounds)
+
+    def _scale(self, unit: np.ndarray) -> pd.DataFrame:
+        lo = np.array([b[0] for b in self.bounds.values()])
+        hi = np.array([b[1] for b in self.bounds.values()])
+        return pd.DataFrame(lo + unit * (hi - lo), columns=self.names)
+
+    def spec(self) -> dict:
+        """JSON-ready description that :func:`design_from_spec` turns back into this design."""
+        return {"kind": self.kind, "bounds": {k: list(v) for k, v in self.bounds.items()}, "seed": self.seed}
+
+
+@dataclass(frozen=True)
+class Sobol(_Design):
+    """Scrambled Sobol sequence (scipy.stats.qmc): the first n points of one sequence, so a
+    design extends by drawing further along it."""
+
+    kind: str = field(default="sobol", init=False)
+
+    def unit(self, n: int) -> np.ndarray:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # balance warning for n not a power of 2
+            return qmc.Sobol(len(self.bounds), scramble=True, seed=self.seed).random(n)
+
+    def __call__(self, n: int) -> pd.DataFrame:
+        return self._scale(self.unit(_check_n(n)))
+
+
+@dataclass(frozen=True)
+class LatinHypercube(_Design):
+    """Latin hypercube in blocks: block k is an optimised LHS of ``block_size`` points from
+    seed (seed, k); n points are the first n of the concatenated blocks. A campaign stores
+    its block size, so extending it keeps every old point."""
+
+    block_size: int = 512
+    kind: str = field(default="lhs", init=False)
+
+    def unit(self, n: int) -> np.ndarray:
+        blocks = []
+        for k in range(math.ceil(n / self.block_size)):
+            rng = np.random.default_rng([self.seed, k])
+            blocks.append(qmc.LatinHypercube(len(self.bounds), optimization="random-cd", seed=rng).random(self.block_size))
+        return np.concatenate(blocks)[:n] if blocks else np.empty((0, len(self.bounds)))
+
+    def __call__(self, n: int) -> pd.DataFrame:
+        return self._scale(self.unit(_check_n(n)))
+
+    def spec(self) -> dict:
+        return {**super().spec(), "block_size": self.block_size}
+
+
+@dataclass(frozen=True)
+class FullGrid(_Design):
+    """Full factorial with ``levels`` evenly spaced values per variable (n is ignored
+    beyond truncation: the grid has levels^d points and cannot be extended)."""
+
+    levels: int = 5
+    kind: str = field(default="grid", init=False)
+
+    def unit(self, n: int | None = None) -> np.ndarray:
+        axes = [np.linspace(0.0, 1.0, self.levels)] * len(self.bounds)
+        pts = np.array(list(itertools.product(*axes)))
+        return pts if n is None else pts[:n]
+
+    def __call__(self, n: int | None = None) -> pd.DataFrame:
+        return self._scale(self.unit(n))
+
+    def spec(self) -> dict:
+        return {**super().spec(), "levels": self.levels}
+
+
+def _check_n(n) -> int:
+    if int(n) != n or n < 1:
+        raise ParameterError(f"number of runs must be a positive integer, got {n!r}")
+    return int(n)
+
+
+def make_design(kind: str, bounds=None, seed: int = 0, **kw) -> _Design:
+    """``kind`` in {"lhs", "sobol", "grid"}."""
+    bounds = DEFAULT_BOUNDS if bounds is None else bounds
+    if kind == "lhs":
+        return LatinHypercube(bounds, seed, **kw)
+    if kind == "sobol":
+        return Sobol(bounds, seed)
+    if kind == "grid":
+        return FullGrid(bounds, seed, **kw)
+    raise ParameterError(f"unknown design {kind!r}; allowed: lhs, sobol, grid")
+
+
+def design_from_spec(spec: Mapping) -> _Design:
+    kw = {k: v for k, v in spec.items() if k in ("block_size", "levels")}
+    return make_design(spec["kind"], {k: tuple(v) for k, v in spec["bounds"].items()}, spec.get("seed", 0), **kw)

@@ -1,0 +1,137 @@
+"""Parquet storage of campaign datasets: schema, metadata, run ids, atomic writes.
+
+A dataset is one Parquet file. Its rows are runs: the input columns (units in the names),
+every high-fidelity metric (flat columns, :meth:`highfi.Metrics.to_flat_dict`), the run's
+status and error, wall time and time step, the design index and a run id. The dataset's
+metadata (JSON under the schema-metadata key ``fitadvisor.dataset``) records the model
+parameters, the design, seed, code version, creation time and the command that made it.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import pandas as pd
+
+from highfi.io import atomic_write
+from highfi.params import ParameterError
+
+SCHEMA_VERSION = 1
+META_KEY = b"fitadvisor.dataset"
+DATASET_KIND = "fitadvisor.dataset"
+
+INPUT_COLUMNS = ["temperature_K", "speed_rpm", "initial_clearance_mm", "friction", "axial_load_N",
+                 "radial_load_N", "seed", "duration_s"]
+_H = [f"harmonic_{k}x_mm_s" for k in range(1, 7)]
+METRIC_COLUMNS = (["rms_velocity_mm_s", "peak_velocity_mm_s"] + _H
+                  + [f"harmonic_y_{k}x_mm_s" for k in range(1, 7)] + [f"harmonic_z_{k}x_mm_s" for k in range(1, 7)]
+                  + ["rotation_frequency_Hz", "clearance_mm", "contact_fraction", "impacts_per_s",
+                     "max_impact_speed_mm_s", "max_pedestal_force_N", "max_ball_force_N", "track_coverage",
+                     "rms_velocity_scatter_mm_s"])
+RUN_COLUMNS = ["run_id", "design_index", "status", "error", "wall_s", "dt_s"]
+ALL_COLUMNS = RUN_COLUMNS + INPUT_COLUMNS + METRIC_COLUMNS
+STATUS_OK = "ok"
+STATUS_FAILED = "failed"
+
+
+class DatasetError(ParameterError):
+    """A dataset file is missing, corrupt, foreign or incompatible."""
+
+
+def run_id(inputs: dict, params_dict: dict, code_version: str) -> str:
+    """SHA-256 (16 hex digits) of the run's inputs, the model parameters and the code version."""
+    blob = json.dumps({"inputs": {k: inputs[k] for k in INPUT_COLUMNS}, "params": params_dict,
+                       "code": code_version}, sort_keys=True, default=float)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def resolve_path(out: str | Path) -> Path:
+    """``--out`` may be a file (``*.parquet``) or a directory (→ ``DIR/dataset.parquet``)."""
+    p = Path(out)
+    if p.suffix == ".parquet":
+        return p
+    if p.exists() and not p.is_dir():
+        raise DatasetError(f"{p} exists and is not a directory or a .parquet file")
+    return p / "dataset.parquet"
+
+
+def empty_frame() -> pd.DataFrame:
+    df = pd.DataFrame({c: pd.Series(dtype="float64") for c in ALL_COLUMNS})
+    for c in ("run_id", "status", "error"):
+        df[c] = df[c].astype("object")
+    df["design_index"] = df["design_index"].astype("int64")
+    return df
+
+
+def read_dataset(path: str | Path) -> tuple[pd.DataFrame, dict]:
+    """Read a dataset and its metadata, refusing corrupt or foreign files with a clear error."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    p = Path(path)
+    if p.is_dir():
+        p = p / "dataset.parquet"
+    if not p.is_file():
+        raise DatasetError(f"dataset not found: {p}")
+    try:
+        table = pq.read_table(p)
+    except (pa.ArrowException, OSError) as exc:
+        raise DatasetError(f"{p} is not a readable Parquet file ({exc}); it was left untouched") from None
+    raw = (table.schema.metadata or {}).get(META_KEY)
+    if raw is None:
+        raise DatasetError(f"{p} is a Parquet file but not a fitadvisor dataset (no {META_KEY.decode()} metadata); "
+                           "it was left untouched — choose another path")
+    try:
+        meta = json.loads(raw)
+    except json.JSONDecodeError:
+        raise DatasetError(f"{p}: dataset metadata is corrupt; the file was left untouched") from None
+    if meta.get("kind") != DATASET_KIND or meta.get("schema_version") != SCHEMA_VERSION:
+        raise DatasetError(f"{p}: dataset schema {meta.get('kind')!r} v{meta.get('schema_version')} is not "
+                           f"{DATASET_KIND} v{SCHEMA_VERSION}")
+    df = table.to_pandas()
+    missing = set(ALL_COLUMNS) - set(df.columns)
+    if missing:
+        raise DatasetError(f"{p}: dataset lacks columns {', '.join(sorted(missing))}")
+    return df, meta
+
+
+def write_dataset(path: str | Path, df: pd.DataFrame, meta: dict) -> Path:
+    """Write rows + metadata atomically (temp file in the same folder, then rename)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    frame = df.reindex(columns=ALL_COLUMNS)
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    meta = {**meta, "kind": DATASET_KIND, "schema_version": SCHEMA_VERSION}
+    table = table.replace_schema_metadata({**(table.schema.metadata or {}),
+                                           META_KEY: json.dumps(meta, default=float).encode()})
+    return atomic_write(path, lambda tmp: pq.write_table(table, tmp))
+
+
+def successful(df: pd.DataFrame) -> pd.DataFrame:
+    """Rows whose run finished with finite metrics."""
+    ok = df[df["status"] == STATUS_OK]
+    return ok[ok["rms_velocity_mm_s"].notna()]
+
+
+def summarize(df: pd.DataFrame, meta: dict) -> dict:
+    """Row counts, failures, coverage of each input and the metadata (for ``inspect``)."""
+    ok = successful(df)
+    cover = {}
+    for c in INPUT_COLUMNS:
+        if c in df and len(ok):
+            cover[c] = {"min": float(ok[c].min()), "max": float(ok[c].max()), "unique": int(ok[c].nunique())}
+    errors = df.loc[df["status"] != STATUS_OK, "error"].value_counts().head(5).to_dict()
+    return {"rows": int(len(df)), "ok": int(len(ok)), "failed": int((df["status"] == STATUS_FAILED).sum()),
+            "coverage": cover, "top_errors": errors,
+            "rms_velocity_mm_s": ({"min": float(ok.rms_velocity_mm_s.min()), "median": float(ok.rms_velocity_mm_s.median()),
+                                   "max": float(ok.rms_velocity_mm_s.max())} if len(ok) else {}),
+            "metadata": meta}
+
+
+def dataset_hash(df: pd.DataFrame) -> str:
+    """SHA-256 (16 hex) of the sorted run ids and their RMS values: identifies training data."""
+    d = df.sort_values("run_id")
+    blob = "\n".join(f"{r}:{v!r}" for r, v in zip(d["run_id"], d["rms_velocity_mm_s"]))
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
