@@ -28,7 +28,8 @@ app = typer.Typer(
 )
 
 #: Options that take several space-separated values (``--temperature-K 100 300 600``).
-MULTI_VALUE_OPTIONS = ("--temperature-K", "--friction", "--initial-clearance-mm", "--bounds")
+MULTI_VALUE_OPTIONS = ("--temperature-K", "--friction", "--initial-clearance-mm", "--bounds", "--temperature-range-K",
+                       "--speed-range-rpm", "--required-speed-rpm")
 
 
 class UserError(Exception):
@@ -256,6 +257,7 @@ def dataset(
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786."),
     dask_local: Optional[int] = typer.Option(None, "--dask-local", help="Start a Dask LocalCluster with N workers."),
     timeout_s: float = typer.Option(120.0, "--timeout-s", help="Per-run timeout (s)."),
+    flush_every_s: float = typer.Option(5.0, "--flush-every-s", help="Write the file at least this often (s)."),
     config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
 ) -> None:
@@ -269,7 +271,8 @@ def dataset(
     kw = {"block_size": block_size} if design == "lhs" else ({"levels": levels} if design == "grid" else {})
     d = make_design(design, b, seed, **kw)
     summary = run_campaign(out, d, runs, _params(config), workers=workers, seed=seed, duration_s=duration_s,
-                           timeout_s=timeout_s, scheduler=scheduler, dask_local=dask_local, command=command_line())
+                           timeout_s=timeout_s, scheduler=scheduler, dask_local=dask_local, command=command_line(),
+                           flush_every_s=flush_every_s)
     s = summary.to_dict()
     if as_json:
         _emit_json(s)
@@ -320,6 +323,151 @@ def _print_nested(d: dict, indent: int = 0) -> None:
             _print_nested(v, indent + 2)
         else:
             typer.echo(" " * indent + f"{k}: {v}")
+
+
+# ----------------------------------------------------------------------------- surrogate
+@app.command()
+def train(
+    dataset: Path = typer.Option(..., "--dataset", help="Training dataset (.parquet)."),
+    out: Path = typer.Option(..., "--out", help="Model directory to write."),
+    kind: str = typer.Option("gp", "--kind", help="gp | nn | auto (auto: 3-fold CV picks)."),
+    targets: str = typer.Option("main", "--targets", help="main (RMS velocity only), all, or a comma list."),
+    holdout: Optional[Path] = typer.Option(None, "--holdout", help="Held-out dataset (another design) to score on."),
+    seed: int = typer.Option(0, "--seed", help="Random state of the fit."),
+    as_json: bool = typer.Option(False, "--json", help="Print the metrics as JSON."),
+) -> None:
+    """Train a surrogate of vibration amplitude on a campaign dataset."""
+    from surrogate.campaign import command_line
+    from surrogate.model import ALL_TARGETS, MAIN_TARGET
+    from surrogate.train import train as run_train
+
+    tg = [MAIN_TARGET] if targets == "main" else ALL_TARGETS if targets == "all" else [t.strip() for t in targets.split(",")]
+    metrics = run_train(dataset, out, kind, tg, holdout, seed, command=command_line(),
+                        progress=lambda t: typer.echo(f"fitted {t}", err=True))
+    if as_json:
+        _emit_json(metrics)
+        return
+    typer.echo(f"model written to {out}")
+    h = metrics.get("held_out")
+    if h:
+        rows = [{"model": "surrogate", **{k: h[k] for k in ("n", "r2_log", "rmse_log", "mae_mm_s", "coverage_95")}}]
+        b = metrics.get("baseline_default_gp_raw_inputs")
+        if b:
+            rows.append({"model": "baseline GP (raw)", **{k: b[k] for k in ("n", "r2_log", "rmse_log", "mae_mm_s", "coverage_95")}})
+        print_table(rows)
+        g = metrics["reference_gates"]
+        typer.echo("reference gates: " + ("PASS" if g["pass"] else "FAIL: " + "; ".join(g["failures"])))
+
+
+def _load_surrogate(model: Optional[Path]):
+    from surrogate.persist import load_model, load_reference
+
+    return load_reference() if model is None else load_model(model)
+
+
+@app.command()
+def query(
+    temperature_K: Optional[float] = typer.Option(None, "--temperature-K", help="Temperature (K)."),
+    speed_rpm: Optional[float] = typer.Option(None, "--speed-rpm", help="Speed (rpm)."),
+    initial_clearance_mm: Optional[float] = typer.Option(None, "--initial-clearance-mm", help="δ0 at T0 (mm)."),
+    input_file: Optional[Path] = typer.Option(None, "--input", help="Batch: CSV or Parquet with the three input columns."),
+    output_file: Optional[Path] = typer.Option(None, "--output", help="Batch: predictions file (.parquet or .csv)."),
+    model: Optional[Path] = typer.Option(None, "--model", help="Model directory (default: the shipped reference)."),
+    confidence: float = typer.Option(0.95, "--confidence", help="Interval confidence level."),
+    all_targets: bool = typer.Option(False, "--all-targets", help="Also peak velocity, harmonics, contact fraction."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object (or array for a batch)."),
+) -> None:
+    """What-if: predicted RMS vibration with its interval at one point or a batch."""
+    import warnings
+
+    import pandas as pd
+
+    sur = _load_surrogate(model)
+    if input_file is not None:
+        if not input_file.is_file():
+            raise UserError(f"input file not found: {input_file}")
+        try:
+            pts = pd.read_parquet(input_file) if input_file.suffix == ".parquet" else pd.read_csv(input_file)
+        except Exception as exc:
+            raise UserError(f"cannot read {input_file}: {exc}") from None
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            pred = sur.predict_frame(pts, confidence, all_targets=all_targets)
+        if output_file is not None:
+            from highfi.io import atomic_write
+
+            if output_file.suffix == ".parquet":
+                atomic_write(output_file, lambda p: pred.to_parquet(p, index=False))
+            else:
+                atomic_write(output_file, lambda p: pred.to_csv(p, index=False))
+            typer.echo(f"{len(pred)} predictions written to {output_file} "
+                       f"({int((~pred.in_domain).sum())} outside the training domain)", err=True)
+        if as_json:
+            _emit_json(pred.to_dict("records"))
+        elif output_file is None:
+            print_table(pred.to_dict("records"), ["temperature_K", "speed_rpm", "initial_clearance_mm", "vibration_mm_s",
+                                                  "lower_mm_s", "upper_mm_s", "in_domain"])
+        return
+    if None in (temperature_K, speed_rpm, initial_clearance_mm):
+        raise UserError("give --temperature-K, --speed-rpm and --initial-clearance-mm (or --input FILE)")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        d = sur.predict(temperature_K, speed_rpm, initial_clearance_mm, confidence, all_targets=all_targets)
+    if as_json:
+        _emit_json(d)
+        return
+    flag = "" if d["in_domain"] else "   (outside the training domain: extrapolation)"
+    typer.echo(f"{d['vibration_mm_s']:.3g} mm/s RMS outer-ring velocity "
+               f"({confidence:.0%} interval {d['lower_mm_s']:.3g}–{d['upper_mm_s']:.3g} mm/s){flag}")
+
+
+# ----------------------------------------------------------------------------- advisor
+@app.command()
+def advise(
+    temperature_range_K: Optional[List[float]] = typer.Option(None, "--temperature-range-K",
+                                                              help="T_min T_max of the operating range (K); default 100 300."),
+    speed_range_rpm: Optional[List[float]] = typer.Option(None, "--speed-range-rpm",
+                                                          help="Speeds the window may use (rpm); default 9000 40000."),
+    required_speed_rpm: Optional[List[float]] = typer.Option(None, "--required-speed-rpm",
+                                                             help="A B: the window must cover this range; maximise the margin."),
+    vibration_limit_mm_s: Optional[float] = typer.Option(None, "--vibration-limit-mm-s",
+                                                         help="RMS velocity limit (mm/s); default from ISO 10816-3."),
+    machine_class: str = typer.Option("group1-flexible", "--machine-class",
+                                      help="ISO 10816-3 class for the default limit: group1/2-rigid/flexible."),
+    confidence: float = typer.Option(0.95, "--confidence", help="Confidence of the vibration upper bound."),
+    margin_pct: Optional[float] = typer.Option(None, "--margin-pct", help="Fixed separation margin (%) instead of API 684."),
+    model: Optional[Path] = typer.Option(None, "--model", help="Model directory (default: the shipped reference)."),
+    report: Optional[Path] = typer.Option(None, "--report", help="HTML report path (default: fitadvisor-report.html)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the advice as one JSON object."),
+    verify: bool = typer.Option(False, "--verify", help="Rerun the high-fidelity model at the window edges."),
+) -> None:
+    """Recommend the initial fit clearance and the operating speed window (writes an HTML report)."""
+    from advisor.advise import AdviceRequest, advise as run_advise, public
+    from advisor.report import write_report
+
+    def pair(name, v, default):
+        if v is None or len(v) == 0:
+            return default
+        if len(v) != 2:
+            raise UserError(f"{name} takes two values (low high), got {len(v)}")
+        return (float(v[0]), float(v[1]))
+
+    req = AdviceRequest(temperature_range_K=pair("--temperature-range-K", temperature_range_K, (100.0, 300.0)),
+                        speed_range_rpm=pair("--speed-range-rpm", speed_range_rpm, (9000.0, 40000.0)),
+                        required_speed_rpm=pair("--required-speed-rpm", required_speed_rpm, None),
+                        vibration_limit_mm_s=vibration_limit_mm_s, machine_class=machine_class, confidence=confidence,
+                        margin_pct=margin_pct)
+    sur = _load_surrogate(model)
+    out = run_advise(req, sur, verify=verify)
+    path = report or Path("fitadvisor-report.html")
+    write_report(out, sur, path)
+    res = public(out)
+    res["report"] = str(path)
+    if as_json:
+        _emit_json(res)
+        return
+    typer.echo(res["recommendation"])
+    typer.echo(f"report: {path}")
 
 
 # ----------------------------------------------------------------------------- entry point

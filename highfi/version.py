@@ -15,12 +15,19 @@ def package_version() -> str:
         return "0.0.0+unknown"
 
 
+#: The modules whose code decides a run's numbers (not I/O, plotting or the CLI).
+PHYSICS_MODULES = ("params.py", "thermal.py", "geometry.py", "_kernels.py", "reference.py", "model.py",
+                   "simulation.py", "metrics.py")
+
+
 @lru_cache(maxsize=1)
 def model_code_hash() -> str:
-    """SHA-256 (first 12 hex digits) of the high-fidelity model's source files: changes
-    whenever the physics code changes, so cached runs and dataset rows can be invalidated."""
+    """SHA-256 (first 12 hex digits) of the high-fidelity model's physics modules: changes
+    whenever the code that decides a run's numbers changes, so cached runs and dataset rows
+    are invalidated (run ids include it)."""
     h = hashlib.sha256()
-    for path in sorted(Path(__file__).parent.glob("*.py")):
+    for name in PHYSICS_MODULES:
+        path = Path(__file__).parent / name
         h.update(path.name.encode())
         h.update(path.read_bytes())
     return h.hexdigest()[:12]

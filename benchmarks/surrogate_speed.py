@@ -1,0 +1,62 @@
+"""Speed of the reference surrogate: model load, one what-if query, a 1e5-point batch,
+and the default advice — each against its target (issues #6 and #7), with the
+high-fidelity run it replaces for comparison.
+
+    python benchmarks/surrogate_speed.py
+"""
+from __future__ import annotations
+
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+
+TARGETS = {"load_s": 0.5, "single_query_s": 1e-3, "batch_1e5_s": 0.2, "default_advice_s": 2.0}
+
+
+def main() -> int:
+    code = "import time; t=time.perf_counter(); from surrogate import load_reference; load_reference(); print(time.perf_counter()-t)"
+    loads = [float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)
+             for _ in range(3)]
+    from surrogate import load_reference
+    from advisor.advise import AdviceRequest, advise
+    from highfi.simulation import simulate
+
+    m = load_reference()
+    m.predict(450, 27000, 0.005)
+    t = []
+    for _ in range(200):
+        t0 = time.perf_counter()
+        m.predict(450.0, 27000.0, 0.005)
+        t.append(time.perf_counter() - t0)
+    single = statistics.median(t)
+    rng = np.random.default_rng(0)
+    q = pd.DataFrame({"temperature_K": rng.uniform(100, 600, 100_000), "speed_rpm": rng.uniform(9000, 40000, 100_000),
+                      "initial_clearance_mm": rng.uniform(-0.02, 0.05, 100_000)})
+    t0 = time.perf_counter()
+    m.predict_frame(q, warn=False)
+    batch = time.perf_counter() - t0
+    advise(AdviceRequest(), m)
+    t0 = time.perf_counter()
+    advise(AdviceRequest(), m)
+    adv = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    simulate(temperature_K=450, speed_rpm=27000, initial_clearance_mm=0.005)
+    hf = time.perf_counter() - t0
+    rows = {"load_s": statistics.median(loads), "single_query_s": single, "batch_1e5_s": batch, "default_advice_s": adv}
+    print(f"reference surrogate: {m.kind}, {m.n_train_} training runs")
+    print(f"{'measure':<20}{'value':>12}{'target':>10}{'':>6}")
+    ok = True
+    for k, v in rows.items():
+        good = v <= TARGETS[k]
+        ok &= good
+        print(f"{k:<20}{v:>12.4g}{TARGETS[k]:>10.4g}{'PASS' if good else 'FAIL':>6}")
+    print(f"one high-fidelity run at the same point: {hf:.3f} s → a query is {hf / single:.0f}× faster")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,255 @@
+"""The vibration surrogate: physics features → one regressor per target (GP or torch
+ensemble) in a transformed space, with 95 % intervals for a fresh high-fidelity run and a
+domain check. ``fit_surrogate(dataset, kind)`` is the entry point.
+"""
+from __future__ import annotations
+
+import math
+import time
+from functools import lru_cache
+import warnings
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import pandas as pd
+from scipy.stats import norm
+
+from highfi.params import ModelParams, ParameterError
+
+from . import store
+from .features import FEATURES, INPUTS, check_point, physics_features, validate_inputs
+
+MAIN_TARGET = "rms_velocity_mm_s"
+ALL_TARGETS = [MAIN_TARGET, "peak_velocity_mm_s"] + [f"harmonic_{k}x_mm_s" for k in range(1, 7)] + ["contact_fraction"]
+#: Velocities are learned as log(x + floor) (mm/s); fractions as logit of the clipped value.
+VELOCITY_FLOOR_MM_S = 0.01
+FRACTION_CLIP = 1e-3
+#: A query is in the domain if inside the training bounds and its nearest training point
+#: (scaled inputs) is closer than DOMAIN_DISTANCE_FACTOR × the 95th percentile of the
+#: training points' own nearest-neighbour distances.
+DOMAIN_DISTANCE_FACTOR = 2.0
+
+
+def to_latent(target: str, y):
+    y = np.asarray(y, float)
+    if target == "contact_fraction":
+        c = np.clip(y, FRACTION_CLIP, 1 - FRACTION_CLIP)
+        return np.log(c / (1 - c))
+    return np.log(y + VELOCITY_FLOOR_MM_S)
+
+
+def from_latent(target: str, z):
+    z = np.asarray(z, float)
+    if target == "contact_fraction":
+        return 1.0 / (1.0 + np.exp(-z))
+    return np.exp(z) - VELOCITY_FLOOR_MM_S
+
+
+@lru_cache(maxsize=32)
+def _z(confidence: float) -> float:
+    return float(norm.ppf(0.5 + confidence / 2))
+
+
+def make_estimator(kind: str, random_state: int = 0, **kw):
+    if kind == "gp":
+        from .gp import GPRegressor
+
+        return GPRegressor(random_state=random_state, **kw)
+    if kind == "nn":
+        from .ensemble import MLPEnsemble
+
+        return MLPEnsemble(random_state=random_state, **kw)
+    raise ParameterError(f"unknown surrogate kind {kind!r}; allowed: gp, nn, auto")
+
+
+@dataclass
+class Domain:
+    lower: np.ndarray
+    upper: np.ndarray
+    x_train_scaled: np.ndarray
+    max_distance: float
+
+    @classmethod
+    def from_inputs(cls, X: np.ndarray, bounds: dict | None = None) -> "Domain":
+        """Bounds: the design's box where given (the campaign sampled it), else the data's
+        min/max; always widened to contain every training point."""
+        from sklearn.neighbors import NearestNeighbors
+
+        lo, hi = X.min(0), X.max(0)
+        if bounds:
+            for i, name in enumerate(INPUTS):
+                if name in bounds:
+                    lo[i] = min(lo[i], float(bounds[name][0]))
+                    hi[i] = max(hi[i], float(bounds[name][1]))
+        Xs = (X - lo) / np.where(hi > lo, hi - lo, 1.0)
+        d, _ = NearestNeighbors(n_neighbors=2).fit(Xs).kneighbors(Xs)
+        return cls(lo, hi, Xs, float(DOMAIN_DISTANCE_FACTOR * np.percentile(d[:, 1], 95)))
+
+    def check(self, X: np.ndarray) -> np.ndarray:
+        from scipy.spatial import cKDTree
+
+        span = np.where(self.upper > self.lower, self.upper - self.lower, 1.0)
+        inside = np.all((X >= self.lower - 1e-9 * span) & (X <= self.upper + 1e-9 * span), axis=1)
+        Xs = (X - self.lower) / span
+        if not hasattr(self, "_tree"):
+            self._tree = cKDTree(self.x_train_scaled)
+        d, _ = self._tree.query(Xs, k=1)
+        return inside & (d <= self.max_distance)
+
+
+class VibrationSurrogate:
+    """Surrogate of the high-fidelity metrics over (temperature_K, speed_rpm, initial_clearance_mm)."""
+
+    def __init__(self, kind: str = "gp", targets: Sequence[str] = (MAIN_TARGET,), params: ModelParams | None = None,
+                 random_state: int = 0, estimator_params: dict | None = None):
+        self.kind = kind
+        self.targets = list(targets)
+        self.params = params or ModelParams()
+        self.random_state = random_state
+        self.estimator_params = dict(estimator_params or {})
+        unknown = set(self.targets) - set(ALL_TARGETS)
+        if unknown or MAIN_TARGET not in self.targets:
+            raise ParameterError(f"targets must include {MAIN_TARGET} and come from {', '.join(ALL_TARGETS)}")
+
+    def features(self, inputs: pd.DataFrame) -> np.ndarray:
+        return physics_features(inputs, self.params)
+
+    def fit(self, data: pd.DataFrame, progress=None, design_bounds: dict | None = None) -> "VibrationSurrogate":
+        """Fit on dataset rows (successful runs only are used). ``design_bounds`` (the
+        campaign design's box, from the dataset metadata) sets the domain's bounds."""
+        ok = store.successful(data)
+        if len(ok) < 10:
+            raise ParameterError(f"need at least 10 successful runs to fit a surrogate, got {len(ok)}")
+        inputs = validate_inputs(ok)
+        X = self.features(inputs)
+        self.estimators_ = {}
+        rms = ok[MAIN_TARGET].to_numpy(float)
+        scatter = ok["rms_velocity_scatter_mm_s"].to_numpy(float)
+        # the 0.1 s RMS averages SCATTER_SUBWINDOWS sub-windows: in log space its noise
+        # variance is about (scatter / rms)² / n_sub
+        from highfi.metrics import SCATTER_SUBWINDOWS
+
+        noise = (scatter / (rms + VELOCITY_FLOOR_MM_S)) ** 2 / SCATTER_SUBWINDOWS
+        t0 = time.perf_counter()
+        for k, target in enumerate(self.targets):
+            est = make_estimator(self.kind, self.random_state + k, **self.estimator_params)
+            y = to_latent(target, ok[target].to_numpy(float))
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # sklearn's ConvergenceWarning on bounds
+                est.fit(X, y, sample_noise_var=noise if target == MAIN_TARGET else None)
+            self.estimators_[target] = est
+            if progress:
+                progress(target)
+        self.fit_seconds_ = time.perf_counter() - t0
+        self.domain_ = Domain.from_inputs(inputs[INPUTS].to_numpy(float), design_bounds)
+        self.n_train_ = len(ok)
+        self.train_hash_ = store.dataset_hash(ok)
+        return self
+
+    def predict_latent(self, inputs: pd.DataFrame, target: str = MAIN_TARGET):
+        """Mean and standard deviation (latent space, e.g. log mm/s) of a fresh run."""
+        X = self.features(inputs)
+        return self.estimators_[target].predict(X, return_std=True)
+
+    def _predict_arrays(self, q: pd.DataFrame | dict, confidence: float, targets: Sequence[str] = ()) -> dict:
+        """Core of the predictions on validated inputs (columns as arrays)."""
+        if not 0 < confidence < 1:
+            raise ParameterError(f"confidence = {confidence} must lie in (0, 1)")
+        z = _z(confidence)
+        X = physics_features(q, self.params)
+        mu, sd = self.estimators_[MAIN_TARGET].predict(X, return_std=True)
+        out = {"vibration_mm_s": from_latent(MAIN_TARGET, mu),
+               "lower_mm_s": np.clip(from_latent(MAIN_TARGET, mu - z * sd), 0.0, None),
+               "upper_mm_s": from_latent(MAIN_TARGET, mu + z * sd),
+               "in_domain": self.domain_.check(np.column_stack([np.asarray(q[k], float) for k in INPUTS]))}
+        for target in targets:
+            out[target] = from_latent(target, self.estimators_[target].predict(X))
+        return out
+
+    def predict_frame(self, inputs: pd.DataFrame, confidence: float = 0.95, warn: bool = True,
+                      all_targets: bool = False) -> pd.DataFrame:
+        """Predictions for a frame of inputs: ``vibration_mm_s`` (median of the RMS velocity
+        of a fresh high-fidelity run), ``lower_mm_s``/``upper_mm_s`` (two-sided
+        ``confidence`` interval), ``in_domain``, and with ``all_targets`` the other
+        targets' medians."""
+        q = validate_inputs(inputs)
+        res = self._predict_arrays(q, confidence, self.targets[1:] if all_targets else ())
+        out = q.copy()
+        for k, v in res.items():
+            out[k] = v
+        if warn and not out["in_domain"].all():
+            warnings.warn(f"{int((~out['in_domain']).sum())} of {len(out)} points lie outside the surrogate's "
+                          "training domain: treat their predictions with care", stacklevel=2)
+        return out
+
+    def predict(self, temperature_K: float, speed_rpm: float, initial_clearance_mm: float,
+                confidence: float = 0.95, all_targets: bool = False) -> dict:
+        """One what-if point → dict with the query keys (``vibration_mm_s``, ``lower_mm_s``,
+        ``upper_mm_s``, ``in_domain``) and the inputs echoed; the fast path (no pandas)."""
+        vals = {"temperature_K": temperature_K, "speed_rpm": speed_rpm, "initial_clearance_mm": initial_clearance_mm}
+        q = {}
+        for k, v in vals.items():
+            try:
+                q[k] = np.array([float(v)])
+            except (TypeError, ValueError):
+                raise ParameterError(f"{k} must be a number, got {v!r}") from None
+        check_point(q)
+        res = self._predict_arrays(q, confidence, self.targets[1:] if all_targets else ())
+        d = {k: float(q[k][0]) for k in INPUTS}
+        for k, v in res.items():
+            d[k] = bool(v[0]) if k == "in_domain" else float(v[0])
+        d["confidence"] = confidence
+        if not d["in_domain"]:
+            warnings.warn("the query lies outside the surrogate's training domain: treat the prediction with care",
+                          stacklevel=2)
+        return d
+
+    def domain_bounds(self) -> dict:
+        return {k: [float(self.domain_.lower[i]), float(self.domain_.upper[i])] for i, k in enumerate(INPUTS)}
+
+
+def cross_validate(data: pd.DataFrame, kind: str, folds: int = 3, random_state: int = 0,
+                   estimator_params: dict | None = None) -> dict:
+    """K-fold CV of the main target: RMSE in log space and 95 % coverage."""
+    from sklearn.model_selection import KFold
+
+    ok = store.successful(data).reset_index(drop=True)
+    errs, covered = [], []
+    for tr, te in KFold(folds, shuffle=True, random_state=random_state).split(ok):
+        m = VibrationSurrogate(kind, random_state=random_state, estimator_params=estimator_params).fit(ok.iloc[tr])
+        mu, sd = m.predict_latent(validate_inputs(ok.iloc[te]))
+        y = to_latent(MAIN_TARGET, ok.iloc[te][MAIN_TARGET])
+        errs.append(y - mu)
+        covered.append(np.abs(y - mu) <= 1.96 * sd)
+    e = np.concatenate(errs)
+    return {"kind": kind, "rmse_log": float(np.sqrt(np.mean(e ** 2))), "coverage_95": float(np.mean(np.concatenate(covered)))}
+
+
+def fit_surrogate(dataset, kind: str = "gp", targets: Sequence[str] = (MAIN_TARGET,), params: ModelParams | None = None,
+                  random_state: int = 0, estimator_params: dict | None = None, progress=None) -> VibrationSurrogate:
+    """Fit a surrogate on a dataset (path or frame). ``kind="auto"`` cross-validates GP and
+    ensemble on the main target and keeps the one with the lower log-RMSE among those whose
+    95 % coverage lies in [0.85, 0.99]; the choice and its reason go in ``selection_``."""
+    bounds = None
+    if isinstance(dataset, (str, bytes)) or hasattr(dataset, "__fspath__"):
+        data, meta = store.read_dataset(dataset)
+        if params is None:
+            params = ModelParams.from_dict(meta["params"])
+        bounds = meta.get("design", {}).get("bounds")
+    else:
+        data = dataset
+    selection = None
+    if kind == "auto":
+        scores = [cross_validate(data, k, random_state=random_state) for k in ("gp", "nn")]
+        good = [s for s in scores if 0.85 <= s["coverage_95"] <= 0.99] or scores
+        best = min(good, key=lambda s: s["rmse_log"])
+        kind = best["kind"]
+        selection = {"scores": scores, "chosen": kind,
+                     "reason": f"lowest 3-fold CV log-RMSE ({best['rmse_log']:.3f}) among kinds with 95 % coverage in "
+                               "[0.85, 0.99]" if best in good and good is not scores else "lowest CV log-RMSE"}
+    elif kind not in ("gp", "nn"):
+        raise ParameterError(f"unknown surrogate kind {kind!r}; allowed: gp, nn, auto")
+    model = VibrationSurrogate(kind, targets, params, random_state, estimator_params).fit(data, progress, bounds)
+    model.selection_ = selection
+    return model

@@ -1,0 +1,33 @@
+"""Train, evaluate and save a surrogate in one call (the ``fitadvisor train`` command)."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+from highfi.params import ModelParams
+
+from . import store
+from .evaluate import baseline_scores, evaluate, passes_gates
+from .model import MAIN_TARGET, fit_surrogate
+from .persist import save_model
+
+
+def train(dataset: str | Path, out: str | Path, kind: str = "gp", targets: Sequence[str] = (MAIN_TARGET,),
+          holdout: str | Path | None = None, random_state: int = 0, with_baseline: bool = True,
+          command: str | None = None, progress=None) -> dict:
+    """Fit on ``dataset``, score on ``holdout`` (another design), save to ``out``; returns
+    the metrics that also go into the model card."""
+    data, meta = store.read_dataset(dataset)
+    params = ModelParams.from_dict(meta["params"])
+    model = fit_surrogate(dataset, kind, targets, params, random_state, progress=progress)
+    metrics: dict = {"dataset": str(dataset), "dataset_rows": int(len(data))}
+    if holdout is not None:
+        hold, _ = store.read_dataset(holdout)
+        metrics["holdout"] = str(holdout)
+        metrics["held_out"] = evaluate(model, hold)
+        ok, why = passes_gates(metrics["held_out"])
+        metrics["reference_gates"] = {"pass": ok, "failures": why}
+        if with_baseline:
+            metrics["baseline_default_gp_raw_inputs"] = baseline_scores(data, hold)
+    save_model(model, out, metrics, {"command": command})
+    return metrics

@@ -1,0 +1,155 @@
+"""Designs of experiments and dataset campaigns."""
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy.stats import qmc
+
+import highfi.simulation as hs
+from highfi import ModelParams
+from surrogate import store
+from surrogate.campaign import run_campaign
+from surrogate.design import DEFAULT_BOUNDS, FullGrid, LatinHypercube, Sobol, make_design, validate_bounds
+from highfi.params import ParameterError
+
+FAST_BOUNDS = {"temperature_K": (100.0, 600.0), "speed_rpm": (20000.0, 40000.0), "initial_clearance_mm": (-0.02, 0.05)}
+
+
+@pytest.mark.parametrize("kind", ["lhs", "sobol", "grid"])
+def test_design_bounds_and_seed(kind):
+    d = make_design(kind, DEFAULT_BOUNDS, seed=3)
+    pts = d(125)
+    for name, (lo, hi) in DEFAULT_BOUNDS.items():
+        assert pts[name].between(lo, hi).all()
+    assert pts.equals(make_design(kind, DEFAULT_BOUNDS, seed=3)(125))
+    if kind != "grid":
+        assert not pts.equals(make_design(kind, DEFAULT_BOUNDS, seed=4)(125))
+
+
+@pytest.mark.parametrize("design", [LatinHypercube(DEFAULT_BOUNDS, 1, block_size=256), Sobol(DEFAULT_BOUNDS, 1)])
+def test_space_filling_better_than_random(design):
+    n = 256
+    u = design.unit(n)
+    rng = np.random.default_rng(0)
+    random_cd = np.median([qmc.discrepancy(rng.random((n, 3))) for _ in range(10)])
+    assert qmc.discrepancy(u) < 0.5 * random_cd
+
+
+@pytest.mark.parametrize("design", [LatinHypercube(DEFAULT_BOUNDS, 2, block_size=64), Sobol(DEFAULT_BOUNDS, 2)])
+def test_extension_keeps_old_points(design):
+    small, big = design(100), design(300)
+    pd.testing.assert_frame_equal(small, big.iloc[:100])
+
+
+def test_bad_bounds():
+    with pytest.raises(ParameterError, match="temperature_K"):
+        validate_bounds({"temperature_K": (600, 100)})
+    with pytest.raises(ParameterError, match="unknown design variable"):
+        validate_bounds({"colour": (0, 1)})
+    with pytest.raises(ParameterError, match="speed_rpm"):
+        validate_bounds({"speed_rpm": (-10, 100)})
+
+
+def _rows(path):
+    df, meta = store.read_dataset(path)
+    return df, meta
+
+
+def test_campaign_writes_resumes_and_records_metadata(tmp_path):
+    out = tmp_path / "ds.parquet"
+    d = LatinHypercube(FAST_BOUNDS, 0, block_size=16)
+    s1 = run_campaign(out, d, 6, workers=1, duration_s=0.02, progress=False)
+    assert (s1.done, s1.failed, s1.skipped) == (6, 0, 0)
+    s2 = run_campaign(out, d, 8, workers=2, duration_s=0.02, progress=False)
+    assert (s2.done, s2.skipped) == (2, 6)
+    df, meta = _rows(out)
+    assert sorted(df.design_index) == list(range(8)) and df.run_id.is_unique
+    assert meta["design"] == d.spec() and meta["params"] == ModelParams().to_dict()
+    assert meta["code_version"] and meta["created"] and meta["n_runs"] == 8
+    assert (df.status == "ok").all() and np.isfinite(df.rms_velocity_mm_s).all()
+    # a different design into the same file is refused
+    with pytest.raises(store.DatasetError, match="another design"):
+        run_campaign(out, LatinHypercube(FAST_BOUNDS, 1, block_size=16), 8, workers=1, duration_s=0.02, progress=False)
+
+
+def test_failing_run_is_recorded_not_fatal(tmp_path, monkeypatch):
+    monkeypatch.setattr(hs, "MIN_DT_S", 1e-5)  # no retry: a blow-up at 10 µs fails the run
+    p = ModelParams().replace(**{"loads.friction": 0.0})
+    d = FullGrid({"temperature_K": (100.0, 600.0), "speed_rpm": (20000.0, 40000.0)}, levels=2)
+    s = run_campaign(tmp_path / "f.parquet", d, 4, p, workers=1, duration_s=0.02, dt_s=1e-5, progress=False)
+    df, _ = _rows(tmp_path / "f.parquet")
+    assert len(df) == 4 and s.failed >= 1 and s.done + s.failed == 4
+    failed = df[df.status == "failed"]
+    assert failed.error.str.contains("non-finite").all() and failed.rms_velocity_mm_s.isna().all()
+
+
+@pytest.mark.parametrize("content", [b"this is not parquet at all", None])
+def test_corrupt_or_foreign_file_untouched(tmp_path, content):
+    out = tmp_path / "x.parquet"
+    if content is None:  # a foreign but valid Parquet file
+        pd.DataFrame({"a": [1, 2, 3]}).to_parquet(out)
+    else:
+        out.write_bytes(content)
+    before = out.read_bytes()
+    with pytest.raises(store.DatasetError, match="untouched"):
+        run_campaign(out, Sobol(FAST_BOUNDS, 0), 2, workers=1, duration_s=0.02, progress=False)
+    assert out.read_bytes() == before
+
+
+def test_cli_corrupt_out_exit_2(tmp_path, capsys):
+    from advisor.cli import main
+
+    out = tmp_path / "x.parquet"
+    out.write_bytes(b"garbage")
+    assert main(["dataset", "--runs", "2", "--out", str(out)]) == 2
+    assert "not a readable Parquet" in capsys.readouterr().err
+    assert out.read_bytes() == b"garbage"
+
+
+def _cli():
+    exe = Path(sys.executable).with_name("fitadvisor")
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", "advisor.cli"]
+
+
+def test_kill_and_resume(tmp_path):
+    out = tmp_path / "k.parquet"
+    args = _cli() + ["dataset", "--design", "sobol", "--runs", "24", "--out", str(out), "--workers", "2",
+                     "--duration-s", "0.02", "--flush-every-s", "0.2", "--bounds", "speed_rpm=20000:40000"]
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 120
+    n = 0
+    while time.time() < deadline:
+        time.sleep(0.2)
+        try:
+            n = len(store.read_dataset(out)[0])
+        except store.DatasetError:
+            continue
+        if n >= 4:
+            break
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    df, _ = store.read_dataset(out)  # readable after SIGKILL
+    assert 0 < len(df) < 24
+    done = subprocess.run(args, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    df, _ = store.read_dataset(out)
+    assert sorted(df.design_index) == list(range(24)) and df.run_id.is_unique
+    assert "skipped" in done.stdout and "0 failed" in done.stdout
+
+
+@pytest.mark.slow
+def test_dask_local_cluster_matches_local_backend(tmp_path):
+    pytest.importorskip("distributed")
+    d = Sobol(FAST_BOUNDS, 5)
+    run_campaign(tmp_path / "a.parquet", d, 4, workers=1, duration_s=0.02, progress=False)
+    run_campaign(tmp_path / "b.parquet", d, 4, dask_local=2, duration_s=0.02, progress=False)
+    a = store.read_dataset(tmp_path / "a.parquet")[0].sort_values("design_index").reset_index(drop=True)
+    b = store.read_dataset(tmp_path / "b.parquet")[0].sort_values("design_index").reset_index(drop=True)
+    assert list(a.run_id) == list(b.run_id)
+    pd.testing.assert_frame_equal(a[store.METRIC_COLUMNS], b[store.METRIC_COLUMNS])

@@ -1,0 +1,179 @@
+"""Surrogate estimators, persistence, domain and input checks."""
+import json
+import pickle
+import warnings
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from highfi.params import ParameterError
+from surrogate.ensemble import MLPEnsemble
+from surrogate.gp import GPRegressor
+from surrogate.model import VibrationSurrogate
+from surrogate.persist import ModelFileError, load_model, reference_dataset_path, save_model
+from surrogate.store import read_dataset
+
+
+def _analytic(n, rng, noise=0.1):
+    X = rng.uniform(-1, 1, (n, 2))
+    f = np.sin(3 * X[:, 0]) + X[:, 1] ** 2
+    return X, f, f + noise * rng.standard_normal(n)
+
+
+@pytest.mark.parametrize("est", [GPRegressor(random_state=0), MLPEnsemble(n_members=5, epochs=300, random_state=0)],
+                         ids=["gp", "nn"])
+def test_analytic_function_accuracy_and_coverage(est):
+    rng = np.random.default_rng(0)
+    X, _, y = _analytic(300, rng)
+    Xt, ft, yt = _analytic(400, rng)
+    est.fit(X, y)
+    mu, sd = est.predict(Xt, return_std=True)
+    assert np.sqrt(np.mean((mu - ft) ** 2)) < 0.08          # the mean recovers f (noise sd 0.1)
+    cover = np.mean(np.abs(yt - mu) <= 1.96 * sd)          # intervals cover fresh noisy observations
+    assert 0.88 <= cover <= 0.99
+
+
+def test_gp_heteroscedastic_noise_widens_where_noisy():
+    rng = np.random.default_rng(1)
+    X = rng.uniform(-1, 1, (300, 1))
+    noise_sd = np.where(X[:, 0] > 0, 0.3, 0.02)
+    y = np.sin(3 * X[:, 0]) + noise_sd * rng.standard_normal(300)
+    gp = GPRegressor(random_state=0).fit(X, y, sample_noise_var=noise_sd ** 2)
+    _, sd = gp.predict(np.array([[-0.5], [0.5]]), return_std=True)
+    assert sd[1] > 3 * sd[0]
+
+
+def test_ensemble_reproducible_by_seed():
+    rng = np.random.default_rng(2)
+    X, _, y = _analytic(100, rng)
+    a = MLPEnsemble(n_members=2, epochs=30, random_state=4).fit(X, y).predict(X)
+    b = MLPEnsemble(n_members=2, epochs=30, random_state=4).fit(X, y).predict(X)
+    c = MLPEnsemble(n_members=2, epochs=30, random_state=5).fit(X, y).predict(X)
+    assert np.array_equal(a, b) and not np.array_equal(a, c)
+
+
+@pytest.fixture(scope="module")
+def small_data():
+    df, _ = read_dataset(reference_dataset_path())
+    return df.iloc[:250]
+
+
+@pytest.fixture(scope="module", params=["gp", "nn"])
+def fitted(request, small_data):
+    kw = {"epochs": 60, "n_members": 3} if request.param == "nn" else {}
+    return VibrationSurrogate(request.param, estimator_params=kw).fit(small_data)
+
+
+def _queries():
+    return pd.DataFrame({"temperature_K": [150.0, 450.0, 590.0], "speed_rpm": [12000.0, 27000.0, 39000.0],
+                         "initial_clearance_mm": [0.0, 0.005, 0.04]})
+
+
+def test_save_load_identical(fitted, tmp_path):
+    save_model(fitted, tmp_path / "m")
+    loaded = load_model(tmp_path / "m")
+    a, b = fitted.predict_frame(_queries()), loaded.predict_frame(_queries())
+    pd.testing.assert_frame_equal(a, b)
+    card = json.loads((tmp_path / "m" / "model_card.json").read_text())
+    assert card["training"]["rows"] == 250 and card["domain_bounds"]["temperature_K"][0] >= 100
+
+
+def test_tampered_or_pickled_model_refused(fitted, tmp_path):
+    d = save_model(fitted, tmp_path / "m")
+    w = d / "rms_velocity_mm_s.safetensors"
+    blob = bytearray(w.read_bytes())
+    blob[-1] ^= 0xFF
+    w.write_bytes(bytes(blob))
+    with pytest.raises(ModelFileError, match="tampered"):
+        load_model(d)
+    d2 = save_model(fitted, tmp_path / "m2")
+    (d2 / "rms_velocity_mm_s.safetensors").write_bytes(pickle.dumps({"evil": 1}))
+    with pytest.raises(ModelFileError, match="tampered"):
+        load_model(d2)
+    d3 = save_model(fitted, tmp_path / "m3")
+    (d3 / "extra.pkl").write_bytes(pickle.dumps(1))
+    with pytest.raises(ModelFileError, match="pickle"):
+        load_model(d3)
+    (tmp_path / "nocard").mkdir()
+    with pytest.raises(ModelFileError, match="model_card"):
+        load_model(tmp_path / "nocard")
+
+
+def test_out_of_domain_flagged(fitted):
+    q = pd.DataFrame({"temperature_K": [400.0, 900.0, 400.0], "speed_rpm": [25000.0, 25000.0, 80000.0],
+                      "initial_clearance_mm": [0.01, 0.01, 0.01]})
+    with pytest.warns(UserWarning, match="outside"):
+        out = fitted.predict_frame(q)
+    assert list(out.in_domain) == [True, False, False]
+    assert np.isfinite(out.vibration_mm_s).all()
+
+
+@pytest.mark.parametrize("bad,match", [
+    ({"speed_rpm": -27000.0}, "speed_rpm"),
+    ({"temperature_K": float("nan")}, "temperature_K"),
+    ({"temperature_K": -50.0}, "kelvin"),
+    ({"initial_clearance_mm": 5.0}, "millimetres"),
+])
+def test_bad_queries_rejected(fitted, bad, match):
+    args = {"temperature_K": 450.0, "speed_rpm": 27000.0, "initial_clearance_mm": 0.005, **bad}
+    with pytest.raises(ParameterError, match=match):
+        fitted.predict(**args)
+
+
+def test_interval_is_ordered(fitted):
+    d = fitted.predict(450.0, 27000.0, 0.005)
+    assert d["lower_mm_s"] < d["vibration_mm_s"] < d["upper_mm_s"] and d["in_domain"]
+
+
+def test_fast_gp_prediction_equals_sklearn():
+    rng = np.random.default_rng(5)
+    X, _, y = _analytic(200, rng)
+    gp = GPRegressor(random_state=0).fit(X, y)
+    Xt = rng.uniform(-1.2, 1.2, (300, 2))
+    mu, sd = gp.predict(Xt, return_std=True)
+    Xs = (Xt - gp.x_mean_) / gp.x_scale_
+    mu_ref, sd_ref = gp.gpr_.predict(Xs, return_std=True)
+    het = gp.local_noise_var(Xs)
+    assert np.allclose(mu, mu_ref * gp.y_scale_ + gp.y_mean_, rtol=1e-8, atol=1e-10)
+    assert np.allclose(sd, np.sqrt(sd_ref ** 2 + het) * gp.y_scale_, rtol=1e-6)
+
+
+def test_reference_surrogate_meets_its_targets_on_held_out_runs():
+    from surrogate import load_reference
+    from surrogate.evaluate import COVERAGE_RANGE, R2_MIN, baseline_scores, evaluate
+    from surrogate.persist import holdout_dataset_path
+
+    m = load_reference()
+    hold, hmeta = read_dataset(holdout_dataset_path())
+    train, tmeta = read_dataset(reference_dataset_path())
+    assert hmeta["design"] != tmeta["design"]                       # another design: no leakage
+    assert not set(hold.run_id) & set(train.run_id)
+    s = evaluate(m, hold)
+    assert s["r2_log"] >= R2_MIN
+    assert COVERAGE_RANGE[0] <= s["coverage_95"] <= COVERAGE_RANGE[1]
+    assert s["rmse_log"] < baseline_scores(train.iloc[:600], hold)["rmse_log"]
+
+
+def test_cli_train_query_inspect(tmp_path, small_data, capsys):
+    from advisor.cli import main
+    from surrogate.store import write_dataset
+
+    ds = tmp_path / "d.parquet"
+    _, meta = read_dataset(reference_dataset_path())
+    write_dataset(ds, small_data, meta)
+    assert main(["train", "--dataset", str(ds), "--out", str(tmp_path / "m"), "--kind", "gp"]) == 0
+    capsys.readouterr()
+    assert main(["query", "--temperature-K", "450", "--speed-rpm", "27000", "--initial-clearance-mm", "0.005",
+                 "--model", str(tmp_path / "m"), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert {"vibration_mm_s", "lower_mm_s", "upper_mm_s", "in_domain", "temperature_K", "speed_rpm",
+            "initial_clearance_mm"} <= set(d)
+    pts = tmp_path / "p.csv"
+    _queries().to_csv(pts, index=False)
+    out = tmp_path / "pred.parquet"
+    assert main(["query", "--input", str(pts), "--output", str(out), "--model", str(tmp_path / "m")]) == 0
+    assert len(pd.read_parquet(out)) == 3
+    assert main(["inspect", str(tmp_path / "m"), "--json"]) == 0
+    card = json.loads(capsys.readouterr().out)
+    assert card["schema"] == "fitadvisor.surrogate" and card["training"]["rows"] == 250
