@@ -470,6 +470,26 @@ def advise(
     typer.echo(f"report: {path}")
 
 
+# ----------------------------------------------------------------------------- replication
+@app.command()
+def replicate(
+    out: Path = typer.Option(Path("docs/replication"), "--out", help="Output directory (figures, numbers, report)."),
+    quick: bool = typer.Option(False, "--quick", help="Reduced set of runs (seconds; used by the tests)."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Worker processes (default: all cores)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the findings as JSON."),
+) -> None:
+    """Regenerate the article's studies (Figures 4, 6, 8–16) and check its findings."""
+    from highfi.replication import replicate as run_replication
+
+    res = run_replication(out, quick=quick, workers=workers)
+    if as_json:
+        _emit_json(res)
+        return
+    for f in res["findings"]:
+        typer.echo(f"{'PASS' if f['passed'] else 'FAIL'}  {f['id']:>7}  {f['article']}")
+    typer.echo(f"report: {Path(res['out']) / 'report.md'}")
+
+
 # ----------------------------------------------------------------------------- entry point
 def expand_multi_value_options(argv: list[str], names=MULTI_VALUE_OPTIONS) -> list[str]:
     """Turn ``--temperature-K 100 300 600`` into repeated options, which click understands:

@@ -1,0 +1,407 @@
+"""Replication of the article's studies (Figures 4, 6, 8–16) with the article's parameters.
+
+``replicate(out_dir, quick=False)`` runs every study in parallel (cached per run), writes
+PNG figures, ``numbers.csv`` (every number plotted), ``runs.parquet`` (metrics of every
+run) and ``report.md``, which sets each of the article's findings (MODEL.md §5) beside the
+measured evidence with a PASS/FAIL computed from the data.
+"""
+from __future__ import annotations
+
+import datetime as dt
+import hashlib
+import json
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .io import atomic_write, atomic_write_text
+from .params import ModelParams
+from .peaks import find_critical_speeds
+from .thermal import clearance_table
+from .version import code_version
+
+#: Samples kept of each track (relative orbit) for the figures.
+TRACK_POINTS = 4000
+SPECTRUM_MAX_HZ = 2000.0
+#: Article critical speeds (rpm), read from its Figures 6 and 13 (MODEL.md §3).
+ARTICLE_CRITICAL_RPM = {300.0: (15000.0, 25000.0), 600.0: (20000.0, 30000.0)}
+#: A detected critical speed "matches" an article one within this distance (rpm): the
+#: article's sweeps have 3000–5000 rpm steps, so ± half of 5000 rpm.
+CRITICAL_MATCH_RPM = 2500.0
+
+
+@dataclass(frozen=True)
+class Spec:
+    temperature_K: float
+    speed_rpm: float
+    friction: float = 0.2
+    duration_s: float = 0.1
+
+    def key(self, params: ModelParams) -> str:
+        blob = json.dumps({"spec": asdict(self), "params": params.to_dict(), "code": code_version()}, sort_keys=True)
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def studies(quick: bool) -> dict[str, list[Spec]]:
+    """The runs of each study (quick: a reduced set for the test suite)."""
+    T6 = (100.0, 200.0, 300.0, 400.0, 500.0, 600.0)
+    if quick:
+        return {
+            "fig6": [Spec(t, n) for t in (100.0, 600.0) for n in (10000.0, 20000.0, 30000.0, 40000.0)],
+            "fig8": [Spec(t, 24000.0) for t in (100.0, 300.0)],
+            "fig9": [Spec(t, 18000.0) for t in (100.0, 300.0, 600.0)],
+            "fig14": [Spec(t, n) for t in (300.0, 600.0) for n in (10000.0, 30000.0)],
+            "fig13": [],
+            "fig16": [Spec(t, n, f) for t in (300.0, 600.0) for f in (0.2, 0.0) for n in (10000.0, 20000.0, 30000.0)],
+        }
+    return {
+        "fig6": [Spec(t, float(n)) for t in (100.0, 600.0) for n in range(9000, 36001, 3000)],
+        "fig8": [Spec(t, 24000.0) for t in (100.0, 300.0)],
+        "fig9": [Spec(t, 18000.0) for t in T6],
+        "fig14": [Spec(t, float(n)) for t in (300.0, 600.0) for n in (10000, 20000, 30000, 40000)],
+        "fig13": [Spec(t, float(n)) for t in (300.0, 600.0) for n in range(10000, 40001, 5000)],
+        "fig16": [Spec(t, float(n), f) for t in (300.0, 450.0, 600.0) for f in (0.2, 0.0) for n in range(10000, 40001, 5000)],
+    }
+
+
+def run_one(params: ModelParams, spec: Spec) -> dict:
+    """Simulate one spec → metrics, spectrum of v (0–2000 Hz) and a decimated track."""
+    from .metrics import amplitude_spectrum
+    from .simulation import simulate
+
+    res = simulate(params, temperature_K=spec.temperature_K, speed_rpm=spec.speed_rpm, friction=spec.friction,
+                   duration_s=spec.duration_s)
+    s = res.series
+    dt_s = float(s["t_s"][1] - s["t_s"][0])
+    v = np.hypot(s["vy_o_m_s"], s["vz_o_m_s"]) * 1e3
+    f, a = amplitude_spectrum(v, dt_s, SPECTRUM_MAX_HZ)
+    step = max(1, len(v) // TRACK_POINTS)
+    return {"metrics": res.metrics.to_flat_dict(), "freq_Hz": f, "spectrum_mm_s": a,
+            "track_y_um": s["y_o_m"][::step] * 1e6, "track_z_um": s["z_o_m"][::step] * 1e6,
+            "clearance_mm": res.op.clearance_m * 1e3}
+
+
+def _cache_path(cache: Path, key: str) -> Path:
+    return cache / f"{key}.npz"
+
+
+def _save(cache: Path, key: str, r: dict) -> None:
+    arrays = {k: np.asarray(v) for k, v in r.items() if k != "metrics"}
+    arrays["metrics_json"] = np.frombuffer(json.dumps(r["metrics"]).encode(), dtype=np.uint8)
+    atomic_write(_cache_path(cache, key), lambda p: np.savez_compressed(open(p, "wb"), **arrays))
+
+
+def _load(cache: Path, key: str) -> dict | None:
+    p = _cache_path(cache, key)
+    if not p.is_file():
+        return None
+    try:
+        with np.load(p, allow_pickle=False) as z:
+            r = {k: z[k] for k in z.files if k != "metrics_json"}
+            r["metrics"] = json.loads(bytes(z["metrics_json"]).decode())
+        r["clearance_mm"] = float(r["clearance_mm"])
+        return r
+    except Exception:  # a corrupt cache entry is recomputed
+        return None
+
+
+def run_all(params: ModelParams, specs: list[Spec], cache: Path, workers: int | None = None,
+            progress: bool = True) -> dict[Spec, dict]:
+    """Run (or load from ``cache``) every distinct spec, in parallel with a progress bar."""
+    from tqdm import tqdm
+
+    cache.mkdir(parents=True, exist_ok=True)
+    todo, done = [], {}
+    for s in dict.fromkeys(specs):
+        r = _load(cache, s.key(params))
+        if r is None:
+            todo.append(s)
+        else:
+            done[s] = r
+    workers = workers or max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1)
+    bar = tqdm(total=len(todo), desc="replication", unit="run", disable=not progress or not todo)
+    try:
+        if workers == 1 or len(todo) <= 1:
+            for s in todo:
+                done[s] = run_one(params, s)
+                _save(cache, s.key(params), done[s])
+                bar.update()
+        else:
+            with ProcessPoolExecutor(workers) as pool:
+                futs = {pool.submit(run_one, params, s): s for s in todo}
+                for fut in as_completed(futs):
+                    s = futs[fut]
+                    done[s] = fut.result()
+                    _save(cache, s.key(params), done[s])
+                    bar.update()
+    finally:
+        bar.close()
+    return done
+
+
+# ----------------------------------------------------------------------------- findings
+@dataclass
+class Finding:
+    id: str
+    article: str
+    evidence: str
+    passed: bool
+
+    def row(self) -> str:
+        return f"| {self.id} | {self.article} | {self.evidence} | **{'PASS' if self.passed else 'FAIL'}** |"
+
+
+def _rms(results, specs):
+    return np.array([results[s]["metrics"]["rms_velocity_mm_s"] for s in specs])
+
+
+def _harm(results, spec):
+    m = results[spec]["metrics"]
+    return np.array([m[f"harmonic_{k}x_mm_s"] for k in range(1, 7)])
+
+
+def spectral_peaks_at_harmonics(r: dict, speed_rpm: float, n_peaks: int = 3) -> tuple[bool, list[float]]:
+    """Are the ``n_peaks`` largest local maxima of the spectrum within one bin of some k·f_r?"""
+    from scipy.signal import find_peaks
+
+    f, a = r["freq_Hz"], r["spectrum_mm_s"]
+    idx, _ = find_peaks(a)
+    top = idx[np.argsort(a[idx])[::-1][:n_peaks]]
+    fr = speed_rpm / 60.0
+    bin_hz = f[1] - f[0]
+    ok = all(abs(f[i] / fr - round(f[i] / fr)) * fr <= bin_hz and round(f[i] / fr) >= 1 for i in top)
+    return ok, [float(f[i]) for i in top]
+
+
+def findings(results: dict, plan: dict[str, list[Spec]], params: ModelParams) -> tuple[list[Finding], dict]:
+    out: list[Finding] = []
+    extra: dict = {}
+    tab = clearance_table([100.0, 300.0, 600.0], params)
+    d = tab.clearance_m * 1e3
+    out.append(Finding("1", "δ(T) = 0.003 mm at 100 K, 0.1515 mm at 300 K, ≈ 0.385 mm at 600 K",
+                       f"{d[0]:.4f} / {d[1]:.4f} / {d[2]:.4f} mm",
+                       abs(d[0] - 0.003) < 2e-4 and abs(d[1] - 0.1515) < 2e-4 and abs(d[2] - 0.385) < 1e-3))
+    f9 = sorted(plan["fig9"], key=lambda s: s.temperature_K)
+    peaks_ok, largest = [], []
+    for s in f9:
+        ok, top = spectral_peaks_at_harmonics(results[s], s.speed_rpm)
+        peaks_ok.append(ok)
+        largest.append(int(np.argmax(_harm(results, s))) + 1)
+    out.append(Finding("2a", "At 18000 rpm the spectrum peaks at f_r = 300 Hz and its harmonics; frequencies stay put",
+                       "three largest peaks within one bin of k·f_r at " +
+                       ", ".join(f"{s.temperature_K:g} K: {'yes' if o else 'no'}" for s, o in zip(f9, peaks_ok)),
+                       all(peaks_ok)))
+    extra["peaks_at_harmonics_by_T"] = {s.temperature_K: bool(o) for s, o in zip(f9, peaks_ok)}
+    out.append(Finding("2b", "f_r and 2f_r dominate", "largest harmonic order by T: " +
+                       ", ".join(f"{s.temperature_K:g} K: {k}×" for s, k in zip(f9, largest)),
+                       all(k in (1, 2) for k in largest)))
+    tot = np.array([_harm(results, s).sum() for s in f9])
+    out.append(Finding("3a", "Harmonic amplitudes grow monotonically with T", "sum of 1…6× amplitudes: " +
+                       ", ".join(f"{s.temperature_K:g} K {x:.1f}" for s, x in zip(f9, tot)) + " mm/s",
+                       bool(np.all(np.diff(tot) > 0))))
+    temps9 = [s.temperature_K for s in f9]
+    if {200.0, 300.0, 500.0, 600.0} <= set(temps9):
+        i = {t: k for k, t in enumerate(temps9)}
+        slow = tot[i[300.0]] - tot[i[200.0]]
+        fast = tot[i[600.0]] - tot[i[500.0]]
+        out.append(Finding("3b", "… slowly up to 300 K, faster at 500–600 K",
+                           f"increase 200→300 K {slow:.1f}, 500→600 K {fast:.1f} mm/s", bool(0 <= slow < fast)))
+    f6 = plan["fig6"]
+    lo = sorted([s for s in f6 if s.temperature_K == 100.0], key=lambda s: s.speed_rpm)
+    hi = sorted([s for s in f6 if s.temperature_K == 600.0], key=lambda s: s.speed_rpm)
+    r_lo, r_hi = _rms(results, lo), _rms(results, hi)
+    # "varies little" vs "pronounced changes": the spread over speed at 600 K is at least 5×
+    # the 100 K spread (an order-of-magnitude reading of the article's Figure 6)
+    out.append(Finding("4a", "At 100 K vibration varies little with speed; at 600 K it changes strongly",
+                       f"RMS spread over speed: 100 K {r_lo.max() - r_lo.min():.1f} mm/s, 600 K "
+                       f"{r_hi.max() - r_hi.min():.1f} mm/s", bool((r_hi.max() - r_hi.min()) >= 5 * (r_lo.max() - r_lo.min()))))
+    crit = {}
+    for t in (300.0, 600.0):
+        ss = sorted({s.speed_rpm: s for s in plan["fig13"] + plan["fig6"] if s.temperature_K == t}.values(),
+                    key=lambda s: s.speed_rpm)
+        if len(ss) >= 3:
+            crit[t] = [c.speed_rpm for c in find_critical_speeds([s.speed_rpm for s in ss], _rms(results, ss))]
+    extra["critical_speeds_rpm"] = crit
+    if 600.0 in crit and plan["fig13"]:  # needs the full sweep
+        out.append(Finding("4b", "At 600 K pronounced peaks at critical speeds", f"critical speeds found at 600 K: {crit[600.0]}",
+                           len(crit[600.0]) >= 1))
+    for t, art in ARTICLE_CRITICAL_RPM.items():
+        if t in crit and plan["fig13"]:
+            found = crit[t]
+            match = [any(abs(f - a) <= CRITICAL_MATCH_RPM for f in found) for a in art]
+            out.append(Finding(f"4c-{t:g}K", f"Critical speeds at {t:g} K ≈ {art[0]:g} and {art[1]:g} rpm",
+                               f"found {found} (match within ±{CRITICAL_MATCH_RPM:g} rpm: {match})", all(match)))
+    cov = {s.temperature_K: results[s]["metrics"]["track_coverage"] for s in f9}
+    t_small, t_large = min(cov), max(cov)
+    out.append(Finding("5a", "Small clearance: the track follows the bore (near a circle); large clearance: irregular, "
+                       "the ring covers less of the bore", f"track coverage at 18000 rpm: " +
+                       ", ".join(f"{t:g} K {c:.2f}" for t, c in sorted(cov.items())), bool(cov[t_small] > cov[t_large])))
+    big = results[max(f9, key=lambda s: s.temperature_K)]
+    reach_top = float(np.max(big["track_z_um"])) / (0.5 * big["clearance_mm"] * 1e3)
+    out.append(Finding("5b", "Large clearance: the ring does not reach the top of the bore",
+                       f"at {t_large:g} K the highest point of the track is at {reach_top:.2f}·δ/2", bool(reach_top < 0.9)))
+    f16 = plan["fig16"]
+    gaps, corr = {}, {}
+    for t in sorted({s.temperature_K for s in f16}):
+        a = sorted([s for s in f16 if s.temperature_K == t and s.friction > 0], key=lambda s: s.speed_rpm)
+        b = sorted([s for s in f16 if s.temperature_K == t and s.friction == 0], key=lambda s: s.speed_rpm)
+        ra, rb = _rms(results, a), _rms(results, b)
+        gaps[t] = float(np.mean(np.abs(ra - rb) / rb) * 100)
+        corr[t] = float(np.corrcoef(ra, rb)[0, 1]) if len(ra) > 2 else 1.0
+    out.append(Finding("6a", "With f = 0 instead of 0.2 the trends stay similar",
+                       "correlation of the two speed curves: " + ", ".join(f"{t:g} K {c:.2f}" for t, c in corr.items()),
+                       all(c > 0.8 for c in corr.values())))
+    g = list(gaps.values())
+    out.append(Finding("6b", "… and the gap between the two shrinks as T rises",
+                       "mean |gap|: " + ", ".join(f"{t:g} K {v:.1f} %" for t, v in gaps.items()),
+                       bool(np.all(np.diff(g) < 0))))
+    f8 = sorted(plan["fig8"], key=lambda s: s.temperature_K)
+    h100, h300 = _harm(results, f8[0]), _harm(results, f8[1])
+    out.append(Finding("8", "24000 rpm: peaks near 400, 800, 1200 Hz; amplitudes rise from 100 K to 300 K",
+                       f"1…3× amplitudes 100 K {np.round(h100[:3], 2).tolist()} → 300 K {np.round(h300[:3], 2).tolist()} mm/s",
+                       bool(np.all(h300[:3] > h100[:3]))))
+    extra["gaps_pct"] = gaps
+    return out, extra
+
+
+# ----------------------------------------------------------------------------- figures
+def figures(results, plan, params, out: Path) -> pd.DataFrame:
+    """Write the PNG figures; return the long table of every number plotted."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = []
+
+    def save(fig, name):
+        fig.tight_layout()
+        atomic_write(out / name, lambda p: fig.savefig(p, dpi=100, format="png"))
+        plt.close(fig)
+
+    T = np.linspace(100, 600, 51)
+    tab = clearance_table(T, params)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for lab, y in (("pedestal δp", tab.pedestal_growth_m), ("ring δo", tab.ring_growth_m), ("fit clearance δ", tab.clearance_m)):
+        ax.plot(T, y * 1e3, label=lab)
+        rows += [{"figure": "fig4", "series": lab, "x": float(t), "y": float(v * 1e3)} for t, v in zip(T, y)]
+    ax.set(xlabel="temperature (K)", ylabel="mm", title="Fig. 4: fit clearance vs temperature")
+    ax.legend()
+    save(fig, "fig04_clearance.png")
+
+    def speed_plot(name, title, groups):
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for lab, ss in groups:
+            ss = sorted(ss, key=lambda s: s.speed_rpm)
+            if not ss:
+                continue
+            y = _rms(results, ss)
+            ax.plot([s.speed_rpm for s in ss], y, "o-", label=lab)
+            rows.extend({"figure": name, "series": lab, "x": s.speed_rpm, "y": float(v)} for s, v in zip(ss, y))
+        ax.set(xlabel="speed (rpm)", ylabel="RMS outer-ring velocity (mm/s)", title=title)
+        ax.legend(fontsize=8)
+        save(fig, f"{name}.png")
+
+    speed_plot("fig06_speed", "Fig. 6: vibration vs speed", [(f"{t:g} K", [s for s in plan["fig6"] if s.temperature_K == t])
+                                                            for t in (100.0, 600.0)])
+    if plan["fig13"]:
+        speed_plot("fig13_speed", "Fig. 13: vibration vs speed", [(f"{t:g} K", [s for s in plan["fig13"] if s.temperature_K == t])
+                                                                  for t in (300.0, 600.0)])
+    temps16 = sorted({s.temperature_K for s in plan["fig16"]})
+    speed_plot("fig16_friction", "Fig. 16: with and without friction",
+               [(f"{t:g} K, f = {f:g}", [s for s in plan["fig16"] if s.temperature_K == t and s.friction == f])
+                for t in temps16 for f in (0.2, 0.0)])
+
+    def spectra(name, title, ss):
+        fig, ax = plt.subplots(figsize=(6.5, 4))
+        for s in ss:
+            r = results[s]
+            ax.plot(r["freq_Hz"], r["spectrum_mm_s"], lw=0.8, label=f"{s.temperature_K:g} K")
+            step = 4
+            rows.extend({"figure": name, "series": f"{s.temperature_K:g} K", "x": float(f), "y": float(a)}
+                        for f, a in zip(r["freq_Hz"][::step], r["spectrum_mm_s"][::step]))
+        fr = ss[0].speed_rpm / 60
+        for k in range(1, 7):
+            if k * fr <= SPECTRUM_MAX_HZ:
+                ax.axvline(k * fr, color="0.8", lw=0.5, ls="--")
+        ax.set(xlabel="frequency (Hz)", ylabel="amplitude of v (mm/s)", title=title, xlim=(0, SPECTRUM_MAX_HZ))
+        ax.legend(fontsize=8)
+        save(fig, f"{name}.png")
+
+    spectra("fig08_spectrum_24000rpm", "Fig. 8: spectrum at 24000 rpm", sorted(plan["fig8"], key=lambda s: s.temperature_K))
+    f9 = sorted(plan["fig9"], key=lambda s: s.temperature_K)
+    spectra("fig09_spectra_18000rpm", "Fig. 9: spectra at 18000 rpm", f9)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    H = np.array([_harm(results, s) for s in f9])
+    for k in range(6):
+        ax.plot([s.temperature_K for s in f9], H[:, k], "o-", label=f"{k + 1}×f_r")
+        rows.extend({"figure": "fig10_harmonics", "series": f"{k + 1}x", "x": s.temperature_K, "y": float(h)}
+                    for s, h in zip(f9, H[:, k]))
+    ax.set(xlabel="temperature (K)", ylabel="amplitude (mm/s)", title="Fig. 10: harmonic amplitudes vs T")
+    ax.legend(fontsize=8)
+    save(fig, "fig10_harmonics.png")
+
+    def tracks(name, title, ss):
+        n = len(ss)
+        cols = min(n, 3)
+        fig, axes = plt.subplots((n + cols - 1) // cols, cols, figsize=(3.3 * cols, 3.2 * ((n + cols - 1) // cols)),
+                                 squeeze=False)
+        for ax, s in zip(axes.ravel(), ss):
+            r = results[s]
+            ax.plot(r["track_y_um"], r["track_z_um"], lw=0.4)
+            rad = 0.5 * r["clearance_mm"] * 1e3
+            th = np.linspace(0, 2 * np.pi, 200)
+            ax.plot(rad * np.cos(th), rad * np.sin(th), "k--", lw=0.6)
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.set_title(f"{s.temperature_K:g} K, {s.speed_rpm:g} rpm", fontsize=8)
+            ax.tick_params(labelsize=6)
+        for ax in axes.ravel()[n:]:
+            ax.axis("off")
+        fig.suptitle(title + " (µm; dashed: clearance circle δ/2)", fontsize=9)
+        save(fig, f"{name}.png")
+
+    tracks("fig11_12_tracks_by_temperature", "Figs. 11–12: tracks at 18000 rpm", f9)
+    for t in (300.0, 600.0):
+        ss = sorted([s for s in plan["fig14"] if s.temperature_K == t], key=lambda s: s.speed_rpm)
+        if ss:
+            tracks(f"fig14_15_tracks_{t:g}K", f"Figs. 14–15: tracks at {t:g} K", ss)
+    return pd.DataFrame(rows)
+
+
+def replicate(out_dir: str | Path, quick: bool = False, workers: int | None = None, progress: bool = True,
+              params: ModelParams | None = None) -> dict:
+    """Run the replication into ``out_dir``; returns {"findings": [...], "critical_speeds_rpm": ...}."""
+    params = params or ModelParams()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    plan = studies(quick)
+    specs = [s for ss in plan.values() for s in ss]
+    results = run_all(params, specs, out / "cache", workers, progress)
+    found, extra = findings(results, plan, params)
+    numbers = figures(results, plan, params, out)
+    atomic_write_text(out / "numbers.csv", numbers.to_csv(index=False))
+    runs = pd.DataFrame([{**asdict(s), **results[s]["metrics"]} for s in dict.fromkeys(specs)])
+    atomic_write(out / "runs.parquet", lambda p: runs.to_parquet(p, index=False))
+    n_pass = sum(f.passed for f in found)
+    lines = [
+        "# Replication of the article's studies", "",
+        f"Generated by `fitadvisor replicate{' --quick' if quick else ''} --out {out}` — code `{code_version()}`, "
+        f"{dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC, {len(runs)} high-fidelity runs (article parameters, "
+        "defaults of `highfi.ModelParams`). Every PASS/FAIL below is computed from `runs.parquet`; every plotted number "
+        "is in `numbers.csv`.", "",
+        f"**{n_pass} of {len(found)} findings reproduced.**", "",
+        "| # | the article reports | measured here | result |", "|---|---|---|---|",
+        *[f.row() for f in found], "",
+        "## Critical speeds (prominence rule of `highfi.peaks`: ≥ 20 % of the peak and ≥ 1 mm/s)", "",
+        *[f"- {t:g} K: {v} rpm (article ≈ {ARTICLE_CRITICAL_RPM.get(t, '—')})" for t, v in extra["critical_speeds_rpm"].items()], "",
+        "## Figures", "",
+        *[f"![{p.stem}]({p.name})" for p in sorted(out.glob("fig*.png"))], "",
+    ]
+    if (out / "discussion.md").exists():
+        lines += ["Where and why the model departs from the article: [discussion.md](discussion.md).", ""]
+    atomic_write_text(out / "report.md", "\n".join(lines))
+    return {"findings": [asdict(f) for f in found], **extra, "runs": len(runs), "out": str(out)}

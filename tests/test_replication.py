@@ -1,0 +1,109 @@
+"""Reduced (--quick) replication of the article: the findings that need no full sweep.
+
+Thresholds come from the physics, not from the numbers: a spectral line "sits at k·f_r"
+if within one frequency bin (1/0.1 s = 10 Hz); "varies much more over speed" is a spread at
+least 5× larger (an order-of-magnitude reading of the article's Figure 6).
+"""
+import numpy as np
+import pytest
+
+import highfi.replication as rep
+from highfi.replication import Spec, replicate, spectral_peaks_at_harmonics
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("replication")
+    res = replicate(out, quick=True, progress=False)
+    results = rep.run_all(rep.ModelParams(), [s for ss in rep.studies(True).values() for s in ss], out / "cache",
+                          progress=False)
+    return out, res, results
+
+
+def _finding(res, fid):
+    return next(f for f in res["findings"] if f["id"] == fid)
+
+
+def test_clearance_values(quick):
+    assert _finding(quick[1], "1")["passed"]
+
+
+@pytest.mark.parametrize("temperature_K", [300.0, 600.0])
+def test_spectrum_peaks_at_harmonics_with_1x_or_2x_largest(quick, temperature_K):
+    r = quick[2][Spec(temperature_K, 18000.0)]
+    ok, top = spectral_peaks_at_harmonics(r, 18000.0)
+    assert ok, top
+    m = r["metrics"]
+    h = [m[f"harmonic_{k}x_mm_s"] for k in range(1, 7)]
+    assert int(np.argmax(h)) in (0, 1)
+
+
+@pytest.mark.xfail(strict=True, reason="at 100 K the ring is nearly clamped and its weak response is topped by a "
+                                       "contact resonance near 1660 Hz with f_r sidebands, not by k·f_r lines")
+def test_spectrum_peaks_at_harmonics_at_100K(quick):
+    ok, top = spectral_peaks_at_harmonics(quick[2][Spec(100.0, 18000.0)], 18000.0)
+    assert ok, top
+
+
+def test_harmonics_grow_with_temperature(quick):
+    sums = [sum(quick[2][Spec(t, 18000.0)]["metrics"][f"harmonic_{k}x_mm_s"] for k in range(1, 7))
+            for t in (100.0, 300.0, 600.0)]
+    assert sums[0] < sums[1] < sums[2]
+
+
+def test_600K_varies_much_more_over_speed_than_100K(quick):
+    assert _finding(quick[1], "4a")["passed"]
+
+
+def test_small_clearance_track_covers_more(quick):
+    cov = {t: quick[2][Spec(t, 18000.0)]["metrics"]["track_coverage"] for t in (100.0, 300.0, 600.0)}
+    assert cov[100.0] > cov[600.0]
+
+
+def test_outputs_written_and_rerun_uses_cache(quick, monkeypatch):
+    out = quick[0]
+    for name in ("report.md", "numbers.csv", "runs.parquet", "fig04_clearance.png", "fig06_speed.png",
+                 "fig09_spectra_18000rpm.png", "fig10_harmonics.png", "fig11_12_tracks_by_temperature.png"):
+        assert (out / name).is_file(), name
+    report = (out / "report.md").read_text()
+    assert report.count("**PASS**") + report.count("**FAIL**") == len(quick[1]["findings"])
+
+    def boom(*a, **k):
+        raise AssertionError("a cached run was recomputed")
+
+    monkeypatch.setattr(rep, "run_one", boom)
+    again = replicate(out, quick=True, progress=False, workers=1)
+    assert again["findings"] == quick[1]["findings"]
+
+
+# ---------------------------------------------------------------------------------------
+# The full replication (65 runs, ~15 s on 2 cores): every finding the defaults do not
+# reproduce stays here as a strict xfail, so that a later fix of the model shows up.
+@pytest.fixture(scope="module")
+def full(tmp_path_factory):
+    res = replicate(tmp_path_factory.mktemp("replication_full"), quick=False, progress=False)
+    return {f["id"]: f for f in res["findings"]}
+
+
+@pytest.mark.parametrize("fid", ["1", "4a", "4b", "5a", "5b", "6a", "8"])
+def test_full_replication_reproduced(full, fid):
+    assert full[fid]["passed"], full[fid]["evidence"]
+
+
+NOT_REPRODUCED = {
+    "2a": "at 100 K a contact resonance near 1660 Hz tops the weak k·f_r lines",
+    "2b": "at 200 K the ring starts bouncing in a 76 µm clearance and 3× leads; |v| of a nearly centred orbit "
+          "carries mostly even harmonics",
+    "3a": "the harmonic content jumps at 200 K (first impact regime), then dips at 300 K before growing",
+    "3b": "same cause as 3a: the growth is not slow-then-fast",
+    "4c-300K": "at 300 K the ring floats: only free-ring modes exist and contact can only add stiffness "
+               "(docs/calibration.md)",
+    "4c-600K": "the free-ring modes show as an onset near 19000 rpm and a peak at 27000–29000 rpm",
+    "6b": "the friction gap is non-monotonic in T (16 %, 22 %, 18 %)",
+}
+
+
+@pytest.mark.parametrize("fid", sorted(NOT_REPRODUCED))
+def test_full_replication_not_reproduced(full, fid, request):
+    request.applymarker(pytest.mark.xfail(strict=True, reason=NOT_REPRODUCED[fid]))
+    assert full[fid]["passed"], full[fid]["evidence"]
