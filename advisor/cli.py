@@ -490,6 +490,21 @@ def replicate(
     typer.echo(f"report: {Path(res['out']) / 'report.md'}")
 
 
+# ----------------------------------------------------------------------------- service
+@app.command()
+def serve(
+    host: str = typer.Option("127.0.0.1", "--host", help="Bind address (loopback by default)."),
+    port: int = typer.Option(8000, "--port", help="TCP port."),
+    model: Optional[Path] = typer.Option(None, "--model", help="Model directory (default: the shipped reference)."),
+) -> None:
+    """Serve what-if queries over HTTP (FastAPI; OpenAPI docs at /docs)."""
+    from advisor.service import serve as run_serve
+
+    if not 0 < port < 65536:
+        raise UserError(f"--port {port} must lie in 1..65535")
+    run_serve(host, port, model)
+
+
 # ----------------------------------------------------------------------------- entry point
 def expand_multi_value_options(argv: list[str], names=MULTI_VALUE_OPTIONS) -> list[str]:
     """Turn ``--temperature-K 100 300 600`` into repeated options, which click understands:

@@ -1,0 +1,143 @@
+"""HTTP service: endpoints, bad input, limits, a real uvicorn on loopback, fuzzing."""
+import json
+import socket
+import threading
+import time
+
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+fastapi = pytest.importorskip("fastapi")
+from fastapi.testclient import TestClient  # noqa: E402
+
+from advisor.service import MAX_BATCH, MAX_BODY_BYTES, create_app  # noqa: E402
+
+POINT = {"temperature_K": 450.0, "speed_rpm": 27000.0, "initial_clearance_mm": 0.005}
+
+
+@pytest.fixture(scope="module")
+def client():
+    return TestClient(create_app())
+
+
+def test_health_and_model(client):
+    r = client.get("/health")
+    assert r.status_code == 200 and r.json()["status"] == "ok"
+    card = client.get("/model").json()
+    assert card["schema"] == "fitadvisor.surrogate" and "domain_bounds" in card
+
+
+def test_predict_point_and_batch(client):
+    r = client.post("/predict", json=POINT)
+    assert r.status_code == 200
+    d = r.json()
+    assert d["lower_mm_s"] < d["vibration_mm_s"] < d["upper_mm_s"] and d["in_domain"] is True
+    r = client.post("/predict", json={"points": [POINT, {**POINT, "temperature_K": 900.0}]})
+    assert r.status_code == 200
+    preds = r.json()["predictions"]
+    assert len(preds) == 2 and preds[0]["vibration_mm_s"] == pytest.approx(d["vibration_mm_s"])
+    assert preds[1]["in_domain"] is False
+
+
+def test_clearance_and_advise(client):
+    r = client.post("/clearance", json={"temperature_K": [100, 300, 600]})
+    assert r.status_code == 200 and r.json()[1]["clearance_mm"] == pytest.approx(0.1514, abs=2e-4)
+    r = client.post("/advise", json={"temperature_range_K": [100, 300], "vibration_limit_mm_s": 40})
+    assert r.status_code == 200
+    a = r.json()
+    for key in ("initial_clearance_mm", "speed_window_rpm", "max_temperature_K", "critical_speeds_rpm",
+                "predicted_max_vibration_mm_s", "feasible", "binding_constraints"):
+        assert key in a
+
+
+def test_advise_matches_cli_json(client, capsys, tmp_path):
+    from advisor.cli import main
+
+    assert main(["advise", "--temperature-range-K", "100", "250", "--vibration-limit-mm-s", "30", "--json",
+                 "--report", str(tmp_path / "r.html")]) == 0
+    cli = json.loads(capsys.readouterr().out)
+    http = client.post("/advise", json={"temperature_range_K": [100, 250], "vibration_limit_mm_s": 30}).json()
+    for key in ("initial_clearance_mm", "speed_window_rpm", "max_temperature_K", "feasible", "recommendation"):
+        assert cli[key] == http[key]
+
+
+@pytest.mark.parametrize("body,field", [
+    ({**POINT, "speed_rpm": -5}, "speed_rpm"),
+    ({**POINT, "temperature_K": "hot"}, "temperature_K"),
+    ({"temperature_K": 300, "speed_rpm": 20000}, "initial_clearance_mm"),
+    ({**POINT, "colour": "red"}, "colour"),
+])
+def test_predict_bad_input_422_names_field(client, body, field):
+    r = client.post("/predict", json=body)
+    assert r.status_code == 422
+    assert field in json.dumps(r.json())
+
+
+def test_nan_rejected(client):
+    r = client.post("/predict", content='{"temperature_K": NaN, "speed_rpm": 20000, "initial_clearance_mm": 0}',
+                    headers={"content-type": "application/json"})
+    assert r.status_code == 422
+
+
+def test_advise_bad_input(client):
+    assert client.post("/advise", json={"temperature_range_K": [500, 300]}).status_code == 422
+    r = client.post("/advise", json={"vibration_limit_mm_s": 0})
+    assert r.status_code == 422 and "vibration_limit_mm_s" in r.text
+
+
+def test_oversized_batch_and_body_413(client):
+    r = client.post("/predict", json={"points": [POINT] * (MAX_BATCH + 1)})
+    assert r.status_code == 413
+    r = client.post("/predict", content=b"x" * (MAX_BODY_BYTES + 10), headers={"content-type": "application/json"})
+    assert r.status_code == 413
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_real_uvicorn_on_loopback():
+    import httpx
+    import uvicorn
+
+    port = _free_port()
+    server = uvicorn.Server(uvicorn.Config(create_app(), host="127.0.0.1", port=port, log_level="warning"))
+    th = threading.Thread(target=server.run, daemon=True)
+    th.start()
+    try:
+        for _ in range(100):
+            if server.started:
+                break
+            time.sleep(0.05)
+        base = f"http://127.0.0.1:{port}"
+        assert httpx.get(base + "/health", timeout=5).status_code == 200
+        assert httpx.post(base + "/predict", json=POINT, timeout=5).status_code == 200
+        assert httpx.post(base + "/clearance", json={"temperature_K": 300}, timeout=5).status_code == 200
+        assert httpx.get(base + "/docs", timeout=5).status_code == 200
+        assert httpx.post(base + "/predict", json={**POINT, "speed_rpm": 0}, timeout=5).status_code == 422
+    finally:
+        server.should_exit = True
+        th.join(timeout=10)
+
+
+json_values = st.recursive(st.none() | st.booleans() | st.floats(allow_nan=False) | st.integers() | st.text(max_size=8),
+                           lambda c: st.lists(c, max_size=4) | st.dictionaries(st.text(max_size=12), c, max_size=4),
+                           max_leaves=12)
+bodies = st.one_of(
+    json_values,
+    st.fixed_dictionaries({"temperature_K": json_values, "speed_rpm": json_values, "initial_clearance_mm": json_values}),
+    st.fixed_dictionaries({"points": st.lists(st.fixed_dictionaries({
+        "temperature_K": st.floats(-1e3, 2e3) | st.text(max_size=3), "speed_rpm": st.floats(-1e5, 2e5),
+        "initial_clearance_mm": st.floats(-2, 2)}), max_size=3)}),
+)
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(path=st.sampled_from(["/predict", "/clearance", "/advise"]), body=bodies)
+def test_fuzz_never_500(client, path, body):
+    if path == "/advise" and isinstance(body, dict) and body:
+        body = {k: v for k, v in body.items() if k != "points"}
+    r = client.post(path, json=body)
+    assert r.status_code < 500, (path, body, r.text)
