@@ -505,6 +505,25 @@ def serve(
     run_serve(host, port, model)
 
 
+# ----------------------------------------------------------------------------- pipeline
+@app.command()
+def pipeline(
+    budget: str = typer.Option("ci", "--budget", help="ci (main target, minutes) | full (all targets, auto kind)."),
+    dataset: Optional[Path] = typer.Option(None, "--dataset", help="Dataset to resume/extend (default: the reference)."),
+    model_out: Optional[Path] = typer.Option(None, "--model-out", help="Where a passing model is promoted "
+                                                                       "(default: WORK_DIR/model)."),
+    holdout: Optional[Path] = typer.Option(None, "--holdout", help="Hold-out dataset (default: the shipped one)."),
+    work_dir: Path = typer.Option(Path("pipeline-work"), "--work-dir", help="Working copies, metrics.json, summary.md."),
+) -> None:
+    """Regenerate/extend data, retrain, evaluate on the fixed hold-out set, promote only if the gates pass."""
+    from advisor.pipeline import run_pipeline
+
+    m = run_pipeline(budget, dataset, model_out, holdout, work_dir, log=lambda s: typer.echo(s, err=True))
+    if not m["gates_passed"]:
+        typer.echo("pipeline: quality gates failed; the current model was left in place", err=True)
+        raise typer.Exit(1)
+
+
 # ----------------------------------------------------------------------------- entry point
 def expand_multi_value_options(argv: list[str], names=MULTI_VALUE_OPTIONS) -> list[str]:
     """Turn ``--temperature-K 100 300 600`` into repeated options, which click understands:
@@ -532,7 +551,9 @@ def main(argv: list[str] | None = None) -> int:
 
     args = expand_multi_value_options(list(sys.argv[1:] if argv is None else argv))
     try:
-        app(args=args, prog_name="fitadvisor", standalone_mode=False)
+        rv = app(args=args, prog_name="fitadvisor", standalone_mode=False)
+        if isinstance(rv, int) and rv:  # typer.Exit(code) under standalone_mode=False
+            return rv
     except _cx.NoArgsIsHelpError as exc:  # pragma: no cover - depends on click version
         typer.echo(exc.ctx.get_help() if exc.ctx else str(exc))
         return 0

@@ -91,6 +91,7 @@ def create_app(model_dir: str | Path | None = None):
     from surrogate.persist import load_model, load_reference
 
     model = load_reference() if model_dir is None else load_model(model_dir)
+    model.predict(450.0, 27000.0, 0.005)  # condition the GP now, not on the first request
     started = time.time()
     app = FastAPI(title="fitadvisor what-if service", version=getattr(model, "card_", {}).get("code_version", ""),
                   description="Predicted outer-ring vibration of a full-ceramic bearing in a steel pedestal, "
@@ -142,7 +143,7 @@ def create_app(model_dir: str | Path | None = None):
         return _clean(c)
 
     @app.post("/predict")
-    def predict(body: Union[Batch, PointRequest]):
+    async def predict(body: Union[Batch, PointRequest]):  # short CPU work: no thread-pool hop
         if isinstance(body, Batch):
             if len(body.points) > MAX_BATCH:
                 return JSONResponse({"detail": f"batch of {len(body.points)} points exceeds the limit of {MAX_BATCH}"},

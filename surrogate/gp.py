@@ -10,11 +10,15 @@ variance + white + local noise), not only of the mean.
 """
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
 from sklearn.utils.validation import check_array, check_is_fitted, check_X_y
+
+_CONDITION_LOCK = threading.Lock()
 
 
 class GPRegressor(RegressorMixin, BaseEstimator):
@@ -165,6 +169,10 @@ class GPRegressor(RegressorMixin, BaseEstimator):
         return est
 
     def _ensure_conditioned(self) -> None:
-        pending = self.__dict__.pop("_pending", None)
-        if pending is not None:
-            self._condition(*pending)
+        if "_pending" not in self.__dict__:
+            return
+        with _CONDITION_LOCK:  # service threads may ask at once
+            pending = self.__dict__.get("_pending")
+            if pending is not None:
+                self._condition(*pending)
+                del self.__dict__["_pending"]

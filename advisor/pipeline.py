@@ -1,0 +1,129 @@
+"""Retraining pipeline with quality gates: ``fitadvisor pipeline``.
+
+1. Dataset: a working copy (in the work directory) of the reference dataset, or of
+   ``--dataset``, is resumed with its own design; if it was made by another version of the
+   model's physics code it is regenerated from scratch (rows of two code versions are never
+   mixed). The source file is never modified.
+2. The fixed hold-out set (another design, never trained on) gets the same treatment.
+3. A candidate surrogate is trained (``ci``: the main target with the current model's kind;
+   ``full``: every target, kind chosen by cross-validation).
+4. Candidate and current model are scored on the same hold-out set. Gates: held-out R² ≥
+   0.95, 95 % coverage in [0.90, 0.98], and no regression: the candidate's log-RMSE at most
+   ``REGRESSION_TOLERANCE`` above the current model's.
+5. Only when every gate passes is the candidate promoted (atomically) to ``--model-out``;
+   otherwise the current model stays untouched and the command exits non-zero.
+   ``metrics.json`` and ``summary.md`` go to the work directory either way.
+"""
+from __future__ import annotations
+
+import datetime as dt
+import json
+import shutil
+from pathlib import Path
+
+from highfi.io import atomic_write_text
+from highfi.params import ModelParams
+from highfi.version import code_version
+
+#: The candidate may be at most this much worse (relative log-RMSE) than the current model.
+REGRESSION_TOLERANCE = {"ci": 0.10, "full": 0.05}
+
+
+def _fresh_dataset(src: Path, work: Path, name: str, log) -> Path:
+    """Working copy of ``src`` in ``work``; regenerated when its physics code is stale."""
+    from surrogate.campaign import run_campaign
+    from surrogate.design import design_from_spec
+    from surrogate.store import read_dataset
+
+    dst = work / name
+    origins_file = work / "origins.json"
+    origins = json.loads(origins_file.read_text()) if origins_file.is_file() else {}
+    if not dst.exists() or origins.get(name) != str(src.resolve()):
+        work.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(src, dst)  # the source itself is never modified
+        origins[name] = str(src.resolve())
+        atomic_write_text(origins_file, json.dumps(origins, indent=2))
+    _, meta = read_dataset(dst)
+    design = design_from_spec(meta["design"])
+    params = ModelParams.from_dict(meta["params"])
+    stale = meta.get("code_version") != code_version()
+    if stale:
+        log(f"{dst}: made by model code {meta.get('code_version')}, now {code_version()}: regenerating")
+        dst.unlink()
+    s = run_campaign(dst, design, int(meta["n_runs"]), params, seed=int(meta.get("seed", 0)),
+                     duration_s=float(meta.get("duration_s", 0.1)), progress=True,
+                     command=f"fitadvisor pipeline (from {src})")
+    log(f"{dst}: {s.done} runs made, {s.skipped} already there, {s.failed} failed")
+    return dst
+
+
+def gates(candidate: dict, current: dict | None, budget: str) -> tuple[bool, list[str]]:
+    """The quality gates; returns (pass, failures)."""
+    from surrogate.evaluate import passes_gates
+
+    ok, fails = passes_gates(candidate)
+    if current is not None:
+        tol = REGRESSION_TOLERANCE[budget]
+        limit = current["rmse_log"] * (1 + tol)
+        if candidate["rmse_log"] > limit:
+            fails.append(f"regression: held-out log-RMSE {candidate['rmse_log']:.4f} > current "
+                         f"{current['rmse_log']:.4f} × (1 + {tol:g})")
+    return not fails, fails
+
+
+def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_out: str | Path | None = None,
+                 holdout: str | Path | None = None, work_dir: str | Path = "pipeline-work", log=print) -> dict:
+    """Run the pipeline; returns the metrics dict (``promoted`` says what happened)."""
+    from highfi.params import ParameterError
+    from surrogate.evaluate import evaluate
+    from surrogate.model import ALL_TARGETS, MAIN_TARGET, fit_surrogate
+    from surrogate.persist import (CARD, holdout_dataset_path, load_model, load_reference, reference_dataset_path,
+                                   save_model)
+    from surrogate.store import read_dataset
+
+    if budget not in REGRESSION_TOLERANCE:
+        raise ParameterError(f"budget {budget!r}; allowed: {', '.join(REGRESSION_TOLERANCE)}")
+    work = Path(work_dir)
+    work.mkdir(parents=True, exist_ok=True)
+    model_out = Path(model_out) if model_out is not None else work / "model"
+    src = Path(dataset) if dataset is not None else reference_dataset_path()
+    if not src.is_file():
+        raise ParameterError(f"dataset not found: {src}")
+    data_path = _fresh_dataset(src, work, "dataset.parquet", log)
+    hold_src = Path(holdout) if holdout is not None else holdout_dataset_path()
+    hold_path = _fresh_dataset(hold_src, work, "holdout.parquet", log)
+    data, _ = read_dataset(data_path)
+    hold, _ = read_dataset(hold_path)
+
+    current = load_model(model_out) if (model_out / CARD).is_file() else load_reference()
+    current_where = str(model_out) if (model_out / CARD).is_file() else "shipped reference"
+    kind = current.kind if budget == "ci" else "auto"
+    targets = [MAIN_TARGET] if budget == "ci" else ALL_TARGETS
+    log(f"training candidate: kind {kind}, {len(targets)} target(s), {len(data)} rows")
+    cand = fit_surrogate(data_path, kind, targets)
+    cand_scores = evaluate(cand, hold)
+    cur_scores = evaluate(current, hold)
+    ok, fails = gates(cand_scores, cur_scores, budget)
+    metrics = {
+        "budget": budget, "time": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
+        "code_version": code_version(), "dataset": str(data_path), "dataset_rows": int(len(data)),
+        "holdout": str(hold_path), "candidate": {k: v for k, v in cand_scores.items() if k != "by_region"},
+        "current": {"where": current_where, **{k: v for k, v in cur_scores.items() if k != "by_region"}},
+        "regression_tolerance": REGRESSION_TOLERANCE[budget], "gates_passed": ok, "failures": fails,
+        "promoted": False, "model_out": str(model_out),
+    }
+    if ok:
+        save_model(cand, model_out, {"held_out": cand_scores, "holdout": str(hold_path)},
+                   {"command": f"fitadvisor pipeline --budget {budget}"})
+        metrics["promoted"] = True
+    atomic_write_text(work / "metrics.json", json.dumps(metrics, indent=2, default=float))
+    c, r = metrics["candidate"], metrics["current"]
+    lines = [f"# Retraining pipeline ({budget} budget)", "",
+             f"{'PROMOTED to ' + str(model_out) if ok else 'NOT promoted: ' + '; '.join(fails)}", "",
+             "| model | R² (log) | RMSE (log) | MAE (mm/s) | 95 % coverage |", "|---|---|---|---|---|",
+             f"| candidate ({cand.kind}, {len(data)} runs) | {c['r2_log']:.4f} | {c['rmse_log']:.4f} | {c['mae_mm_s']:.2f} | {c['coverage_95']:.3f} |",
+             f"| current ({r['where']}) | {r['r2_log']:.4f} | {r['rmse_log']:.4f} | {r['mae_mm_s']:.2f} | {r['coverage_95']:.3f} |",
+             "", f"Gates: R² ≥ 0.95, coverage in [0.90, 0.98], log-RMSE ≤ current × (1 + {REGRESSION_TOLERANCE[budget]:g})."]
+    atomic_write_text(work / "summary.md", "\n".join(lines) + "\n")
+    log("\n".join(lines))
+    return metrics
