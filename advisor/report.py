@@ -100,9 +100,9 @@ def _table(rows: list[dict], cols: list[str] | None = None) -> str:
 
 def _fmt(v) -> str:
     if isinstance(v, float):
-        return f"{v:.4g}"
+        return f"{v:.0f}" if abs(v) >= 1e4 else f"{v:.4g}"
     if isinstance(v, list):
-        return "–".join(_fmt(x) for x in v)
+        return " … ".join(_fmt(x) for x in v)
     return "" if v is None else str(v)
 
 

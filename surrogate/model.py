@@ -13,7 +13,7 @@ from typing import Sequence
 
 import numpy as np
 import pandas as pd
-from scipy.stats import norm
+from scipy.special import ndtri
 
 from highfi.params import ModelParams, ParameterError
 
@@ -48,7 +48,7 @@ def from_latent(target: str, z):
 
 @lru_cache(maxsize=32)
 def _z(confidence: float) -> float:
-    return float(norm.ppf(0.5 + confidence / 2))
+    return float(ndtri(0.5 + confidence / 2))
 
 
 def make_estimator(kind: str, random_state: int = 0, **kw):
