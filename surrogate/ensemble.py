@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
-from sklearn.utils.validation import check_array, check_is_fitted, check_X_y
+from sklearn.utils.validation import check_is_fitted, validate_data
 
 
 def _mlp(d_in: int, hidden: int, layers: int):
@@ -43,7 +43,7 @@ class MLPEnsemble(RegressorMixin, BaseEstimator):
     def fit(self, X, y, sample_noise_var=None):
         import torch
 
-        X, y = check_X_y(X, y, y_numeric=True, dtype=float)
+        X, y = validate_data(self, X, y, y_numeric=True, dtype=float)
         if self.n_members < 1:
             raise ValueError("n_members must be ≥ 1")
         self.x_mean_, self.x_scale_ = X.mean(0), X.std(0)
@@ -74,7 +74,6 @@ class MLPEnsemble(RegressorMixin, BaseEstimator):
                 sched.step()
             net.eval()
             self.members_.append(net)
-        self.n_features_in_ = X.shape[1]
         return self
 
     def _member_outputs(self, X):
@@ -89,7 +88,7 @@ class MLPEnsemble(RegressorMixin, BaseEstimator):
 
     def predict(self, X, return_std: bool = False):
         check_is_fitted(self, "members_")
-        X = check_array(X, dtype=float)
+        X = validate_data(self, X, dtype=float, reset=False)
         mu, var = self._member_outputs(X)
         mean = mu.mean(0)
         if not return_std:

@@ -16,7 +16,7 @@ import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import ConstantKernel, Matern, WhiteKernel
-from sklearn.utils.validation import check_array, check_is_fitted, check_X_y
+from sklearn.utils.validation import check_is_fitted, validate_data
 
 _CONDITION_LOCK = threading.Lock()
 
@@ -42,7 +42,7 @@ class GPRegressor(RegressorMixin, BaseEstimator):
                 + WhiteKernel(1e-2, (1e-6, 1e1)))
 
     def fit(self, X, y, sample_noise_var=None):
-        X, y = check_X_y(X, y, y_numeric=True, dtype=float)
+        X, y = validate_data(self, X, y, y_numeric=True, dtype=float)
         n, d = X.shape
         self.x_mean_ = X.mean(axis=0)
         self.x_scale_ = X.std(axis=0)
@@ -63,7 +63,6 @@ class GPRegressor(RegressorMixin, BaseEstimator):
         self.kernel_ = hyper.kernel_
         self._condition(Xs, ys, alpha)
         self.train_noise_var_ = nv
-        self.n_features_in_ = d
         return self
 
     def _condition(self, Xs, ys, alpha) -> None:
@@ -131,7 +130,7 @@ class GPRegressor(RegressorMixin, BaseEstimator):
     def predict(self, X, return_std: bool = False):
         self._ensure_conditioned()
         check_is_fitted(self, "gpr_")
-        X = check_array(X, dtype=float)
+        X = validate_data(self, X, dtype=float, reset=False)
         Xs = (X - self.x_mean_) / self.x_scale_
         mu, sd = self._predict_fast(Xs, return_std)
         if not return_std:
