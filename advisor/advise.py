@@ -245,11 +245,12 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False) -
         out.update({"initial_clearance_mm": None, "speed_window_rpm": None, "max_temperature_K": None,
                     "critical_speeds_rpm": [], "predicted_max_vibration_mm_s": None})
     out["article_design"] = _article_design(prob, ok, admissible, t_req, clearances)
+    out["limit_sensitivity"] = _limit_sensitivity(prob, admissible, t_req, g["limit"])
     out["recommendation"] = _sentence(out, t_hi)
     out["solve_seconds"] = round(time.perf_counter() - t0, 3)
+    out["_plot"] = {"vmap": vmap, "prob": prob}
     if verify and design.feasible:
         out["verification"] = verify_with_highfi(out, model)
-    out["_plot"] = {"vmap": vmap, "prob": prob}
     return out
 
 
@@ -361,6 +362,26 @@ def _article_design(prob, ok, admissible, t_req, clearances) -> dict:
     return res
 
 
+def _limit_sensitivity(prob: _Problem, admissible, t_req, limit: float, factors=(1.0, 2.0, 5.0, 10.0)) -> list[dict]:
+    """The best design for a few multiples of the vibration limit (same map, brute force):
+    how much window a looser limit buys."""
+    rows = []
+    saved = prob.limit
+    try:
+        for f in factors:
+            prob.limit = limit * f
+            sol = solve_brute_force(prob.bin_ok(prob.fine_ok(t_req)), admissible, prob.bin_cost(t_req))
+            row = {"vibration_limit_mm_s": round(limit * f, 3), "feasible": sol.feasible}
+            if sol.feasible:
+                lo, hi = float(prob.bins[sol.window[0]]), float(prob.bins[sol.window[1]])
+                row.update(initial_clearance_mm=float(prob.clearances[sol.clearance_index]), speed_window_rpm=[lo, hi],
+                           width_rpm=hi - lo)
+            rows.append(row)
+    finally:
+        prob.limit = saved
+    return rows
+
+
 def _sentence(out: dict, t_hi: float) -> str:
     lim = out["vibration_limit_mm_s"]
     if out.get("speed_window_rpm") is None:
@@ -382,27 +403,45 @@ def _sentence(out: dict, t_hi: float) -> str:
             f"Best relaxed design, valid up to {holds:g} K: {core}.")
 
 
-def verify_with_highfi(out: dict, model, workers: int | None = None) -> list[dict]:
-    """Rerun the high-fidelity model at the window edges and the worst point; compare."""
+def verify_with_highfi(out: dict, model, workers: int | None = None, sweep_step_rpm: float = 2000.0) -> dict:
+    """Rerun the high-fidelity model at the window's corners and its worst point, and sweep
+    it over the speed range at T_max to confirm the critical speeds; compare with the surrogate."""
+    import pandas as pd
+
+    from highfi.peaks import find_critical_speeds
     from highfi.sweep import RunSpec, run_many
 
     c = out["initial_clearance_mm"]
     lo, hi = out["speed_window_rpm"]
     t_lo, t_hi = out["design_temperature_range_K"]
-    pts = [(t_lo, lo), (t_lo, hi), (t_hi, lo), (t_hi, hi)]
-    specs = [RunSpec(float(t), float(n), c) for t, n in pts]
+    prob, vmap = out["_plot"]["prob"], out["_plot"]["vmap"]
+    ci = int(np.argmin(np.abs(prob.clearances - c)))
+    sel = np.flatnonzero((prob.fine >= lo) & (prob.fine <= hi))
+    tk = np.flatnonzero((prob.temps_all >= t_lo) & (prob.temps_all <= t_hi))
+    sub = vmap.upper_mm_s[ci][np.ix_(sel, tk)]
+    i, k = np.unravel_index(int(np.argmax(sub)), sub.shape)
+    worst = (float(prob.temps_all[tk[k]]), float(prob.fine[sel[i]]))
+    pts = list(dict.fromkeys([(t_lo, lo), (t_lo, hi), (t_hi, lo), (t_hi, hi), worst]))
+    n_lo, n_hi = out["speed_range_rpm"]
+    sweep = list(np.arange(n_lo, n_hi + 1e-9, sweep_step_rpm))
+    specs = [RunSpec(float(t), float(n), c) for t, n in pts] + [RunSpec(float(t_hi), float(n), c) for n in sweep]
     rows = run_many(model.params, specs, workers, progress=False)
-    import pandas as pd
-
-    pred = model.predict_frame(pd.DataFrame({"temperature_K": [p[0] for p in pts], "speed_rpm": [p[1] for p in pts],
-                                             "initial_clearance_mm": [c] * len(pts)}), out["confidence"], warn=False)
-    res = []
-    for (t, n), r, (_, p) in zip(pts, rows, pred.iterrows()):
-        hf = r.get("rms_velocity_mm_s", float("nan"))
-        res.append({"temperature_K": t, "speed_rpm": n, "highfi_mm_s": hf, "surrogate_mm_s": float(p.vibration_mm_s),
-                    "lower_mm_s": float(p.lower_mm_s), "upper_mm_s": float(p.upper_mm_s),
-                    "inside_interval": bool(p.lower_mm_s <= hf <= p.upper_mm_s), "status": r["status"]})
-    return res
+    q = pd.DataFrame({"temperature_K": [s.temperature_K for s in specs], "speed_rpm": [s.speed_rpm for s in specs],
+                      "initial_clearance_mm": [c] * len(specs)})
+    pred = model.predict_frame(q, out["confidence"], warn=False)
+    points = []
+    for j, (t, n) in enumerate(pts):
+        hf = rows[j].get("rms_velocity_mm_s", float("nan"))
+        p = pred.iloc[j]
+        points.append({"temperature_K": t, "speed_rpm": n, "role": "worst point" if (t, n) == worst else "window corner",
+                       "highfi_mm_s": hf, "surrogate_mm_s": float(p.vibration_mm_s), "lower_mm_s": float(p.lower_mm_s),
+                       "upper_mm_s": float(p.upper_mm_s), "inside_interval": bool(p.lower_mm_s <= hf <= p.upper_mm_s),
+                       "status": rows[j]["status"]})
+    hf_curve = np.array([r.get("rms_velocity_mm_s", np.nan) for r in rows[len(pts):]])
+    hf_crit = [cs.speed_rpm for cs in find_critical_speeds(sweep, hf_curve)] if len(sweep) >= 3 else []
+    k_hi = int(np.argmin(np.abs(prob.temps_all - t_hi)))
+    return {"points": points, "critical_speeds_at_T_max_rpm": {"highfi_sweep": hf_crit,
+            "surrogate": [cs.speed_rpm for cs in prob.crit[ci][k_hi]], "sweep_step_rpm": sweep_step_rpm}}
 
 
 def public(out: dict) -> dict:

@@ -19,6 +19,10 @@ try:  # typer ≥ 0.20 vendors its own copy of click
 except ImportError:  # pragma: no cover
     from click import exceptions as _cx
 
+#: click's Abort / Exit under whichever name this click copy spells them
+_ABORT = tuple(c for c in (getattr(_cx, "Abort", None), KeyboardInterrupt) if c is not None)
+_EXIT = tuple(c for c in (getattr(_cx, "Exit", None),) if c is not None)
+
 app = typer.Typer(
     name="fitadvisor",
     help="Fit clearance and speed-window advisor for full-ceramic ball bearings in steel pedestals.",
@@ -563,11 +567,11 @@ def main(argv: list[str] | None = None) -> int:
     except (ParameterError, UserError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
         sys.stderr.write(f"fitadvisor: error: {exc}\n")
         return 2
-    except _cx.Abort:
+    except _ABORT:
         sys.stderr.write("fitadvisor: aborted\n")
         return 130
-    except _cx.Exit as exc:
-        return exc.exit_code
+    except _EXIT as exc:
+        return getattr(exc, "exit_code", 1)
     return 0
 
 

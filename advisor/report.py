@@ -152,10 +152,19 @@ def render(advice: dict, model) -> str:
         + (f"feasible with the widest window {_fmt(art.get('speed_window_rpm'))} rpm." if art.get("feasible")
            else "not feasible over the requested temperature range.") + "</p>",
     ]
+    parts += ["<h2>What a looser vibration limit buys</h2>",
+              "<p>The best design on the same map for multiples of the limit (the ISO zones judge a casing; the "
+              "ring's own velocity is far larger, so a limit for the ring is the designer's call).</p>",
+              _table(a.get("limit_sensitivity") or [], ["vibration_limit_mm_s", "feasible", "initial_clearance_mm",
+                                                       "speed_window_rpm", "width_rpm"])]
     if relax:
         parts += ["<h2>What would make it feasible</h2>", _table([{"relaxation": k, "value": v} for k, v in relax.items()])]
     if ver:
-        parts += ["<h2>High-fidelity check</h2>", _table(ver)]
+        parts += ["<h2>High-fidelity check</h2>", _table(ver["points"]),
+                  "<p>Critical speeds at T_max: high-fidelity sweep "
+                  f"{ver['critical_speeds_at_T_max_rpm']['highfi_sweep']} rpm (step "
+                  f"{ver['critical_speeds_at_T_max_rpm']['sweep_step_rpm']:g} rpm) vs surrogate "
+                  f"{ver['critical_speeds_at_T_max_rpm']['surrogate']} rpm.</p>"]
     parts += [
         "<h2>Inputs and assumptions</h2>", _table([{"input": k, "value": v} for k, v in a["request"].items()]),
         f"<p class='warn'>{html.escape(lim['note'])} Source of the limit table: {html.escape(lim['source'])}</p>",
