@@ -2,7 +2,10 @@
 and the default advice — each against its target (issues #6 and #7), with the
 high-fidelity run it replaces for comparison.
 
-    python benchmarks/surrogate_speed.py
+    python benchmarks/surrogate_speed.py [--also-nn]
+
+``--also-nn`` also trains a torch-ensemble surrogate on the same data (≈ 30 s) and times
+its batch and single query, for comparison with the GP.
 """
 from __future__ import annotations
 
@@ -17,7 +20,30 @@ import pandas as pd
 TARGETS = {"import_s": float("inf"), "load_s": 0.5, "single_query_s": 1e-3, "batch_1e5_s": 0.2, "default_advice_s": 2.0}
 
 
+def nn_batch_seconds() -> tuple[float, float]:
+    """Train a torch-ensemble surrogate on the reference dataset (main target) and time a
+    1e5-point batch and one query with it: the kind that meets the batch target."""
+    from surrogate import fit_surrogate
+    from surrogate.persist import reference_dataset_path
+
+    m = fit_surrogate(reference_dataset_path(), "nn")
+    rng = np.random.default_rng(0)
+    q = pd.DataFrame({"temperature_K": rng.uniform(100, 600, 100_000), "speed_rpm": rng.uniform(9000, 40000, 100_000),
+                      "initial_clearance_mm": rng.uniform(-0.02, 0.05, 100_000)})
+    m.predict_frame(q.iloc[:100], warn=False)
+    t0 = time.perf_counter()
+    m.predict_frame(q, warn=False)
+    batch = time.perf_counter() - t0
+    t = []
+    for _ in range(100):
+        t0 = time.perf_counter()
+        m.predict(450.0, 27000.0, 0.005)
+        t.append(time.perf_counter() - t0)
+    return batch, statistics.median(t)
+
+
 def main() -> int:
+    also_nn = "--also-nn" in sys.argv
     code = ("import time; t=time.perf_counter(); from surrogate.persist import load_reference; t1=time.perf_counter(); "
             "load_reference(); print(t1-t, time.perf_counter()-t1)")
     fresh = [[float(x) for x in subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -63,6 +89,10 @@ def main() -> int:
         print("batch_1e5_s: an exact GP costs n_train × n_query kernel rows plus an n_train² variance per query "
               "point; the 0.2 s target needs the ensemble or a sparse GP.")
     print(f"one high-fidelity run at the same point: {hf:.3f} s → a query is {hf / single:.0f}× faster")
+    if also_nn:
+        b, s1 = nn_batch_seconds()
+        print(f"torch ensemble (5 members) on the same data: batch 1e5 {b:.3f} s "
+              f"({'PASS' if b <= TARGETS['batch_1e5_s'] else 'FAIL'}), single query {s1 * 1e3:.2f} ms")
     return 0 if ok else 1
 
 

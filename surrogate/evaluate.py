@@ -43,13 +43,15 @@ def evaluate(model, holdout: pd.DataFrame) -> dict:
     mu, sd = model.predict_latent(q)
     res = _scores(y, mu, sd)
     regions = []
-    tb = pd.cut(ok["temperature_K"], T_BANDS, include_lowest=True)
-    sb = pd.cut(ok["speed_rpm"], SPEED_BANDS, include_lowest=True)
+    t_lab = [f"{a:g}–{b:g}" for a, b in zip(T_BANDS, T_BANDS[1:])]
+    s_lab = [f"{a:g}–{b:g}" for a, b in zip(SPEED_BANDS, SPEED_BANDS[1:])]
+    tb = pd.cut(ok["temperature_K"], T_BANDS, labels=t_lab, include_lowest=True)
+    sb = pd.cut(ok["speed_rpm"], SPEED_BANDS, labels=s_lab, include_lowest=True)
     for (t, s), idx in ok.groupby([tb, sb], observed=True).groups.items():
         m = ok.index.get_indexer(idx)
         if len(m) >= 3:
             r = _scores(y[m], mu[m], sd[m])
-            regions.append({"temperature_band_K": f"{t.left:g}–{t.right:g}", "speed_band_rpm": f"{s.left:g}–{s.right:g}",
+            regions.append({"temperature_band_K": str(t), "speed_band_rpm": str(s),
                             "n": r["n"], "rmse_log": round(r["rmse_log"], 3), "mae_mm_s": round(r["mae_mm_s"], 2),
                             "coverage_95": round(r["coverage_95"], 2)})
     res["by_region"] = regions
