@@ -41,14 +41,15 @@ def plot_spectrum(res, ax=None, max_frequency_Hz: float = 2000.0):
     f, a = amplitude_spectrum(np.hypot(s["vy_o_m_s"], s["vz_o_m_s"]) * 1e3, dt, max_frequency_Hz)
     ax.plot(f, a, lw=0.8, label=_label(res))
     fr = res.op.rotation_frequency_Hz
+    top = ax.get_xaxis_transform()  # x in data, y in axes fraction
     for k in HARMONIC_ORDERS:
         if k * fr <= max_frequency_Hz:
             ax.axvline(k * fr, color="0.7", lw=0.5, ls="--")
-            ax.text(k * fr, ax.get_ylim()[1] * 0.95, f"{k}×", fontsize=7, ha="center", va="top")
+            ax.text(k * fr, 1.01, f"{k}×", transform=top, fontsize=7, ha="center", va="bottom")
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("amplitude (mm/s)")
     ax.set_xlim(0, max_frequency_Hz)
-    ax.legend(loc="upper right", fontsize=8)
+    ax.legend(loc="upper left", fontsize=8)
     return ax
 
 
