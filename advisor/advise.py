@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from importlib.resources import files
 
 import numpy as np
@@ -258,7 +258,7 @@ def _jsonable(d):
     return json.loads(json.dumps(d, default=lambda o: list(o) if isinstance(o, tuple) else str(o)))
 
 
-def _window_holds(prob: _Problem, c: int, window, t_index: int, limit_only=False) -> bool:
+def _window_holds(prob: _Problem, c: int, window, t_index: int) -> bool:
     mask = np.zeros(len(prob.temps_all), bool)
     mask[t_index] = True
     ok = prob.bin_ok(prob.fine_ok(mask))

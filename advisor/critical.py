@@ -62,15 +62,6 @@ def vibration_map(model, clearances_mm, speeds_rpm, temperatures_K, confidence: 
                         pred.lower_mm_s.to_numpy().reshape(shape), pred.in_domain.to_numpy().reshape(shape))
 
 
-def critical_speeds_table(vmap: VibrationMap, clearance_index: int) -> list[dict]:
-    """Critical speeds (rpm) at each temperature for one clearance of the map."""
-    rows = []
-    for k, T in enumerate(vmap.temperatures_K):
-        for cs in find_critical_speeds(vmap.speeds_rpm, vmap.median_mm_s[clearance_index, :, k]):
-            rows.append({"temperature_K": float(T), **cs.to_dict()})
-    return rows
-
-
 def critical_speeds_by_cell(vmap: VibrationMap) -> list[list[list[CriticalSpeed]]]:
     """[c][t] → critical speeds of the median curve vs speed."""
     return [[find_critical_speeds(vmap.speeds_rpm, vmap.median_mm_s[i, :, k]) for k in range(len(vmap.temperatures_K))]

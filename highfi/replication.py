@@ -238,7 +238,7 @@ def findings(results: dict, plan: dict[str, list[Spec]], params: ModelParams) ->
     cov = {s.temperature_K: results[s]["metrics"]["track_coverage"] for s in f9}
     t_small, t_large = min(cov), max(cov)
     out.append(Finding("5a", "Small clearance: the track follows the bore (near a circle); large clearance: irregular, "
-                       "the ring covers less of the bore", f"track coverage at 18000 rpm: " +
+                       "the ring covers less of the bore", "track coverage at 18000 rpm: " +
                        ", ".join(f"{t:g} K {c:.2f}" for t, c in sorted(cov.items())), bool(cov[t_small] > cov[t_large])))
     big = results[max(f9, key=lambda s: s.temperature_K)]
     reach_top = float(np.max(big["track_z_um"])) / (0.5 * big["clearance_mm"] * 1e3)

@@ -4,7 +4,6 @@ domain check. ``fit_surrogate(dataset, kind)`` is the entry point.
 """
 from __future__ import annotations
 
-import math
 import time
 from functools import lru_cache
 import warnings
@@ -18,7 +17,7 @@ from scipy.special import ndtri
 from highfi.params import ModelParams, ParameterError
 
 from . import store
-from .features import FEATURES, INPUTS, check_point, physics_features, validate_inputs
+from .features import INPUTS, check_point, physics_features, validate_inputs
 
 MAIN_TARGET = "rms_velocity_mm_s"
 ALL_TARGETS = [MAIN_TARGET, "peak_velocity_mm_s"] + [f"harmonic_{k}x_mm_s" for k in range(1, 7)] + ["contact_fraction"]
