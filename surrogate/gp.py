@@ -97,9 +97,16 @@ class GPRegressor(RegressorMixin, BaseEstimator):
             return c * np.exp(-r)
         return c * self.kernel_.k1.k2(Xs, self.X_train_scaled_)
 
+    #: Batches up to this size take the triangular-solve path for the variance.
+    SMALL_BATCH = 64
+
     def _predict_fast(self, Xs, return_std: bool):
         """Mean K*·α and variance k** − rowsum((K*·K⁻¹) ∘ K*): the same numbers as
-        sklearn's predict, an order of magnitude faster on large batches."""
+        sklearn's predict, an order of magnitude faster on large batches. Small batches
+        (what-if queries) compute the variance as k** − ‖L⁻¹k*‖², a triangular solve that
+        reads half the memory of a product with K⁻¹."""
+        from scipy.linalg import solve_triangular
+
         out_mu = np.empty(len(Xs))
         out_sd = np.empty(len(Xs)) if return_std else None
         prior = float(self.kernel_.k1.k1.constant_value) + self.white_noise_var_
@@ -107,7 +114,11 @@ class GPRegressor(RegressorMixin, BaseEstimator):
             ks = self._kernel_rows(Xs[start:start + 4096])
             out_mu[start:start + len(ks)] = ks @ self.gpr_.alpha_
             if return_std:
-                var = prior - np.einsum("ij,ij->i", ks @ self._kinv, ks)
+                if len(ks) <= self.SMALL_BATCH:
+                    v = solve_triangular(self.gpr_.L_, ks.T, lower=True, check_finite=False)
+                    var = prior - np.sum(v ** 2, axis=0)
+                else:
+                    var = prior - np.einsum("ij,ij->i", ks @ self._kinv, ks)
                 out_sd[start:start + len(ks)] = np.sqrt(np.clip(var, 1e-12, None))
         return out_mu, out_sd
 

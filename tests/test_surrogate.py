@@ -137,6 +137,9 @@ def test_fast_gp_prediction_equals_sklearn():
     het = gp.local_noise_var(Xs)
     assert np.allclose(mu, mu_ref * gp.y_scale_ + gp.y_mean_, rtol=1e-8, atol=1e-10)
     assert np.allclose(sd, np.sqrt(sd_ref ** 2 + het) * gp.y_scale_, rtol=1e-6)
+    # the small-batch (triangular solve) path agrees too
+    mu1, sd1 = gp.predict(Xt[:5], return_std=True)
+    assert np.allclose(mu1, mu[:5], rtol=1e-10) and np.allclose(sd1, sd[:5], rtol=1e-5)
 
 
 def test_reference_surrogate_meets_its_targets_on_held_out_runs():
