@@ -44,8 +44,9 @@ def nn_batch_seconds() -> tuple[float, float]:
 
 def main() -> int:
     also_nn = "--also-nn" in sys.argv
-    code = ("import time; t=time.perf_counter(); from surrogate.persist import load_reference; t1=time.perf_counter(); "
-            "load_reference(); print(t1-t, time.perf_counter()-t1)")
+    code = ("import time; t=time.perf_counter(); from surrogate.persist import load_reference; "
+            "import surrogate.model, surrogate.gp; t1=time.perf_counter(); "
+            "load_reference().predict(450.0, 27000.0, 0.005); print(t1-t, time.perf_counter()-t1)")
     fresh = [[float(x) for x in subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                                                 check=True).stdout.split()] for _ in range(3)]
     imports = [f[0] for f in fresh]
@@ -83,8 +84,8 @@ def main() -> int:
         good = v <= TARGETS[k]
         ok &= good
         print(f"{k:<20}{v:>12.4g}{TARGETS[k]:>10.4g}{'PASS' if good else 'FAIL':>6}")
-    print("import_s: `import surrogate.persist` in a fresh process; load_s: load_reference() after it, including the "
-          "lazy imports of scikit-learn and scipy it needs.")
+    print("import_s: importing the surrogate code in a fresh process (numpy, scipy, scikit-learn ≈ 0.9 s cold); "
+          "load_s: load_reference() after that (read, verify hashes, rebuild) and its first query (Cholesky).")
     if m.kind == "gp":
         print("batch_1e5_s: an exact GP costs n_train × n_query kernel rows plus an n_train² variance per query "
               "point; the 0.2 s target needs the ensemble or a sparse GP.")
