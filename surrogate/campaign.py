@@ -141,7 +141,11 @@ class _Backend:
             except ImportError:
                 raise ParameterError("the Dask backend needs `pip install fitadvisor[dask]`") from None
             if self.scheduler:
-                self.client = Client(self.scheduler, timeout="10s")
+                try:
+                    self.client = Client(self.scheduler, timeout="10s")
+                except (OSError, TimeoutError, ValueError) as exc:
+                    raise ParameterError(f"cannot reach the Dask scheduler at {self.scheduler!r} ({exc}); "
+                                         "give its tcp://host:port, or use --dask-local N") from None
             else:
                 self.cluster = LocalCluster(n_workers=int(self.dask_local), threads_per_worker=1, processes=True,
                                             dashboard_address=None)
