@@ -61,17 +61,10 @@ def _params(config: Optional[Path]):
 
 
 def _emit_json(value) -> None:
-    sys.stdout.write(json.dumps(value, indent=2, allow_nan=False, default=_json_default) + "\n")
+    """One JSON value on stdout (NaN and inf become null: JSON has neither)."""
+    from advisor.jsonsafe import clean
 
-
-def _json_default(o):
-    import numpy as np
-
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+    sys.stdout.write(json.dumps(clean(value), indent=2, allow_nan=False) + "\n")
 
 
 def _fmt(x, digits=4) -> str:

@@ -9,12 +9,13 @@ is loaded once, when the app is created.
 """
 from __future__ import annotations
 
-import math
 import time
 from pathlib import Path
 from typing import Annotated, Optional, Union
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from .jsonsafe import clean
 
 #: Largest batch accepted by /predict.
 MAX_BATCH = 10_000
@@ -67,17 +68,6 @@ class AdviseRequest(_Strict):
             if v is not None and v[0] > v[1]:
                 raise ValueError(f"{name}: low ({v[0]:g}) must not exceed high ({v[1]:g})")
         return self
-
-
-def _clean(obj):
-    """JSON-safe: NaN/inf → None (JSON has no NaN)."""
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    return obj
 
 
 def create_app(model_dir: str | Path | None = None):
@@ -140,7 +130,7 @@ def create_app(model_dir: str | Path | None = None):
     def card():
         c = dict(getattr(model, "card_", {}))
         c.pop("estimators", None)  # internal state, large
-        return _clean(c)
+        return clean(c)
 
     @app.post("/predict")
     async def predict(body: Union[Batch, PointRequest]):  # short CPU work: no thread-pool hop
@@ -181,7 +171,7 @@ def create_app(model_dir: str | Path | None = None):
         req = AdviceRequest(temperature_range_K=body.temperature_range_K, speed_range_rpm=body.speed_range_rpm,
                             required_speed_rpm=body.required_speed_rpm, vibration_limit_mm_s=body.vibration_limit_mm_s,
                             machine_class=body.machine_class, confidence=body.confidence, margin_pct=body.margin_pct)
-        return _clean(public(run_advise(req, model)))
+        return clean(public(run_advise(req, model)))
 
     return app
 
