@@ -38,7 +38,7 @@ def _scores(y, mu, sd) -> dict:
 def evaluate(model, holdout: pd.DataFrame) -> dict:
     """Scores of ``model`` on the successful runs of ``holdout``."""
     ok = store.successful(holdout)
-    q = validate_inputs(ok)
+    q = model.query_frame(ok)
     y = to_latent(MAIN_TARGET, ok[MAIN_TARGET].to_numpy(float))
     mu, sd = model.predict_latent(q)
     res = _scores(y, mu, sd)

@@ -17,7 +17,7 @@ from scipy.special import ndtri
 from highfi.params import ModelParams, ParameterError
 
 from . import store
-from .features import INPUTS, check_point, physics_features, validate_inputs
+from .features import INPUTS, OPTIONAL_INPUTS, check_point, physics_features, validate_inputs
 
 MAIN_TARGET = "rms_velocity_mm_s"
 ALL_TARGETS = [MAIN_TARGET, "peak_velocity_mm_s"] + [f"harmonic_{k}x_mm_s" for k in range(1, 7)] + ["contact_fraction"]
@@ -111,8 +111,25 @@ class VibrationSurrogate:
         if unknown or MAIN_TARGET not in self.targets:
             raise ParameterError(f"targets must include {MAIN_TARGET} and come from {', '.join(ALL_TARGETS)}")
 
-    def features(self, inputs: pd.DataFrame) -> np.ndarray:
-        return physics_features(inputs, self.params)
+    def _extra_defaults(self) -> dict:
+        loads = self.params.loads
+        return {"friction": loads.friction, "axial_load_N": loads.axial_load_N, "radial_load_N": loads.radial_load_N}
+
+    def features(self, inputs) -> np.ndarray:
+        """Physics features of validated inputs; optional inputs that varied in the training
+        data (``extra_inputs_``) come from the inputs where given, else the parameter set."""
+        extra = getattr(self, "extra_inputs_", [])
+        if not extra:
+            return physics_features(inputs, self.params)
+        n = len(np.atleast_1d(np.asarray(inputs["temperature_K"])))
+        src = {k: np.asarray(inputs[k], float) for k in INPUTS}
+        defaults = self._extra_defaults()
+        for c in extra:
+            v = np.asarray(inputs[c], float) if c in inputs else np.full(n, float(defaults[c]))
+            if not np.all(np.isfinite(v)):
+                raise ParameterError(f"{c} must be finite numbers")
+            src[c] = v
+        return physics_features(src, self.params, extra)
 
     def fit(self, data: pd.DataFrame, progress=None, design_bounds: dict | None = None) -> "VibrationSurrogate":
         """Fit on dataset rows (successful runs only are used). ``design_bounds`` (the
@@ -121,7 +138,9 @@ class VibrationSurrogate:
         if len(ok) < 10:
             raise ParameterError(f"need at least 10 successful runs to fit a surrogate, got {len(ok)}")
         inputs = validate_inputs(ok)
-        X = self.features(inputs)
+        # optional inputs (friction, loads) become features where the design varied them
+        self.extra_inputs_ = [c for c in OPTIONAL_INPUTS if c in ok and ok[c].nunique() > 1]
+        X = self.features({**{c: inputs[c] for c in INPUTS}, **{c: ok[c] for c in self.extra_inputs_}})
         self.estimators_ = {}
         rms = ok[MAIN_TARGET].to_numpy(float)
         scatter = ok["rms_velocity_scatter_mm_s"].to_numpy(float)
@@ -146,9 +165,18 @@ class VibrationSurrogate:
         self.train_hash_ = store.dataset_hash(ok)
         return self
 
+    def query_frame(self, rows: pd.DataFrame) -> pd.DataFrame:
+        """Validated inputs of dataset rows (or queries), with the optional inputs this model uses."""
+        q = validate_inputs(rows)
+        for c in getattr(self, "extra_inputs_", []):
+            if c in rows:
+                q[c] = pd.to_numeric(rows[c], errors="coerce").astype(float).to_numpy()
+        return q
+
     def predict_latent(self, inputs: pd.DataFrame, target: str = MAIN_TARGET):
         """Mean and standard deviation (latent space, e.g. log mm/s) of a fresh run."""
-        X = self.features(inputs)
+        X = self.features({**{c: inputs[c] for c in INPUTS},
+                           **{c: inputs[c] for c in getattr(self, "extra_inputs_", []) if c in inputs}})
         return self.estimators_[target].predict(X, return_std=True)
 
     def _predict_arrays(self, q: pd.DataFrame | dict, confidence: float, targets: Sequence[str] = ()) -> dict:
@@ -156,7 +184,7 @@ class VibrationSurrogate:
         if not 0 < confidence < 1:
             raise ParameterError(f"confidence = {confidence} must lie in (0, 1)")
         z = _z(confidence)
-        X = physics_features(q, self.params)
+        X = self.features(q)
         mu, sd = self.estimators_[MAIN_TARGET].predict(X, return_std=True)
         out = {"vibration_mm_s": from_latent(MAIN_TARGET, mu),
                "lower_mm_s": np.clip(from_latent(MAIN_TARGET, mu - z * sd), 0.0, None),
@@ -172,7 +200,7 @@ class VibrationSurrogate:
         of a fresh high-fidelity run), ``lower_mm_s``/``upper_mm_s`` (two-sided
         ``confidence`` interval), ``in_domain``, and with ``all_targets`` the other
         targets' medians."""
-        q = validate_inputs(inputs)
+        q = self.query_frame(inputs)
         res = self._predict_arrays(q, confidence, self.targets[1:] if all_targets else ())
         out = q.copy()
         for k, v in res.items():
@@ -217,7 +245,7 @@ def cross_validate(data: pd.DataFrame, kind: str, folds: int = 3, random_state: 
     errs, covered = [], []
     for tr, te in KFold(folds, shuffle=True, random_state=random_state).split(ok):
         m = VibrationSurrogate(kind, random_state=random_state, estimator_params=estimator_params).fit(ok.iloc[tr])
-        mu, sd = m.predict_latent(validate_inputs(ok.iloc[te]))
+        mu, sd = m.predict_latent(m.query_frame(ok.iloc[te]))
         y = to_latent(MAIN_TARGET, ok.iloc[te][MAIN_TARGET])
         errs.append(y - mu)
         covered.append(np.abs(y - mu) <= 1.96 * sd)

@@ -87,6 +87,7 @@ def save_model(model, out_dir: str | Path, metrics: dict | None = None, extra: d
         card = {
             "schema": MODEL_SCHEMA, "schema_version": MODEL_SCHEMA_VERSION, "kind": model.kind,
             "targets": model.targets, "inputs": ["temperature_K", "speed_rpm", "initial_clearance_mm"],
+            "extra_inputs": list(getattr(model, "extra_inputs_", [])),
             "random_state": model.random_state, "estimator_params": model.estimator_params,
             "estimators": estimators, "files": files, "domain_bounds": model.domain_bounds(),
             "training": {"rows": int(model.n_train_), "dataset_hash": model.train_hash_,
@@ -160,6 +161,7 @@ def load_model(model_dir: str | Path):
         model = VibrationSurrogate(card["kind"], card["targets"], ModelParams.from_dict(card["params"]),
                                    card["random_state"], card.get("estimator_params"))
         model.estimators_ = {}
+        model.extra_inputs_ = list(card.get("extra_inputs", []))
         for target, info in card["estimators"].items():
             path = d / info["file"]
             if card["kind"] == "gp":

@@ -180,3 +180,26 @@ def test_cli_train_query_inspect(tmp_path, small_data, capsys):
     assert main(["inspect", str(tmp_path / "m"), "--json"]) == 0
     card = json.loads(capsys.readouterr().out)
     assert card["schema"] == "fitadvisor.surrogate" and card["training"]["rows"] == 250
+
+
+def test_varied_optional_input_becomes_a_feature(tmp_path):
+    from surrogate.campaign import run_campaign
+    from surrogate.design import Sobol
+
+    d = Sobol({"temperature_K": (300.0, 600.0), "speed_rpm": (20000.0, 40000.0), "friction": (0.0, 0.4)}, 3)
+    run_campaign(tmp_path / "f.parquet", d, 24, workers=2, duration_s=0.02, progress=False)
+    df, _ = read_dataset(tmp_path / "f.parquet")
+    m = VibrationSurrogate("gp").fit(df)
+    assert m.extra_inputs_ == ["friction"]
+    q = pd.DataFrame({"temperature_K": [450.0, 450.0], "speed_rpm": [30000.0, 30000.0],
+                      "initial_clearance_mm": [0.003, 0.003], "friction": [0.0, 0.4]})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        out = m.predict_frame(q)
+        default = m.predict(450.0, 30000.0, 0.003)  # friction from the parameter set (0.2)
+    assert np.isfinite(out.vibration_mm_s).all() and np.isfinite(default["vibration_mm_s"])
+    save_model(m, tmp_path / "m")
+    assert load_model(tmp_path / "m").extra_inputs_ == ["friction"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        pd.testing.assert_frame_equal(load_model(tmp_path / "m").predict_frame(q), out)
