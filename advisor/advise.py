@@ -227,15 +227,19 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False) -
     }
     design = sol
     if not sol.feasible:
-        out["binding_constraints"], out["relaxation"] = _diagnose(prob, ok, admissible, adm_why, t_req, required, g)
+        out["binding_constraints"], out["relaxation"] = _diagnose(prob, ok, admissible, adm_why, t_req, required, g,
+                                                                  model.params, req)
         relaxed_t = out["relaxation"].get("highest_feasible_T_max_K")
-        if relaxed_t is not None:
+        t_req_design = t_req
+        if required is not None and "widest_window_without_required_range_rpm" in out["relaxation"]:
+            design = solve_milp(ok, admissible, cost, None)  # the required range binds: drop it
+            out["relaxed_by"] = "required speed range dropped"
+        elif relaxed_t is not None:
             mask = temps_all <= relaxed_t + 1e-9
             design = solve_milp(prob.bin_ok(prob.fine_ok(mask)), admissible_clearances(
-                model.params, clearances, temps_all[mask], req)[0], prob.bin_cost(mask), None)
+                model.params, clearances, temps_all[mask], req)[0], prob.bin_cost(mask), required)
             t_req_design = mask
-        else:
-            t_req_design = t_req
+            out["relaxed_by"] = f"T_max lowered to {relaxed_t:g} K"
     else:
         out["binding_constraints"] = []
         t_req_design = t_req
@@ -312,7 +316,7 @@ def _describe(prob: _Problem, sol, t_mask, admissible, model, req) -> dict:
     }
 
 
-def _diagnose(prob, ok, admissible, adm_why, t_req, required, g) -> tuple[list[str], dict]:
+def _diagnose(prob, ok, admissible, adm_why, t_req, required, g, params, req) -> tuple[list[str], dict]:
     binding = []
     if not admissible.any():
         binding.append("fit_admissibility (" + "; ".join(sorted({w for w in adm_why if w})) + ")")
@@ -328,12 +332,12 @@ def _diagnose(prob, ok, admissible, adm_why, t_req, required, g) -> tuple[list[s
         binding.append("required_speed_range")
     relax: dict = {}
     # highest T_max that works (brute force: exact, fast on these grids)
+    # (with the required range, if any, and the admissibility of each shorter range)
     best_t = None
     for k in range(len(prob.temps_all)):
-        if prob.temps_all[k] < prob.temps_all[0]:
-            continue
         mask = prob.temps_all <= prob.temps_all[k] + 1e-9
-        if solve_brute_force(prob.bin_ok(prob.fine_ok(mask)), admissible, prob.bin_cost(mask)).feasible:
+        adm_k = admissible_clearances(params, prob.clearances, prob.temps_all[mask], req)[0]
+        if solve_brute_force(prob.bin_ok(prob.fine_ok(mask)), adm_k, prob.bin_cost(mask), required).feasible:
             best_t = float(prob.temps_all[k])
         else:
             break
@@ -399,8 +403,9 @@ def _sentence(out: dict, t_hi: float) -> str:
         return (f"For {out['temperature_range_K'][0]:g}–{t_hi:g} K: {core}; predicted vibration ≤ "
                 f"{out['predicted_max_upper_mm_s']:.3g} mm/s ({out['confidence']:.0%} upper bound, limit {lim:g} mm/s); "
                 f"the window holds up to {holds:g} K.")
+    how = out.get("relaxed_by", "relaxed")
     return (f"No design meets {lim:g} mm/s up to {t_hi:g} K (binding: {', '.join(out['binding_constraints'])}). "
-            f"Best relaxed design, valid up to {holds:g} K: {core}.")
+            f"Best relaxed design ({how}), valid up to {holds:g} K: {core}.")
 
 
 def verify_with_highfi(out: dict, model, workers: int | None = None, sweep_step_rpm: float = 2000.0) -> dict:
