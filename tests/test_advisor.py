@@ -152,3 +152,16 @@ def test_cli_bad_input_exit_2(args, needle, capsys, tmp_path):
     assert main(args + ["--report", str(tmp_path / "r.html")] if args[0] == "advise" else args) == 2
     err = capsys.readouterr().err
     assert needle in err and err.count("\n") == 1
+
+
+def test_required_range_over_a_critical_speed_is_refused_and_relaxed():
+    s = SyntheticSurrogate()
+    a = advise(AdviceRequest(temperature_range_K=(300, 500), vibration_limit_mm_s=50.0,
+                             required_speed_rpm=(18000, 22000)), s)
+    assert not a["feasible"] and "required_speed_range" in a["binding_constraints"]
+    assert a["relaxed_by"] == "required speed range dropped"
+    lo, hi = a["speed_window_rpm"]
+    assert not (lo <= 20000 <= hi)
+    ok = advise(AdviceRequest(temperature_range_K=(300, 500), vibration_limit_mm_s=50.0,
+                              required_speed_rpm=(10000, 14000)), s)
+    assert ok["feasible"] and ok["speed_window_rpm"][0] <= 10000 and ok["speed_window_rpm"][1] >= 14000
