@@ -166,7 +166,8 @@ def render(advice: dict, model) -> str:
                   f"{ver['critical_speeds_at_T_max_rpm']['sweep_step_rpm']:g} rpm) vs surrogate "
                   f"{ver['critical_speeds_at_T_max_rpm']['surrogate']} rpm.</p>"]
     parts += [
-        "<h2>Inputs and assumptions</h2>", _table([{"input": k, "value": v} for k, v in a["request"].items()]),
+        "<h2>Inputs and assumptions</h2>",
+        _table([{"input": k, "value": "(default)" if v is None else v} for k, v in a["request"].items()]),
         f"<p class='warn'>{html.escape(lim['note'])} Source of the limit table: {html.escape(lim['source'])}</p>",
         "<p>The ring hoop-stress allowable is an <em>assumed</em> value (lowest vendor flexural strength of Si3N4, "
         "689 MPa, over a safety factor of 4): no standard gives one for a ceramic ring. The dynamic parameters the "
