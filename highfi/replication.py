@@ -10,7 +10,6 @@ from __future__ import annotations
 import datetime as dt
 import hashlib
 import json
-import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -21,6 +20,7 @@ import pandas as pd
 from .io import atomic_write, atomic_write_text
 from .params import ModelParams
 from .peaks import find_critical_speeds
+from .sweep import default_workers
 from .thermal import clearance_table
 from .version import code_version
 
@@ -122,7 +122,7 @@ def run_all(params: ModelParams, specs: list[Spec], cache: Path, workers: int | 
             todo.append(s)
         else:
             done[s] = r
-    workers = workers or max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else 1)
+    workers = workers or default_workers()
     bar = tqdm(total=len(todo), desc="replication", unit="run", disable=not progress or not todo)
     try:
         if workers == 1 or len(todo) <= 1:

@@ -54,6 +54,7 @@ def grid_specs(temperatures_K: Sequence[float], speeds_rpm: Sequence[float],
 
 
 def default_workers() -> int:
+    """Worker processes to use by default: the cores this process may run on."""
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
 
 

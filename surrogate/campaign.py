@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import datetime as dt
 import math
-import os
 import shlex
 import signal
 import sys
@@ -25,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from highfi.params import ModelParams, ParameterError
+from highfi.sweep import default_workers
 from highfi.version import code_version
 
 from . import store
@@ -194,8 +194,7 @@ def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelPar
 
     params = params or ModelParams()
     path = store.resolve_path(out)
-    workers = (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1) \
-        if workers is None else int(workers)
+    workers = default_workers() if workers is None else int(workers)
     if workers < 1:
         raise ParameterError(f"workers = {workers} must be ≥ 1")
     rows = design_rows(design, n_runs, params, seed, duration_s)
