@@ -137,10 +137,10 @@ class VibrationSurrogate:
         ok = store.successful(data)
         if len(ok) < 10:
             raise ParameterError(f"need at least 10 successful runs to fit a surrogate, got {len(ok)}")
-        inputs = validate_inputs(ok)
         # optional inputs (friction, loads) become features where the design varied them
         self.extra_inputs_ = [c for c in OPTIONAL_INPUTS if c in ok and ok[c].nunique() > 1]
-        X = self.features({**{c: inputs[c] for c in INPUTS}, **{c: ok[c] for c in self.extra_inputs_}})
+        inputs = self.query_frame(ok)
+        X = self.features(inputs)
         self.estimators_ = {}
         rms = ok[MAIN_TARGET].to_numpy(float)
         scatter = ok["rms_velocity_scatter_mm_s"].to_numpy(float)
@@ -175,9 +175,7 @@ class VibrationSurrogate:
 
     def predict_latent(self, inputs: pd.DataFrame, target: str = MAIN_TARGET):
         """Mean and standard deviation (latent space, e.g. log mm/s) of a fresh run."""
-        X = self.features({**{c: inputs[c] for c in INPUTS},
-                           **{c: inputs[c] for c in getattr(self, "extra_inputs_", []) if c in inputs}})
-        return self.estimators_[target].predict(X, return_std=True)
+        return self.estimators_[target].predict(self.features(inputs), return_std=True)
 
     def _predict_arrays(self, q: pd.DataFrame | dict, confidence: float, targets: Sequence[str] = ()) -> dict:
         """Core of the predictions on validated inputs (columns as arrays)."""
