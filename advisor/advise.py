@@ -162,18 +162,23 @@ class _Problem:
     margin_pct: float | None
     step: float
 
+    def __post_init__(self) -> None:
+        # [c, f, t]: outside every critical speed's exclusion zone at that temperature;
+        # computed once, every temperature range below is an AND over its slice
+        self.clear_of_criticals = np.ones(self.vmap.upper_mm_s.shape, bool)
+        for i in range(len(self.clearances)):
+            for k in range(len(self.temps_all)):
+                for cs in self.crit[i][k]:
+                    lo, hi = exclusion_zone_rpm(cs, self.margin_pct)
+                    self.clear_of_criticals[i, :, k] &= ~((self.fine >= lo) & (self.fine <= hi))
+
     def fine_ok(self, t_mask: np.ndarray, use_limit: bool = True, use_margin: bool = True) -> np.ndarray:
         """[c, f] usable at every temperature selected by ``t_mask``."""
-        v = self.vmap
         ok = np.ones((len(self.clearances), len(self.fine)), bool)
         if use_limit:
-            ok &= np.all(v.upper_mm_s[:, :, t_mask] <= self.limit, axis=2)
+            ok &= np.all(self.vmap.upper_mm_s[:, :, t_mask] <= self.limit, axis=2)
         if use_margin:
-            for i in range(len(self.clearances)):
-                for k in np.flatnonzero(t_mask):
-                    for cs in self.crit[i][k]:
-                        lo, hi = exclusion_zone_rpm(cs, self.margin_pct)
-                        ok[i] &= ~((self.fine >= lo) & (self.fine <= hi))
+            ok &= np.all(self.clear_of_criticals[:, :, t_mask], axis=2)
         return ok
 
     def bin_ok(self, fine_ok: np.ndarray) -> np.ndarray:
