@@ -235,21 +235,21 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False) -
         out["binding_constraints"], out["relaxation"] = _diagnose(prob, ok, admissible, adm_why, t_req, required, g,
                                                                   model.params, req)
         relaxed_t = out["relaxation"].get("highest_feasible_T_max_K")
-        t_req_design = t_req
+        t_req_design, adm_design = t_req, admissible
         if required is not None and "widest_window_without_required_range_rpm" in out["relaxation"]:
             design = solve_milp(ok, admissible, cost, None)  # the required range binds: drop it
             out["relaxed_by"] = "required speed range dropped"
         elif relaxed_t is not None:
             mask = temps_all <= relaxed_t + 1e-9
-            design = solve_milp(prob.bin_ok(prob.fine_ok(mask)), admissible_clearances(
-                model.params, clearances, temps_all[mask], req)[0], prob.bin_cost(mask), required)
+            adm_design = admissible_clearances(model.params, clearances, temps_all[mask], req)[0]
+            design = solve_milp(prob.bin_ok(prob.fine_ok(mask)), adm_design, prob.bin_cost(mask), required)
             t_req_design = mask
             out["relaxed_by"] = f"T_max lowered to {relaxed_t:g} K"
     else:
         out["binding_constraints"] = []
-        t_req_design = t_req
+        t_req_design, adm_design = t_req, admissible
     if design.feasible:
-        out.update(_describe(prob, design, t_req_design, admissible, model, req))
+        out.update(_describe(prob, design, t_req_design, adm_design, model, req))
     else:
         out.update({"initial_clearance_mm": None, "speed_window_rpm": None, "max_temperature_K": None,
                     "critical_speeds_rpm": [], "predicted_max_vibration_mm_s": None})
@@ -284,10 +284,12 @@ def _describe(prob: _Problem, sol, t_mask, admissible, model, req) -> dict:
         lo_c -= 1
     while hi_c + 1 < len(prob.clearances) and admissible[hi_c + 1] and ok_req[hi_c + 1, i:j + 1].all():
         hi_c += 1
-    # highest temperature the window holds (every temperature from T_min up to it)
+    # highest temperature the window holds: every temperature from T_min up to it keeps
+    # the window usable and the fit admissible
     t_hold = None
     for k, T in enumerate(prob.temps_all):
-        if not _window_holds(prob, c, (i, j), k):
+        fit_ok = admissible_clearances(model.params, prob.clearances[c:c + 1], prob.temps_all[:k + 1], req)[0][0]
+        if not (fit_ok and _window_holds(prob, c, (i, j), k)):
             break
         t_hold = float(T)
     lo_rpm, hi_rpm = float(prob.bins[i]), float(prob.bins[j])

@@ -165,3 +165,13 @@ def test_required_range_over_a_critical_speed_is_refused_and_relaxed():
     ok = advise(AdviceRequest(temperature_range_K=(300, 500), vibration_limit_mm_s=50.0,
                               required_speed_rpm=(10000, 14000)), s)
     assert ok["feasible"] and ok["speed_window_rpm"][0] <= 10000 and ok["speed_window_rpm"][1] >= 14000
+
+
+def test_window_hold_temperature_respects_the_maximum_fit_clearance():
+    s = SyntheticSurrogate()
+    a = advise(AdviceRequest(temperature_range_K=(100, 200), vibration_limit_mm_s=80.0, max_fit_clearance_mm=0.2), s)
+    assert a["feasible"]
+    from highfi.thermal import clearance_table
+
+    tab = clearance_table([a["max_temperature_K"]], ModelParams(), a["initial_clearance_mm"])
+    assert tab.clearance_m[0] * 1e3 <= 0.2  # the window is never said to hold where the fit is too loose
