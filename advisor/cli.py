@@ -68,11 +68,12 @@ def _emit_json(value) -> None:
 
 
 def _fmt(x, digits=4) -> str:
-    if isinstance(x, float):
-        if x == 0 or (1e-3 <= abs(x) < 1e6):
-            return f"{x:.{digits}g}" if abs(x) < 1 else f"{x:.{max(digits - int(math.log10(abs(x))) - 1, 0) if x else 0}f}"
-        return f"{x:.{digits}g}"
-    return str(x)
+    """``digits`` significant figures; numbers from 1 to 1e6 in fixed notation (no exponent)."""
+    if not isinstance(x, float):
+        return str(x)
+    if 1.0 <= abs(x) < 1e6:
+        return f"{x:.{max(digits - int(math.log10(abs(x))) - 1, 0)}f}"
+    return f"{x:.{digits}g}"
 
 
 def print_table(rows: list[dict], columns: list[str] | None = None) -> None:
