@@ -1,15 +1,19 @@
 """Compiled (numba) kernels of the high-fidelity model: flat arrays and scalars only.
 
 Every kernel here mirrors a plain-numpy function in :mod:`highfi.reference`; the tests
-(`tests/test_kernel_vs_reference.py`) hold the two together. The friendly API packs the
+(`tests/test_highfi_dynamics.py`) hold the two together. The friendly API packs the
 parameter objects into the flat vector ``p`` once (:func:`highfi.model.pack`), outside the
 hot loop.
 
-State layout (N = 6 + 2Z positions, the same for velocities):
+State layout (N = 6 + 2Z positions, the same for velocities; indices ``Q_*``):
     q[0:3]  inner ring + rotor x_i, y_i, z_i     (axial, horizontal, vertical; m)
     q[3:6]  outer ring x_o, y_o, z_o
     q[6:6+Z]      ball axial positions a_j in their azimuth planes
     q[6+Z:6+2Z]   ball radial positions r_j (from the bore axis)
+
+Equation numbers (n) are those of the article "Effect of Thermal-Related Fit Clearance
+between Outer Ring and Pedestal on the Vibration of Full Ceramic Ball Bearing", Shock and
+Vibration 2019, article 8357807, doi:10.1155/2019/8357807 (docs/references.md).
 """
 from __future__ import annotations
 
@@ -17,6 +21,15 @@ import math
 
 import numpy as np
 from numba import njit
+
+# --- indices into the state vectors q (positions) and v (velocities) -----------------
+Q_XI = 0        # inner ring + rotor, axial (m)
+Q_YI = 1        # inner ring + rotor, horizontal
+Q_ZI = 2        # inner ring + rotor, vertical (up)
+Q_XO = 3        # outer ring, axial
+Q_YO = 4        # outer ring, horizontal (in the pedestal frame)
+Q_ZO = 5        # outer ring, vertical
+Q_BALLS = 6     # first ball DOF: q[6:6+Z] axial a_j, q[6+Z:6+2Z] radial r_j
 
 # --- indices into the flat parameter vector p -----------------------------------------
 P_MI = 0        # rotor + inner ring mass (kg)
@@ -36,11 +49,11 @@ P_KSZ = 13      # rotor support stiffness z
 P_CS = 14       # rotor support damping (N s/m)
 P_FSY = 15      # static support force, y (N)
 P_FSZ = 16      # static support force, z (N)
-P_YREF = 17     # support neutral position y (m): the static equilibrium
+P_YREF = 17     # support neutral position y (m)
 P_ZREF = 18     # support neutral position z
 P_DELTA = 19    # diametral fit clearance δ (m)
 P_KP = 20       # pedestal contact stiffness (N/m)
-P_CP = 21       # pedestal contact damping (N s/m)
+P_CP = 21       # pedestal contact damping, full value (N s/m)
 P_F = 22        # friction coefficient
 P_VEPS = 23     # friction regularisation velocity (m/s)
 P_BONDED = 24   # 1.0: interference fit, ring bonded to the bore (δ ≤ 0)
@@ -52,7 +65,11 @@ P_G = 29        # gravity (m/s²)
 P_U = 30        # unbalance (kg m)
 P_OMEGA = 31    # shaft speed (rad/s)
 P_OMEGAC = 32   # cage speed (rad/s)
-N_PARAMS = 33
+P_CXI = 33      # axial damping of the rotor to ground (N s/m)
+P_DPEN = 34     # penetration over which the pedestal damping ramps up from 0 to P_CP (m)
+P_CAGE_PHASE = 35  # cage angle at t = 0 (rad): ψj = ωc·t + P_CAGE_PHASE + ψ0j
+P_UNB_PHASE = 36   # phase of the unbalance force at t = 0 (rad)
+N_PARAMS = 37
 
 # --- diagnostics written by rhs ---------------------------------------------------------
 D_QP = 0        # pedestal normal force (N)
@@ -85,16 +102,48 @@ STATUS_NONFINITE = 1
 EXPLODE_SPEED_M_S = 50.0
 
 
+@njit(cache=True, fastmath=_FASTMATH, inline="always")
+def race_contact(centre_a, centre_r, rate_a, rate_r, groove_radius, half_d, k_hertz, zeta, mb):
+    """Normal force of one ball–race contact (N) and its direction (ua, ur), ball → groove
+    centre; mirrors the per-race block of :func:`highfi.reference.ball_forces`.
+
+    ``centre_a``, ``centre_r``: groove centre minus ball centre (m); ``rate_*`` their rates.
+    Contact when δ = l − (r_groove − D/2) > 0 (eqs. (1)–(3)); Q = K·δ^1.5 + c(δ)·δ̇ ≥ 0 with
+    c = 2ζ·sqrt(1.5·K·δ^0.5·m_b) (viscous with a stated damping ratio, vanishing at onset).
+    """
+    l = math.sqrt(centre_a * centre_a + centre_r * centre_r)
+    pen = l - (groove_radius - half_d)
+    if pen <= 0.0:
+        return 0.0, 0.0, 0.0
+    ua = centre_a / l
+    ur = centre_r / l
+    sq = math.sqrt(pen)
+    Q = k_hertz * pen * sq + 2.0 * zeta * math.sqrt(1.5 * k_hertz * sq * mb) * (ua * rate_a + ur * rate_r)
+    if Q < 0.0:
+        Q = 0.0
+    return Q, ua, ur
+
+
+@njit(cache=True, fastmath=_FASTMATH, inline="always")
+def damping_ramp(pen, full_pen):
+    """Cubic step 0 → 1 over penetrations 0…``full_pen`` (3s² − 2s³, as MSC Adams' IMPACT):
+    the pedestal contact damping vanishes at onset, so the force does not jump."""
+    if pen >= full_pen:
+        return 1.0
+    s = pen / full_pen
+    return s * s * (3.0 - 2.0 * s)
+
+
 @njit(cache=True, fastmath=_FASTMATH)
 def rhs(t, q, v, acc, p, ball_d, psi0, diag):
     """Accelerations of all DOF (m/s²) at time t; mirrors :func:`highfi.reference.accelerations`.
 
-    Ball–race contacts: Q = K·δ^1.5 + c(δ)·δ̇ (≥ 0), c = 2ζ·sqrt(1.5·K·δ^0.5·m_b), along the
-    line of groove centre and ball centre (eqs. (1)–(3)). Pedestal: eqs. (4)–(7) with the
-    sign of the slip velocity regularised as tanh(v_t/v_ε). Rings: eqs. (8)–(10).
-    Balls feel the centrifugal force m_b·r·ωc² and the radial part of their weight; the
-    tangential part (with the Coriolis force) is taken by the kinematic cage and not passed
-    on (half the balls' weight, 0.2 % of the static radial load).
+    Ball–race contacts, eqs. (1)–(3), through :func:`race_contact` for both races; the
+    groove-centre velocity includes the orbit term ωc·(z·cos ψ − y·sin ψ). Pedestal,
+    eqs. (4)–(7): Q_p = k_p·(e − δ/2) + c_p·ramp(e − δ/2)·ė, friction f·Q_p·tanh(v_t/v_ε).
+    Rings, eqs. (8)–(10). Balls feel the centrifugal force m_b·r·ωc² and the radial part of
+    their weight; the tangential part (with the Coriolis force) is taken by the kinematic
+    cage and not passed on (half the balls' weight, 0.2 % of the static radial load).
     """
     Z = ball_d.shape[0]
     mi = p[P_MI]
@@ -104,18 +153,18 @@ def rhs(t, q, v, acc, p, ball_d, psi0, diag):
     wc = p[P_OMEGAC]
     w = p[P_OMEGA]
     g = p[P_G]
-    xi = q[0]
-    yi = q[1]
-    zi = q[2]
-    xo = q[3]
-    yo = q[4]
-    zo = q[5]
-    vxi = v[0]
-    vyi = v[1]
-    vzi = v[2]
-    vxo = v[3]
-    vyo = v[4]
-    vzo = v[5]
+    xi = q[Q_XI]
+    yi = q[Q_YI]
+    zi = q[Q_ZI]
+    xo = q[Q_XO]
+    yo = q[Q_YO]
+    zo = q[Q_ZO]
+    vxi = v[Q_XI]
+    vyi = v[Q_YI]
+    vzi = v[Q_ZI]
+    vxo = v[Q_XO]
+    vyo = v[Q_YO]
+    vzo = v[Q_ZO]
     fxi = 0.0
     fyi = 0.0
     fzi = 0.0
@@ -123,62 +172,31 @@ def rhs(t, q, v, acc, p, ball_d, psi0, diag):
     fyo = 0.0
     fzo = 0.0
     qmax = 0.0
-    psic = wc * t
+    psic = wc * t + p[P_CAGE_PHASE]
     for j in range(Z):
         psi = psic + psi0[j]
         c = math.cos(psi)
         s = math.sin(psi)
-        ab = q[6 + j]
-        rb = q[6 + Z + j]
-        vab = v[6 + j]
-        vrb = v[6 + Z + j]
+        ia = Q_BALLS + j
+        ir = Q_BALLS + Z + j
         half_d = 0.5 * ball_d[j]
-        fab = 0.0
-        frb = 0.0
         # inner race: groove centre moves with the inner ring (incl. the orbit term)
-        da = p[P_AIC] + xi - ab
-        dr = p[P_RIC] + yi * c + zi * s - rb
-        l = math.sqrt(da * da + dr * dr)
-        pen = l - (p[P_RI] - half_d)
-        if pen > 0.0:
-            ua = da / l
-            ur = dr / l
-            vr_c = vyi * c + vzi * s + wc * (zi * c - yi * s)
-            rate = ua * (vxi - vab) + ur * (vr_c - vrb)
-            sq = math.sqrt(pen)
-            Q = p[P_KI] * pen * sq + 2.0 * zeta * math.sqrt(1.5 * p[P_KI] * sq * mb) * rate
-            if Q < 0.0:
-                Q = 0.0
-            if Q > qmax:
-                qmax = Q
-            fab += Q * ua
-            frb += Q * ur
-            fxi -= Q * ua
-            fyi -= Q * ur * c
-            fzi -= Q * ur * s
-        # outer race
-        da = p[P_AOC] + xo - ab
-        dr = p[P_ROC] + yo * c + zo * s - rb
-        l = math.sqrt(da * da + dr * dr)
-        pen = l - (p[P_RO] - half_d)
-        if pen > 0.0:
-            ua = da / l
-            ur = dr / l
-            vr_c = vyo * c + vzo * s + wc * (zo * c - yo * s)
-            rate = ua * (vxo - vab) + ur * (vr_c - vrb)
-            sq = math.sqrt(pen)
-            Q = p[P_KO] * pen * sq + 2.0 * zeta * math.sqrt(1.5 * p[P_KO] * sq * mb) * rate
-            if Q < 0.0:
-                Q = 0.0
-            if Q > qmax:
-                qmax = Q
-            fab += Q * ua
-            frb += Q * ur
-            fxo -= Q * ua
-            fyo -= Q * ur * c
-            fzo -= Q * ur * s
-        acc[6 + j] = fab / mb
-        acc[6 + Z + j] = frb / mb + rb * wc * wc - g * s
+        Qi, uai, uri = race_contact(p[P_AIC] + xi - q[ia], p[P_RIC] + yi * c + zi * s - q[ir],
+                                    vxi - v[ia], vyi * c + vzi * s + wc * (zi * c - yi * s) - v[ir],
+                                    p[P_RI], half_d, p[P_KI], zeta, mb)
+        # outer race: groove centre moves with the outer ring
+        Qo, uao, uro = race_contact(p[P_AOC] + xo - q[ia], p[P_ROC] + yo * c + zo * s - q[ir],
+                                    vxo - v[ia], vyo * c + vzo * s + wc * (zo * c - yo * s) - v[ir],
+                                    p[P_RO], half_d, p[P_KO], zeta, mb)
+        qmax = max(qmax, Qi, Qo)
+        fxi -= Qi * uai
+        fyi -= Qi * uri * c
+        fzi -= Qi * uri * s
+        fxo -= Qo * uao
+        fyo -= Qo * uro * c
+        fzo -= Qo * uro * s
+        acc[ia] = (Qi * uai + Qo * uao) / mb
+        acc[ir] = (Qi * uri + Qo * uro) / mb + q[ir] * wc * wc - g * s
     # pedestal contact, eqs. (4)-(7)
     qp = 0.0
     fp = 0.0
@@ -192,28 +210,29 @@ def rhs(t, q, v, acc, p, ball_d, psi0, diag):
         qp = math.sqrt(py * py + pz * pz)
         contact = 1.0
     else:
-        e = math.sqrt(yo * yo + zo * zo)
-        half = 0.5 * p[P_DELTA]
-        if e > half and e > 0.0:
+        e = math.sqrt(yo * yo + zo * zo)                      # eq. (4): e_o
+        pen = e - 0.5 * p[P_DELTA]                             # eq. (6): contact when e_o ≥ δ/2
+        if pen > 0.0 and e > 0.0:
             cphi = yo / e
             sphi = zo / e
             edot = cphi * vyo + sphi * vzo
-            qp = p[P_KP] * (e - half) + p[P_CP] * edot
+            qp = p[P_KP] * pen + p[P_CP] * damping_ramp(pen, p[P_DPEN]) * edot   # eq. (5)
             if qp < 0.0:
                 qp = 0.0
-            vt = vyo * sphi - vzo * cphi
-            fp = p[P_F] * qp * math.tanh(vt / p[P_VEPS])
+            vt = vyo * sphi - vzo * cphi                       # eq. (7): slip velocity
+            fp = p[P_F] * qp * math.tanh(vt / p[P_VEPS])       # eq. (7), sign() regularised
             py = -qp * cphi - fp * sphi
             pz = -qp * sphi + fp * cphi
             contact = 1.0
     unb = p[P_U] * w * w
-    acc[0] = (p[P_FA] + fxi) / mi
-    acc[1] = (fyi + p[P_FSY] - p[P_KSY] * (yi - p[P_YREF]) - p[P_CS] * vyi + unb * math.cos(w * t)) / mi
-    acc[2] = (fzi + p[P_FSZ] - p[P_KSZ] * (zi - p[P_ZREF]) - p[P_CS] * vzi + unb * math.sin(w * t)
-              - p[P_FR]) / mi - g
-    acc[3] = (fxo - p[P_KAX] * xo - p[P_CAX] * vxo) / mo
-    acc[4] = (fyo + py) / mo
-    acc[5] = (fzo + pz) / mo - g
+    wt = w * t + p[P_UNB_PHASE]
+    acc[Q_XI] = (p[P_FA] + fxi - p[P_CXI] * vxi) / mi
+    acc[Q_YI] = (fyi + p[P_FSY] - p[P_KSY] * (yi - p[P_YREF]) - p[P_CS] * vyi + unb * math.cos(wt)) / mi
+    acc[Q_ZI] = (fzi + p[P_FSZ] - p[P_KSZ] * (zi - p[P_ZREF]) - p[P_CS] * vzi + unb * math.sin(wt)
+                 - p[P_FR]) / mi - g
+    acc[Q_XO] = (fxo - p[P_KAX] * xo - p[P_CAX] * vxo) / mo            # eq. (8)
+    acc[Q_YO] = (fyo + py) / mo                                         # eq. (9)
+    acc[Q_ZO] = (fzo + pz) / mo - g                                     # eq. (10)
     diag[D_QP] = qp
     diag[D_FP] = fp
     diag[D_QBALL] = qmax
@@ -267,15 +286,15 @@ def integrate_rk4(q, v, p, ball_d, psi0, t0, dt, n_steps, n_skip, rec_every, rec
             prev_contact = diag[D_CONTACT]
             if (step - n_skip) % rec_every == 0 and irec < rec.shape[0]:
                 rec[irec, 0] = t
-                rec[irec, 1] = q[4]
-                rec[irec, 2] = q[5]
-                rec[irec, 3] = v[4]
-                rec[irec, 4] = v[5]
+                rec[irec, 1] = q[Q_YO]
+                rec[irec, 2] = q[Q_ZO]
+                rec[irec, 3] = v[Q_YO]
+                rec[irec, 4] = v[Q_ZO]
                 rec[irec, 5] = diag[D_QP]
                 rec[irec, 6] = diag[D_FP]
                 rec[irec, 7] = diag[D_QBALL]
-                rec[irec, 8] = q[1]
-                rec[irec, 9] = q[2]
+                rec[irec, 8] = q[Q_YI]
+                rec[irec, 9] = q[Q_ZI]
                 irec += 1
         for i in range(n):
             k1v[i] = v[i]
@@ -296,8 +315,8 @@ def integrate_rk4(q, v, p, ball_d, psi0, t0, dt, n_steps, n_skip, rec_every, rec
             k4v[i] = vt[i]
             q[i] += dt / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i])
             v[i] += dt / 6.0 * (k1a[i] + 2.0 * k2a[i] + 2.0 * k3a[i] + k4a[i])
-        if not (abs(v[4]) < EXPLODE_SPEED_M_S and abs(v[5]) < EXPLODE_SPEED_M_S
-                and abs(v[1]) < EXPLODE_SPEED_M_S and abs(v[2]) < EXPLODE_SPEED_M_S):
+        if not (abs(v[Q_YO]) < EXPLODE_SPEED_M_S and abs(v[Q_ZO]) < EXPLODE_SPEED_M_S
+                and abs(v[Q_YI]) < EXPLODE_SPEED_M_S and abs(v[Q_ZI]) < EXPLODE_SPEED_M_S):
             return STATUS_NONFINITE, step + 1
         if step % 256 == 0:
             for i in range(n):

@@ -111,3 +111,38 @@ def groove_geometry(bearing: BearingGeometry, outer_race_shrink_m: float = 0.0) 
         inner_groove_radius_m=ri,
         outer_groove_radius_m=ro,
     )
+
+
+@dataclass(frozen=True)
+class BearingFrequencies:
+    """Kinematic bearing frequencies (Hz) at shaft frequency f_r with the outer ring still:
+    cage FTF, ball-pass outer BPFO, ball-pass inner BPFI and ball spin BSF."""
+
+    shaft_Hz: float
+    ftf_Hz: float
+    bpfo_Hz: float
+    bpfi_Hz: float
+    bsf_Hz: float
+    contact_angle_deg: float
+
+    def to_dict(self) -> dict:
+        return {k: float(v) for k, v in self.__dict__.items()}
+
+
+def bearing_frequencies(bearing: BearingGeometry, speed_rpm: float,
+                        contact_angle_rad: float | None = None) -> BearingFrequencies:
+    """FTF = f_r/2·(1 − γ), BPFO = Z·FTF, BPFI = Z·f_r/2·(1 + γ), BSF = dm/(2D)·f_r·(1 − γ²),
+    γ = D·cos α/dm, at the operating contact angle ``contact_angle_rad`` (default α0).
+
+    References
+    ----------
+    .. [1] T. A. Harris, M. N. Kotzalas, *Rolling Bearing Analysis*, 5th ed., 2007, ch. 8
+       (kinematic speeds); ISO 15243 / SKF defect-frequency formulas.
+    """
+    fr = float(speed_rpm) / 60.0
+    alpha = bearing.contact_angle_rad if contact_angle_rad is None else float(contact_angle_rad)
+    D, dm, Z = bearing.ball_diameter_m, bearing.pitch_diameter_m, bearing.ball_count
+    g = D * math.cos(alpha) / dm
+    ftf = 0.5 * fr * (1 - g)
+    return BearingFrequencies(fr, ftf, Z * ftf, 0.5 * Z * fr * (1 + g), dm / (2 * D) * fr * (1 - g * g),
+                              math.degrees(alpha))

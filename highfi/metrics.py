@@ -19,6 +19,11 @@ COVERAGE_BINS = 72
 COVERAGE_REACH = 0.9
 
 
+def harmonic_columns(prefix: str = "harmonic") -> list[str]:
+    """Flat column names of a harmonic set, ``harmonic_1x_mm_s`` … ``harmonic_6x_mm_s``."""
+    return [f"{prefix}_{k}x_mm_s" for k in HARMONIC_ORDERS]
+
+
 def harmonic_amplitudes(signal, dt_s: float, frequency_Hz: float, orders=HARMONIC_ORDERS) -> np.ndarray:
     """Amplitudes (same unit as ``signal``) of the components at k·f, k in ``orders``.
 
@@ -72,9 +77,14 @@ class Metrics:
 
     rms_velocity_mm_s: float
     peak_velocity_mm_s: float
-    harmonics_mm_s: tuple[float, ...]       # of |v|, k = 1…6
+    #: Per-channel amplitude of the ring's velocity vector at k·f_r, A_k = sqrt(|Ẏ_k|² + |Ż_k|²)
+    #: (MODEL.md §4), k = 1…6.
+    harmonics_mm_s: tuple[float, ...]
     harmonics_y_mm_s: tuple[float, ...]     # of ẏ_o
     harmonics_z_mm_s: tuple[float, ...]     # of ż_o
+    #: Of the magnitude |v| (FFT(|v|)): rectifies 1× motion into DC and 2×; kept, labelled, for
+    #: comparison with spectra of a speed magnitude.
+    harmonics_abs_v_mm_s: tuple[float, ...]
     rotation_frequency_Hz: float
     clearance_mm: float
     contact_fraction: float
@@ -87,7 +97,7 @@ class Metrics:
 
     def to_dict(self) -> dict:
         d = dataclasses.asdict(self)
-        for k in ("harmonics_mm_s", "harmonics_y_mm_s", "harmonics_z_mm_s"):
+        for k in ("harmonics_mm_s", "harmonics_y_mm_s", "harmonics_z_mm_s", "harmonics_abs_v_mm_s"):
             d[k] = [float(x) for x in d[k]]
         return d
 
@@ -121,12 +131,15 @@ def compute_metrics(t_s, y_m, z_m, vy_m_s, vz_m_s, rotation_frequency_Hz: float,
     v = np.hypot(vy, vz) * 1e3
     subs = np.array_split(v, SCATTER_SUBWINDOWS)
     sub_rms = np.array([np.sqrt(np.mean(s ** 2)) for s in subs])
+    h_y = harmonic_amplitudes(vy * 1e3, dt, rotation_frequency_Hz)
+    h_z = harmonic_amplitudes(vz * 1e3, dt, rotation_frequency_Hz)
     return Metrics(
         rms_velocity_mm_s=float(np.sqrt(np.mean(v ** 2))),
         peak_velocity_mm_s=float(v.max()),
-        harmonics_mm_s=tuple(harmonic_amplitudes(v, dt, rotation_frequency_Hz)),
-        harmonics_y_mm_s=tuple(harmonic_amplitudes(vy * 1e3, dt, rotation_frequency_Hz)),
-        harmonics_z_mm_s=tuple(harmonic_amplitudes(vz * 1e3, dt, rotation_frequency_Hz)),
+        harmonics_mm_s=tuple(np.hypot(h_y, h_z)),
+        harmonics_y_mm_s=tuple(h_y),
+        harmonics_z_mm_s=tuple(h_z),
+        harmonics_abs_v_mm_s=tuple(harmonic_amplitudes(v, dt, rotation_frequency_Hz)),
         rotation_frequency_Hz=float(rotation_frequency_Hz),
         clearance_mm=float(clearance_m * 1e3),
         contact_fraction=float(contact_fraction),

@@ -85,6 +85,8 @@ def pack(params: ModelParams, op: OperatingPoint, ball_d: np.ndarray) -> np.ndar
     p[K.P_DELTA] = op.clearance_m
     p[K.P_KP] = dyn.pedestal_stiffness_N_m
     p[K.P_CP] = dyn.pedestal_damping_N_s_m
+    p[K.P_DPEN] = dyn.pedestal_damping_full_penetration_m
+    p[K.P_CXI] = dyn.rotor_axial_damping_N_s_m
     p[K.P_F] = op.friction
     p[K.P_VEPS] = dyn.friction_regularisation_m_s
     p[K.P_BONDED] = 1.0 if op.clearance_m <= 0.0 else 0.0
@@ -119,11 +121,14 @@ class Equilibrium:
     outer_contact_angle_rad: np.ndarray
 
 
-def static_equilibrium(p: np.ndarray, ball_d: np.ndarray, psi0: np.ndarray) -> Equilibrium:
+def static_equilibrium(p: np.ndarray, ball_d: np.ndarray, psi0: np.ndarray,
+                       neutral_offset_m: tuple[float, float] = (0.0, 0.0)) -> Equilibrium:
     """Static equilibrium of all DOF at t = 0 with the cage's centrifugal forces and no
     unbalance (scipy ``root``), with the rotor support carrying only its static share
     (``P_FSZ``); the support spring's neutral position is then set to this equilibrium, so
-    the dynamic run starts at rest in it. ``p`` is updated in place (``P_YREF``, ``P_ZREF``).
+    the dynamic run starts at rest in it, shifted by ``neutral_offset_m`` (y, z; the
+    parameters ``Dynamics.support_neutral_offset_*_m``). ``p`` is updated in place
+    (``P_YREF``, ``P_ZREF``).
     """
     Z = ball_d.shape[0]
     n = 6 + 2 * Z
@@ -161,8 +166,8 @@ def static_equilibrium(p: np.ndarray, ball_d: np.ndarray, psi0: np.ndarray) -> E
     else:
         raise RuntimeError(f"static equilibrium not found: {sol.message if sol else 'no attempt'}")
     q = sol.x * scale
-    p[K.P_YREF] = q[1]
-    p[K.P_ZREF] = q[2]
+    p[K.P_YREF] = q[K.Q_YI] + neutral_offset_m[0]
+    p[K.P_ZREF] = q[K.Q_ZI] + neutral_offset_m[1]
     Qi, Qo, ui, uo, _, _ = ball_forces(0.0, q, zero_v, work, ball_d, psi0)
     return Equilibrium(q, Qi, Qo, np.arctan2(ui[0], ui[1]), np.arctan2(-uo[0], -uo[1]))
 
@@ -184,5 +189,6 @@ def assemble(params: ModelParams, op: OperatingPoint, seed: int | None = 0, give
     ball_d = ball_diameters_m(params.bearing, seed, given_ball_diameters_m)
     psi0 = ball_azimuths_rad(params.bearing.ball_count)
     p = pack(params, op, ball_d)
-    eq = static_equilibrium(p, ball_d, psi0)
+    dyn = params.dynamics
+    eq = static_equilibrium(p, ball_d, psi0, (dyn.support_neutral_offset_y_m, dyn.support_neutral_offset_z_m))
     return Assembly(params, op, p, ball_d, psi0, eq)

@@ -262,6 +262,15 @@ class Dynamics:
     support_stiffness_z_N_m: float = 3.0e7
     #: Viscous damping of the rotor support (N·s/m). *Assumed* 400 (ζ ≈ 3 % on the support modes).
     support_damping_N_s_m: float = 400.0
+    #: Axial damping of the rotor to ground (N·s/m): the shaft's other bearing and seals.
+    #: *Assumed* 400, as the radial support: ζ ≈ 1.4 % on the 785 Hz axial mode, so it
+    #: decays (τ = 2m/c = 15 ms) within the settle time instead of outlasting it.
+    rotor_axial_damping_N_s_m: float = 400.0
+    #: Neutral position of the rotor support springs relative to the static equilibrium (m).
+    #: 0 (the default, *assumed*): the springs are relaxed where the rotor rests when the
+    #: support carries exactly its static share, so at rest it carries that share and no more.
+    support_neutral_offset_y_m: float = 0.0
+    support_neutral_offset_z_m: float = 0.0
     #: Fraction of the static radial load (Fr + rotor weight) carried by the rotor support;
     #: the rest passes through this bearing's ring onto the bore bottom. *Assumed* 0.5.
     static_load_share: float = 0.5
@@ -270,12 +279,23 @@ class Dynamics:
     pedestal_stiffness_N_m: float = 1.0e9
     #: Viscous damping of the pedestal contact, acting only while in contact (N·s/m). *Assumed* 2000.
     pedestal_damping_N_s_m: float = 2000.0
+    #: Penetration over which the pedestal damping ramps from 0 at contact onset to its full
+    #: value (m), a cubic step as in MSC Adams' IMPACT contact, so the contact force does not
+    #: jump at onset (a Hunt–Crossley-style law). *Assumed* 0.1 µm, about the static rest
+    #: penetration of the ring on the bore bottom (≈ 66 N / k_p).
+    pedestal_damping_full_penetration_m: float = 0.1e-6
     #: Axial stiffness and damping of the pedestal shoulder holding the outer ring.
     axial_shoulder_stiffness_N_m: float = 1.0e9
     axial_shoulder_damping_N_s_m: float = 2000.0
-    #: Rotor unbalance U (kg·m) giving the 1× rotating force U·ω². *Assumed* 7.94e-5 kg·m
-    #: (ISO 21940 grade G2.5 for a 3 kg rotor at 3000 rpm-equivalent; MODEL.md §3).
-    unbalance_kg_m: float = 7.94e-5
+    #: Balance quality grade G (mm/s) of the rotor, ISO 21940-11:2016: the permissible
+    #: residual unbalance is U = G·m/Ω at the reference speed Ω. *Assumed* G 40 (a coarse
+    #: grade: a precision spindle would be G 2.5 or better) because the calibration needs a
+    #: 1× excitation of this size to reach the article's amplitudes (docs/calibration.md);
+    #: U is the most influential assumed parameter (replication sensitivity study).
+    balance_grade_mm_s: float = 40.0
+    #: Reference speed of the balance grade (rpm). *Assumed* 15000 rpm, the middle of the
+    #: article's 10000–20000 rpm spectra; with G 40 and 3 kg this gives U = 7.64e-5 kg·m.
+    balance_reference_speed_rpm: float = 15000.0
     #: Friction regularisation velocity v_ε in F = f·Q·tanh(v_t/v_ε) (m/s). *Assumed* 1e-3,
     #: well below (δ/2)·ω; 1e-3 → 1e-4 changes RMS by ≤ 8 % (MODEL.md §3).
     friction_regularisation_m_s: float = 1.0e-3
@@ -287,9 +307,19 @@ class Dynamics:
         _positive(self, "rotor_mass_kg", "pedestal_stiffness_N_m", "axial_shoulder_stiffness_N_m",
                   "friction_regularisation_m_s")
         _non_negative(self, "support_stiffness_y_N_m", "support_stiffness_z_N_m", "support_damping_N_s_m",
-                      "pedestal_damping_N_s_m", "axial_shoulder_damping_N_s_m", "unbalance_kg_m")
+                      "pedestal_damping_N_s_m", "axial_shoulder_damping_N_s_m", "rotor_axial_damping_N_s_m",
+                      "balance_grade_mm_s")
+        _positive(self, "pedestal_damping_full_penetration_m", "balance_reference_speed_rpm")
+        check_range("Dynamics.support_neutral_offset_y_m", self.support_neutral_offset_y_m, -1e-3, 1e-3, unit="m")
+        check_range("Dynamics.support_neutral_offset_z_m", self.support_neutral_offset_z_m, -1e-3, 1e-3, unit="m")
         check_range("Dynamics.static_load_share", self.static_load_share, 0.0, 1.0)
         check_range("Dynamics.contact_damping_ratio", self.contact_damping_ratio, 0.0, 1.0)
+
+    @property
+    def unbalance_kg_m(self) -> float:
+        """Residual unbalance U = G·m/Ω (kg·m) of ISO 21940-11 for the grade and reference speed."""
+        omega = self.balance_reference_speed_rpm * 2.0 * math.pi / 60.0
+        return self.balance_grade_mm_s * 1e-3 * self.rotor_mass_kg / omega
 
 
 @dataclass(frozen=True)

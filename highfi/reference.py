@@ -21,7 +21,7 @@ def ball_forces(t, q, v, p, ball_d, psi0):
     """
     Z = ball_d.shape[0]
     wc = p[K.P_OMEGAC]
-    psi = wc * t + psi0
+    psi = wc * t + p[K.P_CAGE_PHASE] + psi0
     c, s = np.cos(psi), np.sin(psi)
     ab, rb = q[6:6 + Z], q[6 + Z:6 + 2 * Z]
     vab, vrb = v[6:6 + Z], v[6 + Z:6 + 2 * Z]
@@ -57,7 +57,10 @@ def pedestal_force(q, v, p):
     if e <= half or e == 0.0:
         return 0.0, 0.0, 0.0, 0.0
     cphi, sphi = yo / e, zo / e
-    qp = max(p[K.P_KP] * (e - half) + p[K.P_CP] * (cphi * vyo + sphi * vzo), 0.0)
+    pen = e - half
+    s = min(pen / p[K.P_DPEN], 1.0)
+    ramp = s * s * (3.0 - 2.0 * s)  # damping grows from 0 at onset (cubic step)
+    qp = max(p[K.P_KP] * pen + p[K.P_CP] * ramp * (cphi * vyo + sphi * vzo), 0.0)
     fp = p[K.P_F] * qp * np.tanh((vyo * sphi - vzo * cphi) / p[K.P_VEPS])
     return -qp * cphi - fp * sphi, -qp * sphi + fp * cphi, qp, fp
 
@@ -70,13 +73,14 @@ def accelerations(t, q, v, p, ball_d, psi0):
     acc = np.empty_like(q)
     g, w, wc = p[K.P_G], p[K.P_OMEGA], p[K.P_OMEGAC]
     unb = p[K.P_U] * w * w
+    wt = w * t + p[K.P_UNB_PHASE]
     ring_i_radial = -Qi * ui[1]
     ring_o_radial = -Qo * uo[1]
-    acc[0] = (p[K.P_FA] - (Qi * ui[0]).sum()) / p[K.P_MI]
+    acc[0] = (p[K.P_FA] - (Qi * ui[0]).sum() - p[K.P_CXI] * v[0]) / p[K.P_MI]
     acc[1] = ((ring_i_radial * c).sum() + p[K.P_FSY] - p[K.P_KSY] * (q[1] - p[K.P_YREF])
-              - p[K.P_CS] * v[1] + unb * np.cos(w * t)) / p[K.P_MI]
+              - p[K.P_CS] * v[1] + unb * np.cos(wt)) / p[K.P_MI]
     acc[2] = ((ring_i_radial * s).sum() + p[K.P_FSZ] - p[K.P_KSZ] * (q[2] - p[K.P_ZREF])
-              - p[K.P_CS] * v[2] + unb * np.sin(w * t) - p[K.P_FR]) / p[K.P_MI] - g
+              - p[K.P_CS] * v[2] + unb * np.sin(wt) - p[K.P_FR]) / p[K.P_MI] - g
     acc[3] = (-(Qo * uo[0]).sum() - p[K.P_KAX] * q[3] - p[K.P_CAX] * v[3]) / p[K.P_MO]
     acc[4] = ((ring_o_radial * c).sum() + fy) / p[K.P_MO]
     acc[5] = ((ring_o_radial * s).sum() + fz) / p[K.P_MO] - g

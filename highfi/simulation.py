@@ -19,10 +19,13 @@ from .params import ModelParams, ParameterError, check_range
 DEFAULT_DT_S = 2e-6
 #: Smallest step the blow-up retry goes down to (s).
 MIN_DT_S = 0.5e-6
-#: Start-up transient rule: discard max(SETTLE_MIN_S, SETTLE_REVOLUTIONS / f_r). The
-#: slowest decaying mode (rotor on its support, ζ ≈ 3 %, ≈ 300 Hz) decays by e^-3 in 0.05 s.
+#: Start-up transient rule: discard max(SETTLE_MIN_S, SETTLE_REVOLUTIONS / f_r,
+#: SETTLE_TIME_CONSTANTS · τ), τ = 2·m_rotor / c the decay time of the rotor's viscously
+#: supported modes (radial and axial; the ball contacts only add damping), so the slowest
+#: mode has decayed by e^-3 (95 %) before the window opens.
 SETTLE_MIN_S = 0.05
 SETTLE_REVOLUTIONS = 10
+SETTLE_TIME_CONSTANTS = 3.0
 #: Default analysis window (s), as the article's 0.1 s tracks.
 DEFAULT_DURATION_S = 0.1
 #: Recorded sample interval = RECORD_EVERY steps (10 µs at the default step: 100 kHz).
@@ -31,6 +34,18 @@ RECORD_EVERY = 5
 
 class SimulationError(RuntimeError):
     """The integration failed (non-finite or exploding state) even at the smallest step."""
+
+
+@dataclass(frozen=True)
+class RunState:
+    """The full dynamic state at the end of a run, to start the next one from it
+    (run-up / run-down continuation, :mod:`highfi.sweep`): positions and velocities in the
+    kernel layout (m, m/s), the cage angle and the unbalance phase (rad)."""
+
+    q: np.ndarray = field(repr=False)
+    v: np.ndarray = field(repr=False)
+    cage_phase_rad: float = 0.0
+    unbalance_phase_rad: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -49,6 +64,8 @@ class SimulationResult:
     wall_s: float
     retries: int
     ball_diameters_m: np.ndarray = field(repr=False)
+    #: State at the end of the run (start of the next one in a continuation sweep).
+    final_state: RunState | None = field(default=None, repr=False)
 
     def metrics_dict(self) -> dict:
         """Metrics as a JSON-ready dict (keys of DESIGN.md) plus the operating point."""
@@ -106,30 +123,56 @@ class SimulationResult:
         return plot_track(self, ax)
 
 
-def settle_time_s(speed_rpm: float) -> float:
-    """Start-up transient discarded before the analysis window (s): the larger of
-    SETTLE_MIN_S and SETTLE_REVOLUTIONS shaft revolutions."""
-    return max(SETTLE_MIN_S, SETTLE_REVOLUTIONS * 60.0 / speed_rpm)
+def slowest_decay_time_s(params: ModelParams) -> float:
+    """Decay time constant τ = 2m/c (s) of the slowest rotor mode with its viscous support
+    (radial c_s, axial c_ax): a lower bound on the decay rate, the contacts add damping."""
+    dyn = params.dynamics
+    c = min(dyn.support_damping_N_s_m, dyn.rotor_axial_damping_N_s_m)
+    return math.inf if c <= 0 else 2.0 * dyn.rotor_mass_kg / c
 
 
-def run_kernel(asm: Assembly, dt_s: float, settle_s: float, duration_s: float, record_every: int = RECORD_EVERY):
-    """Integrate one assembled model with the compiled RK4 kernel. Returns
-    (status, series dict, accumulators)."""
+def settle_time_s(speed_rpm: float, params: ModelParams | None = None) -> float:
+    """Start-up transient discarded before the analysis window (s): the largest of
+    SETTLE_MIN_S, SETTLE_REVOLUTIONS shaft revolutions and SETTLE_TIME_CONSTANTS decay
+    times of the slowest mode (:func:`slowest_decay_time_s`, capped at 2 s)."""
+    tau = slowest_decay_time_s(params or ModelParams())
+    return max(SETTLE_MIN_S, SETTLE_REVOLUTIONS * 60.0 / speed_rpm, min(SETTLE_TIME_CONSTANTS * tau, 2.0))
+
+
+def _start(asm: Assembly, start: RunState | None):
+    """Initial (q, v) and the parameter vector with the start phases."""
+    p = asm.p.copy()
+    if start is None:
+        return asm.equilibrium.q.copy(), np.zeros_like(asm.equilibrium.q), p
+    if start.q.shape != asm.equilibrium.q.shape or start.v.shape != asm.equilibrium.q.shape:
+        raise ParameterError(f"initial_state has {start.q.size} positions; this model has {asm.equilibrium.q.size}")
+    p[K.P_CAGE_PHASE] = start.cage_phase_rad
+    p[K.P_UNB_PHASE] = start.unbalance_phase_rad
+    return np.array(start.q, float), np.array(start.v, float), p
+
+
+def run_kernel(asm: Assembly, dt_s: float, settle_s: float, duration_s: float, record_every: int = RECORD_EVERY,
+               start: RunState | None = None):
+    """Integrate one assembled model with the compiled RK4 kernel from its static
+    equilibrium (or from ``start``). Returns (status, series dict, accumulators, final state)."""
     n_skip = int(round(settle_s / dt_s))
     n_win = int(round(duration_s / dt_s))
     n_rec = (n_win + record_every - 1) // record_every
-    q = asm.equilibrium.q.copy()
-    v = np.zeros_like(q)
+    q, v, p = _start(asm, start)
     rec = np.full((n_rec, K.N_REC), np.nan)
     acc = np.zeros(K.N_ACC)
-    status, _ = K.integrate_rk4(q, v, asm.p, asm.ball_d, asm.psi0, 0.0, dt_s, n_skip + n_win, n_skip,
+    status, _ = K.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, 0.0, dt_s, n_skip + n_win, n_skip,
                                 record_every, rec, acc)
     series = {name: rec[:, i].copy() for i, name in enumerate(K.REC_COLUMNS)}
-    return status, series, acc
+    t_end = (n_skip + n_win) * dt_s
+    final = RunState(q, v, float((p[K.P_CAGE_PHASE] + p[K.P_OMEGAC] * t_end) % (2 * math.pi)),
+                     float((p[K.P_UNB_PHASE] + p[K.P_OMEGA] * t_end) % (2 * math.pi)))
+    return status, series, acc, final
 
 
 def run_reference(asm: Assembly, dt_s: float, settle_s: float, duration_s: float,
-                  record_every: int = RECORD_EVERY, method: str = "RK45", rtol: float = 1e-7):
+                  record_every: int = RECORD_EVERY, start: RunState | None = None, method: str = "RK45",
+                  rtol: float = 1e-7):
     """The same run through the numpy equations and ``solve_ivp`` (:mod:`highfi.reference`).
 
     Samples at the kernel's record times; contact time, impacts and the largest forces are
@@ -139,8 +182,8 @@ def run_reference(asm: Assembly, dt_s: float, settle_s: float, duration_s: float
     n_skip = int(round(settle_s / dt_s))
     n_win = int(round(duration_s / dt_s))
     t_eval = (n_skip + np.arange(0, n_win, record_every)) * dt_s
-    q0 = asm.equilibrium.q.copy()
-    sol = integrate_reference(q0, np.zeros_like(q0), asm.p, asm.ball_d, asm.psi0, 0.0, t_eval[-1], t_eval,
+    q0, v0, p = _start(asm, start)
+    sol = integrate_reference(q0, v0, p, asm.ball_d, asm.psi0, 0.0, t_eval[-1], t_eval,
                               method=method, rtol=rtol)
     n = q0.shape[0]
     rec = np.empty((t_eval.size, K.N_REC))
@@ -148,8 +191,8 @@ def run_reference(asm: Assembly, dt_s: float, settle_s: float, duration_s: float
     edot = np.zeros(t_eval.size)
     for k, t in enumerate(t_eval):
         q, v = sol.y[:n, k], sol.y[n:, k]
-        fy, fz, qp, fp = pedestal_force(q, v, asm.p)
-        Qi, Qo, *_ = ball_forces(t, q, v, asm.p, asm.ball_d, asm.psi0)
+        fy, fz, qp, fp = pedestal_force(q, v, p)
+        Qi, Qo, *_ = ball_forces(t, q, v, p, asm.ball_d, asm.psi0)
         e = np.hypot(q[4], q[5])
         contact[k] = asm.p[K.P_BONDED] > 0.5 or e > 0.5 * asm.p[K.P_DELTA]
         edot[k] = (q[4] * v[4] + q[5] * v[5]) / e if e > 0 else 0.0
@@ -163,14 +206,18 @@ def run_reference(asm: Assembly, dt_s: float, settle_s: float, duration_s: float
     acc[K.A_MAX_QP] = rec[:, 5].max()
     acc[K.A_MAX_QBALL] = rec[:, 7].max()
     series = {name: rec[:, i].copy() for i, name in enumerate(K.REC_COLUMNS)}
-    return K.STATUS_OK, series, acc
+    t_end = float(t_eval[-1])
+    final = RunState(sol.y[:n, -1].copy(), sol.y[n:, -1].copy(),
+                     float((p[K.P_CAGE_PHASE] + p[K.P_OMEGAC] * t_end) % (2 * math.pi)),
+                     float((p[K.P_UNB_PHASE] + p[K.P_OMEGA] * t_end) % (2 * math.pi)))
+    return K.STATUS_OK, series, acc, final
 
 
 def simulate(params: ModelParams | None = None, *, temperature_K: float, speed_rpm: float,
              initial_clearance_mm: float | None = None, friction: float | None = None,
              duration_s: float = DEFAULT_DURATION_S, seed: int | None = 0, settle_s: float | None = None,
              dt_s: float = DEFAULT_DT_S, ring_temperature_K: float | None = None,
-             ball_diameters_m=None, method: str = "kernel") -> SimulationResult:
+             ball_diameters_m=None, method: str = "kernel", initial_state: RunState | None = None) -> SimulationResult:
     """Simulate the bearing at one operating point and return its series and metrics.
 
     Starts from the static equilibrium, discards the start-up transient
@@ -182,6 +229,14 @@ def simulate(params: ModelParams | None = None, *, temperature_K: float, speed_r
     ``seed`` draws the ball-diameter scatter; same seed → identical result.
     ``method="reference"`` integrates the plain-numpy twin with solve_ivp (RK45) instead of
     the compiled RK4 kernel: hundreds of times slower, used to validate it.
+    ``initial_state`` (a previous result's ``final_state``) starts the run from that state
+    instead of the static equilibrium: the continuation of run-up / run-down sweeps.
+
+    References
+    ----------
+    .. [1] "Effect of Thermal-Related Fit Clearance between Outer Ring and Pedestal on the
+       Vibration of Full Ceramic Ball Bearing", Shock and Vibration 2019, 8357807,
+       doi:10.1155/2019/8357807, eqs. (1)–(21).
     """
     if method not in ("kernel", "reference"):
         raise ParameterError(f"method = {method!r}; allowed: 'kernel', 'reference'")
@@ -194,13 +249,13 @@ def simulate(params: ModelParams | None = None, *, temperature_K: float, speed_r
     if duration < min_window:
         raise ParameterError(f"duration_s = {duration:g} s is too short for the analysis window: need at least "
                              f"{min_window:g} s (0.01 s and 6 revolutions at {op.speed_rpm:g} rpm)")
-    settle = settle_time_s(op.speed_rpm) if settle_s is None else check_range("settle_s", settle_s, 0.0, 10.0, unit="s")
+    settle = settle_time_s(op.speed_rpm, params) if settle_s is None else check_range("settle_s", settle_s, 0.0, 10.0, unit="s")
     t0 = time.perf_counter()
     asm = assemble(params, op, seed, ball_diameters_m)
     retries = 0
     while True:
         runner = run_kernel if method == "kernel" else run_reference
-        status, series, acc = runner(asm, dt, settle, duration)
+        status, series, acc, final = runner(asm, dt, settle, duration, start=initial_state)
         if status == K.STATUS_OK:
             break
         if dt / 2 < MIN_DT_S * (1 - 1e-9):
@@ -214,9 +269,5 @@ def simulate(params: ModelParams | None = None, *, temperature_K: float, speed_r
                               series["vz_o_m_s"], f_r, op.clearance_m, acc[K.A_CONTACT_STEPS] / n_steps,
                               acc[K.A_IMPACTS], acc[K.A_MAX_IMPACT_SPEED], acc[K.A_MAX_QP], acc[K.A_MAX_QBALL])
     return SimulationResult(params, op, series, metrics, dt, settle, duration, seed,
-                            time.perf_counter() - t0, retries, asm.ball_d)
+                            time.perf_counter() - t0, retries, asm.ball_d, final)
 
-
-def rotation_frequency_Hz(speed_rpm: float) -> float:
-    """Shaft rotation frequency f_r = n/60 (Hz)."""
-    return float(speed_rpm) / 60.0

@@ -1,13 +1,26 @@
-"""Run grids of high-fidelity simulations in parallel worker processes (one run per task)."""
+"""Speed sweeps of the high-fidelity model: independent runs in parallel, or run-up /
+run-down continuation that carries the state from one speed to the next so jumps and
+hysteresis show (API 684 speaks of run-up and coast-down Bode plots).
+
+One run-spec (:class:`RunSpec`), one run → row function (:func:`run_metrics`), one
+parallel runner (:mod:`highfi.runner`).
+"""
 from __future__ import annotations
 
 import itertools
-import os
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
+import numpy as np
+
 from .params import ModelParams, ParameterError
+from .runner import default_workers, run_tasks
+
+__all__ = ["RunSpec", "run_metrics", "grid_specs", "run_many", "parse_range", "default_workers",
+           "continuation_sweep", "SweepResult", "DIRECTIONS"]
+
+DIRECTIONS = ("independent", "up", "down", "both")
 
 
 @dataclass(frozen=True)
@@ -21,28 +34,43 @@ class RunSpec:
     duration_s: float = 0.1
     seed: int = 0
 
+    def inputs(self, params: ModelParams) -> dict:
+        """The inputs with the parameter set's defaults filled in."""
+        return {"temperature_K": self.temperature_K, "speed_rpm": self.speed_rpm,
+                "initial_clearance_mm": (params.thermal.initial_clearance_m * 1e3 if self.initial_clearance_mm is None
+                                         else self.initial_clearance_mm),
+                "friction": params.loads.friction if self.friction is None else self.friction, "seed": self.seed}
 
-def run_metrics(params: ModelParams, spec: RunSpec) -> dict:
-    """Simulate one spec and return ``{**inputs, **metrics, "status": "ok"}``, or the
-    inputs with ``status = "failed"`` and the error text (never raises for a failed run)."""
+
+def _simulate(params: ModelParams, spec: RunSpec, initial_state=None):
     from .simulation import simulate
 
-    row = {"temperature_K": spec.temperature_K, "speed_rpm": spec.speed_rpm,
-           "initial_clearance_mm": (params.thermal.initial_clearance_m * 1e3 if spec.initial_clearance_mm is None
-                                    else spec.initial_clearance_mm),
-           "friction": params.loads.friction if spec.friction is None else spec.friction, "seed": spec.seed}
-    try:
-        res = simulate(params, temperature_K=spec.temperature_K, speed_rpm=spec.speed_rpm,
-                       initial_clearance_mm=spec.initial_clearance_mm, friction=spec.friction,
-                       duration_s=spec.duration_s, seed=spec.seed)
-    except ParameterError:
-        raise
-    except Exception as exc:  # a failed run is data, not a crash
-        row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
+    return simulate(params, temperature_K=spec.temperature_K, speed_rpm=spec.speed_rpm,
+                    initial_clearance_mm=spec.initial_clearance_mm, friction=spec.friction,
+                    duration_s=spec.duration_s, seed=spec.seed, initial_state=initial_state)
+
+
+def result_row(spec_inputs: dict, res=None, error: Exception | None = None) -> dict:
+    """One row: inputs + flat metrics + status (``ok`` / ``failed`` with the error)."""
+    row = dict(spec_inputs)
+    if error is not None:
+        row.update(status="failed", error=f"{type(error).__name__}: {error}")
         return row
     row.update(res.metrics.to_flat_dict())
     row.update(status="ok", error="", wall_s=res.wall_s, dt_s=res.dt_s)
     return row
+
+
+def run_metrics(params: ModelParams, spec: RunSpec) -> dict:
+    """Simulate one spec and return ``{**inputs, **metrics, "status": "ok"}``, or the
+    inputs with ``status = "failed"`` and the error text (never raises for a failed run)."""
+    try:
+        res = _simulate(params, spec)
+    except ParameterError:
+        raise
+    except Exception as exc:  # a failed run is data, not a crash
+        return result_row(spec.inputs(params), error=exc)
+    return result_row(spec.inputs(params), res)
 
 
 def grid_specs(temperatures_K: Sequence[float], speeds_rpm: Sequence[float],
@@ -53,47 +81,153 @@ def grid_specs(temperatures_K: Sequence[float], speeds_rpm: Sequence[float],
             for t, c, f, n in itertools.product(temperatures_K, initial_clearances_mm, frictions, speeds_rpm)]
 
 
-def default_workers() -> int:
-    """Worker processes to use by default: the cores this process may run on."""
-    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
-
-
 def run_many(params: ModelParams, specs: Iterable[RunSpec], workers: int | None = None,
              progress: bool = True, on_result: Callable[[RunSpec, dict], None] | None = None,
              desc: str = "runs") -> list[dict]:
-    """Run ``specs`` over ``workers`` processes (default: all cores) with a tqdm progress
-    bar on stderr; results are returned in the order of ``specs``. ``on_result`` is called
-    in the parent as each run finishes (e.g. to cache it)."""
-    from tqdm import tqdm
-
+    """Run ``specs`` through :func:`highfi.runner.run_tasks` (default: all cores); results
+    in the order of ``specs``. ``on_result`` is called in the parent as each run finishes."""
     specs = list(specs)
-    workers = default_workers() if workers is None else int(workers)
-    if workers < 1:
-        raise ParameterError(f"workers = {workers} must be ≥ 1")
     results: list[dict | None] = [None] * len(specs)
-    bar = tqdm(total=len(specs), desc=desc, unit="run", disable=not progress, dynamic_ncols=True)
-    try:
-        if workers == 1 or len(specs) <= 1:
-            for i, s in enumerate(specs):
-                results[i] = run_metrics(params, s)
-                if on_result:
-                    on_result(s, results[i])
-                bar.update()
-        else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                futs = {pool.submit(run_metrics, params, s): i for i, s in enumerate(specs)}
-                for fut in as_completed(futs):
-                    i = futs[fut]
-                    results[i] = fut.result()
-                    if on_result:
-                        on_result(specs[i], results[i])
-                    bar.update()
-    finally:
-        bar.close()
+    for i, row in run_tasks(run_metrics, specs, (params,), workers=workers, progress=progress, desc=desc):
+        results[i] = row
+        if on_result:
+            on_result(specs[i], row)
     return results  # type: ignore[return-value]
 
 
-def parse_range(text: str) -> list[float]:
+def _continuation_chain(params: ModelParams, chain: tuple[str, list[RunSpec]]) -> list[dict]:
+    """Run the specs of one branch in order, each from the previous run's final state."""
+    direction, specs = chain
+    rows, state = [], None
+    for step, spec in enumerate(specs):
+        try:
+            res = _simulate(params, spec, state)
+            state = res.final_state
+            row = result_row(spec.inputs(params), res)
+        except ParameterError:
+            raise
+        except Exception as exc:
+            state = None  # restart the branch from equilibrium after a failed run
+            row = result_row(spec.inputs(params), error=exc)
+        row.update(direction=direction, branch_step=step)
+        rows.append(row)
+    return rows
+
+
+def continuation_sweep(params: ModelParams, temperatures_K: Sequence[float], speeds_rpm: Sequence[float],
+                       direction: str = "both", initial_clearance_mm: float | None = None,
+                       friction: float | None = None, duration_s: float = 0.1, seed: int = 0,
+                       workers: int | None = None, progress: bool = True) -> "SweepResult":
+    """Run-up and/or run-down sweeps: each branch starts from the static equilibrium at its
+    first speed and carries the full state (positions, velocities, cage and unbalance
+    phase) to the next speed. Branches (temperature × direction) run in parallel.
+
+    Parameters
+    ----------
+    direction : {"up", "down", "both", "independent"}
+        ``independent`` starts every run from equilibrium (no continuation).
+
+    Returns
+    -------
+    SweepResult
+        Rows with ``direction`` ("up", "down" or "independent"), the jumps and the
+        half-power amplification factors per branch.
+    """
+    if direction not in DIRECTIONS:
+        raise ParameterError(f"direction = {direction!r}; allowed: {', '.join(DIRECTIONS)}")
+    speeds = sorted(float(s) for s in speeds_rpm)
+    if len(speeds) < 3 and direction != "independent":
+        raise ParameterError(f"a continuation sweep needs at least 3 speeds, got {len(speeds)}")
+    base = [RunSpec(float(t), n, initial_clearance_mm, friction, duration_s, seed) for t in temperatures_K for n in speeds]
+    if direction == "independent":
+        rows = [dict(r, direction="independent") for r in run_many(params, base, workers, progress, desc="sweep")]
+        return SweepResult(tuple(rows))
+    chains = []
+    for t in temperatures_K:
+        up = [s for s in base if s.temperature_K == float(t)]
+        if direction in ("up", "both"):
+            chains.append(("up", up))
+        if direction in ("down", "both"):
+            chains.append(("down", up[::-1]))
+    rows: list[dict] = []
+    for _, branch in run_tasks(_continuation_chain, chains, (params,), workers=workers, progress=progress,
+                               desc="sweep branches"):
+        rows.extend(branch)
+    rows.sort(key=lambda r: (r["temperature_K"], r["direction"], r["speed_rpm"]))
+    return SweepResult(tuple(rows))
+
+
+#: A jump: the RMS changes by more than this factor between neighbouring speeds of a branch.
+JUMP_RATIO = 1.5
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """Rows of a speed sweep (one per run, with ``direction``), and what they show."""
+
+    rows: tuple[dict, ...]
+
+    def to_frame(self):
+        import pandas as pd
+
+        return pd.DataFrame(list(self.rows))
+
+    def branches(self):
+        """{(temperature_K, direction): rows sorted by speed}."""
+        out: dict = {}
+        for r in self.rows:
+            out.setdefault((r["temperature_K"], r.get("direction", "independent")), []).append(r)
+        return {k: sorted(v, key=lambda r: r["speed_rpm"]) for k, v in out.items()}
+
+    def jumps(self, metric: str = "rms_velocity_mm_s", ratio: float = JUMP_RATIO) -> list[dict]:
+        """Jumps: neighbouring speeds of one branch whose ``metric`` differs by more than
+        ``ratio``×, in the branch's own direction of travel."""
+        out = []
+        for (T, d), rows in self.branches().items():
+            seq = rows if d != "down" else rows[::-1]
+            for a, b in zip(seq, seq[1:]):
+                va, vb = a.get(metric, np.nan), b.get(metric, np.nan)
+                if np.isfinite(va) and np.isfinite(vb) and min(va, vb) > 0 and max(va, vb) / min(va, vb) > ratio:
+                    out.append({"temperature_K": T, "direction": d, "from_rpm": a["speed_rpm"], "to_rpm": b["speed_rpm"],
+                                "from_mm_s": float(va), "to_mm_s": float(vb), "kind": "jump up" if vb > va else "jump down"})
+        return out
+
+    def critical_speeds(self, metric: str = "rms_velocity_mm_s") -> list[dict]:
+        """Peaks of each branch with their half-power amplification factor (:mod:`highfi.peaks`)."""
+        from .peaks import find_critical_speeds
+
+        out = []
+        for (T, d), rows in self.branches().items():
+            if len(rows) < 3:
+                continue
+            cs = find_critical_speeds([r["speed_rpm"] for r in rows], [r.get(metric, np.nan) for r in rows])
+            out.extend({"temperature_K": T, "direction": d, **c.to_dict()} for c in cs)
+        return out
+
+    def to_dict(self) -> dict:
+        return {"rows": [dict(r) for r in self.rows], "jumps": self.jumps(), "critical_speeds": self.critical_speeds()}
+
+    def plot(self, ax=None, metric: str = "rms_velocity_mm_s"):
+        """RMS vs speed per temperature; run-up solid, run-down dashed."""
+        from .plots import plot_sweep
+
+        return plot_sweep(self, ax, metric)
+
+    def plot_waterfall(self, ax=None, temperature_K: float | None = None):
+        """Harmonic amplitudes A_k (k = 1…6) vs speed at one temperature (a waterfall of the
+        order spectrum; per-channel amplitudes)."""
+        from .plots import plot_waterfall
+
+        return plot_waterfall(self, ax, temperature_K)
+
+    def save(self, out_dir: str | Path) -> list[Path]:
+        """sweep.csv, sweep.png and waterfall.png into ``out_dir`` (atomically)."""
+        from .plots import save_sweep
+
+        return save_sweep(self, Path(out_dir))
+
+
+def parse_range(text: str, min_points: int = 1, name: str = "range") -> list[float]:
     """``"10000:40000:5000"`` → [10000, 15000, …, 40000] (inclusive); ``"1,2,3"`` → [1, 2, 3]."""
     text = text.strip()
     try:
@@ -104,8 +238,11 @@ def parse_range(text: str) -> list[float]:
             lo, hi, step = parts
             n = int(round((hi - lo) / step))
             vals = [lo + k * step for k in range(n + 1) if lo + k * step <= hi + 1e-9 * abs(step)]
-            return vals
-        return [float(x) for x in text.split(",") if x.strip()]
+        else:
+            vals = [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
-        raise ParameterError(f"cannot read range {text!r}: use START:STOP:STEP (STEP > 0, STOP ≥ START) "
+        raise ParameterError(f"cannot read {name} {text!r}: use START:STOP:STEP (STEP > 0, STOP ≥ START) "
                              "or a comma-separated list") from None
+    if len(vals) < min_points:
+        raise ParameterError(f"{name} {text!r} gives {len(vals)} point(s); at least {min_points} are needed")
+    return vals

@@ -1,0 +1,463 @@
+"""Modal analysis of the bearing–ring–rotor model: linearisation, modes, Campbell diagram
+and the critical-speed map vs temperature.
+
+The model of :mod:`highfi._kernels` is linearised about a static equilibrium at one
+operating point (temperature, δ0, speed, loads) by central finite differences of the
+compiled right-hand side (the same equations the simulation integrates), with the cage
+frozen at t = 0 and no unbalance. The eigenvalues λ of the first-order system
+
+    d/dt [q, v] = [[0, I], [∂a/∂q, ∂a/∂v]] · [q, v]
+
+give the damped natural frequencies f = |Im λ|/2π and damping ratios ζ = −Re λ/|λ|.
+
+Three contact regimes of the outer ring (MODEL.md §3):
+
+* ``floating`` — the ring moves freely in the bore (no pedestal contact); the rotor
+  support carries the whole static load. Its rotor-on-support modes are the "free-ring"
+  modes that make the high-temperature critical speeds.
+* ``resting`` — the ring rests on the bore bottom (the simulation's start state) and the
+  pedestal contact is linearised: normal stiffness k_p, the ramped contact damping, and
+  the regularised friction as a tangential viscous term f·Q_p/v_ε.
+* ``bonded`` — an interference fit (δ ≤ 0): the ring is held by the bore spring.
+
+``auto`` picks ``bonded`` for δ(T) ≤ 0, else ``floating`` where the ring can float: the
+unbalance force lifts it (U·Ω² above the static load through the ring) **and** the radial
+play δ/2 exceeds the rotor's mass eccentricity e = U/m. e is the quasi-static orbit of an
+unbalanced rotor at its own natural frequency (U·ω_n²/k = U/m): a ring with less play is
+held by the bore before any resonance can build up, which is why the response at 100 K is
+flat (article Fig. 13). Otherwise ``resting``.
+
+Critical speeds are the crossings of a mode's frequency with an excitation line (1× by
+default) on the Campbell diagram. Each carries the linear forced orbit of the ring at the
+crossing; where it exceeds δ/2 the bore limits the resonance (the track covers the
+clearance: the article's reading of its 300 K curve), reported as ``bore_limited``.
+
+References
+----------
+.. [1] "Effect of Thermal-Related Fit Clearance between Outer Ring and Pedestal on the
+   Vibration of Full Ceramic Ball Bearing", Shock and Vibration 2019, 8357807,
+   doi:10.1155/2019/8357807 (critical speeds, Figs. 13–16).
+.. [2] API Standard 684, *Rotordynamic Tutorial*, 2nd ed., 2005 (Campbell diagrams,
+   critical speeds, amplification factors).
+.. [3] M. L. Adams, *Rotating Machinery Vibration*, 2nd ed., CRC Press, 2010 (linearised
+   bearing coefficients, mode identification).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _kernels as K
+from .model import Assembly, assemble, operating_point
+from .params import ModelParams, ParameterError
+
+REGIMES = ("auto", "floating", "resting", "bonded")
+#: Finite-difference steps of the linearisation: positions (m), velocities (m/s). Contact
+#: penetrations are 0.05–5 µm, so 1e-10 m resolves the Hertz and pedestal stiffnesses.
+FD_STEP_M = 1e-10
+FD_STEP_M_S = 1e-6
+#: A mode whose kinetic energy lies more than this fraction in the balls is a ball mode
+#: (filtered: tens of kHz, far above any excitation here).
+BALL_MODE_ENERGY_FRACTION = 0.5
+#: Modes above this frequency (Hz) are not reported (balls along the contact lines).
+MAX_MODE_FREQUENCY_HZ = 20000.0
+#: Excitation orders whose crossings are critical speeds by default: the synchronous 1×
+#: of the unbalance (API 684). 2× (the contact nonlinearity's strongest harmonic) can be
+#: asked for; the Campbell figure always draws 1× and 2×.
+EXCITATION_ORDERS = (1.0,)
+#: The unbalance and its harmonics act radially: axial modes are not excited by them and
+#: make no critical speed (they stay on the Campbell diagram).
+LATERAL_MODE_PREFIXES = ("rotor y", "rotor z", "ring y", "ring z")
+
+_GROUPS = {"rotor y": (K.Q_YI,), "rotor z": (K.Q_ZI,), "rotor axial": (K.Q_XI,),
+           "ring y": (K.Q_YO,), "ring z": (K.Q_ZO,), "ring axial": (K.Q_XO,)}
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One damped mode: a name a person understands, frequency (Hz), damping ratio, and
+    the kinetic-energy fractions of the named DOF groups."""
+
+    name: str
+    frequency_Hz: float
+    damping_ratio: float
+    energy_fractions: dict = field(repr=False)
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "frequency_Hz": float(self.frequency_Hz),
+                "damping_ratio": float(self.damping_ratio),
+                "energy_fractions": {k: round(float(v), 4) for k, v in self.energy_fractions.items()}}
+
+
+@dataclass(frozen=True)
+class ModalResult:
+    """Modes of one operating point (see :func:`modal_analysis`)."""
+
+    temperature_K: float
+    speed_rpm: float
+    clearance_mm: float
+    regime: str
+    modes: tuple[Mode, ...]
+    #: Linear unbalance orbit of the ring at this speed (µm, radius of the larger axis).
+    ring_orbit_um: float
+
+    def to_dict(self) -> dict:
+        return {"temperature_K": self.temperature_K, "speed_rpm": self.speed_rpm, "clearance_mm": self.clearance_mm,
+                "regime": self.regime, "ring_orbit_um": self.ring_orbit_um,
+                "modes": [m.to_dict() for m in self.modes]}
+
+
+def _masses(p: np.ndarray, Z: int) -> np.ndarray:
+    return np.concatenate([[p[K.P_MI]] * 3, [p[K.P_MO]] * 3, [p[K.P_MB]] * (2 * Z)])
+
+
+def jacobian(p: np.ndarray, q: np.ndarray, v: np.ndarray, ball_d: np.ndarray, psi0: np.ndarray):
+    """(∂a/∂q, ∂a/∂v) of the kernel's accelerations at (q, v), t = 0, by central differences.
+
+    Uses :func:`highfi._kernels.rhs` itself, so the linear model is the simulated one.
+    """
+    n = q.size
+    dq = np.empty((n, n))
+    dv = np.empty((n, n))
+    a_p = np.empty(n)
+    a_m = np.empty(n)
+    diag = np.empty(K.N_DIAG)
+    for j in range(n):
+        qp_, qm_ = q.copy(), q.copy()
+        qp_[j] += FD_STEP_M
+        qm_[j] -= FD_STEP_M
+        K.rhs(0.0, qp_, v, a_p, p, ball_d, psi0, diag)
+        K.rhs(0.0, qm_, v, a_m, p, ball_d, psi0, diag)
+        dq[:, j] = (a_p - a_m) / (2 * FD_STEP_M)
+        vp_, vm_ = v.copy(), v.copy()
+        vp_[j] += FD_STEP_M_S
+        vm_[j] -= FD_STEP_M_S
+        K.rhs(0.0, q, vp_, a_p, p, ball_d, psi0, diag)
+        K.rhs(0.0, q, vm_, a_m, p, ball_d, psi0, diag)
+        dv[:, j] = (a_p - a_m) / (2 * FD_STEP_M_S)
+    return dq, dv
+
+
+def state_matrix(dq: np.ndarray, dv: np.ndarray) -> np.ndarray:
+    """First-order system matrix [[0, I], [∂a/∂q, ∂a/∂v]]."""
+    n = dq.shape[0]
+    return np.block([[np.zeros((n, n)), np.eye(n)], [dq, dv]])
+
+
+def _floating_state(asm: Assembly) -> tuple[np.ndarray, np.ndarray]:
+    """Parameter vector with the pedestal out of reach, and the equilibrium in it (the
+    rotor support's springs carry what the bore carried)."""
+    from scipy.optimize import root
+
+    p = asm.p.copy()
+    p[K.P_BONDED] = 0.0
+    p[K.P_DELTA] = 1.0  # a 1 m clearance: the ring never touches
+    p[K.P_U] = 0.0
+    n = asm.equilibrium.q.size
+    masses = _masses(p, asm.ball_d.size)
+    zero_v = np.zeros(n)
+    acc = np.empty(n)
+    diag = np.empty(K.N_DIAG)
+    scale = 1e-6
+
+    def residual(x):
+        K.rhs(0.0, x * scale, zero_v, acc, p, asm.ball_d, asm.psi0, diag)
+        return acc * masses
+
+    sol = root(residual, asm.equilibrium.q / scale, method="hybr", options={"xtol": 1e-12})
+    if not sol.success or np.max(np.abs(residual(sol.x))) > 1e-6 * max(p[K.P_FA], 1.0):
+        raise ParameterError(f"no floating-ring equilibrium at {asm.op.speed_rpm:g} rpm: {sol.message}")
+    return p, sol.x * scale
+
+
+def _linear_system(asm: Assembly, regime: str):
+    if regime == "floating":
+        p, q = _floating_state(asm)
+    else:
+        p = asm.p.copy()
+        p[K.P_U] = 0.0
+        q = asm.equilibrium.q.copy()
+    dq, dv = jacobian(p, q, np.zeros_like(q), asm.ball_d, asm.psi0)
+    return p, state_matrix(dq, dv)
+
+
+def _name_modes(vals: np.ndarray, vecs: np.ndarray, masses: np.ndarray) -> list[Mode]:
+    n = masses.size
+    out = []
+    for lam, vec in zip(vals, vecs.T):
+        if lam.imag <= 1e-6:  # one of each conjugate pair; overdamped roots carry no frequency
+            continue
+        f = lam.imag / (2 * math.pi)
+        if f > MAX_MODE_FREQUENCY_HZ:
+            continue
+        x = vec[:n]
+        energy = masses * np.abs(x) ** 2
+        total = energy.sum()
+        if total <= 0:
+            continue
+        frac = {g: float(energy[list(idx)].sum() / total) for g, idx in _GROUPS.items()}
+        frac["balls"] = float(energy[6:].sum() / total)
+        if frac["balls"] > BALL_MODE_ENERGY_FRACTION:
+            continue
+        name = max(_GROUPS, key=lambda g: frac[g])
+        out.append(Mode(name, float(f), float(-lam.real / abs(lam)), frac))
+    out.sort(key=lambda m: m.frequency_Hz)
+    seen: dict[str, int] = {}
+    named = []
+    for m in out:
+        seen[m.name] = seen.get(m.name, 0) + 1
+        named.append(m if seen[m.name] == 1 else Mode(f"{m.name} {seen[m.name]}", m.frequency_Hz, m.damping_ratio,
+                                                      m.energy_fractions))
+    return named
+
+
+def ring_floats(params: ModelParams, clearance_m: float, speed_rpm: float) -> bool:
+    """Whether the outer ring floats in the bore at this clearance and speed (module docs):
+    the unbalance lifts it off the bore bottom and δ/2 exceeds the mass eccentricity U/m."""
+    if clearance_m <= 0:
+        return False
+    dyn, loads = params.dynamics, params.loads
+    omega = speed_rpm * 2 * math.pi / 60
+    ring_mass = params.bearing.outer_ring_mass_kg(params.ring_material)
+    w_ring = (1 - dyn.static_load_share) * (loads.radial_load_N + dyn.rotor_mass_kg * loads.gravity_m_s2) \
+        + ring_mass * loads.gravity_m_s2
+    lifts = dyn.unbalance_kg_m * omega ** 2 > w_ring
+    return bool(lifts and 0.5 * clearance_m > dyn.unbalance_kg_m / dyn.rotor_mass_kg)
+
+
+def resolve_regime(params: ModelParams, clearance_m: float, speed_rpm: float, regime: str = "auto") -> str:
+    """The contact regime to linearise in (``auto`` → module rule)."""
+    if regime not in REGIMES:
+        raise ParameterError(f"regime = {regime!r}; allowed: {', '.join(REGIMES)}")
+    if regime != "auto":
+        if regime == "bonded" and clearance_m > 0:
+            raise ParameterError(f"regime 'bonded' needs an interference (δ ≤ 0); δ = {clearance_m * 1e3:.4g} mm")
+        if regime in ("floating", "resting") and clearance_m <= 0:
+            raise ParameterError(f"regime {regime!r} needs a clearance (δ > 0); δ = {clearance_m * 1e3:.4g} mm "
+                                 "is an interference: use 'bonded' or 'auto'")
+        return regime
+    if clearance_m <= 0:
+        return "bonded"
+    return "floating" if ring_floats(params, clearance_m, speed_rpm) else "resting"
+
+
+def unbalance_orbit_um(A: np.ndarray, p: np.ndarray, omega: float) -> float:
+    """Radius (µm) of the ring's steady linear orbit under the rotating unbalance force
+    U·Ω² on the rotor at speed Ω: the larger semi-axis of the (y_o, z_o) ellipse."""
+    n = A.shape[0] // 2
+    F = np.zeros(2 * n, complex)
+    F[n + K.Q_YI] = p[K.P_U] * omega ** 2 / p[K.P_MI]
+    F[n + K.Q_ZI] = -1j * p[K.P_U] * omega ** 2 / p[K.P_MI]  # cos(Ωt), sin(Ωt) = Re(e^{iΩt}), Re(−i e^{iΩt})
+    X = np.linalg.solve(1j * omega * np.eye(2 * n) - A, F)
+    y, z = X[K.Q_YO], X[K.Q_ZO]
+    # semi-major axis of the ellipse Re([y, z] e^{iΩt})
+    M = np.array([[y.real, y.imag], [z.real, z.imag]])
+    return float(np.linalg.svd(M, compute_uv=False)[0] * 1e6)
+
+
+def modal_analysis(params: ModelParams | None = None, *, temperature_K: float, speed_rpm: float,
+                   initial_clearance_mm: float | None = None, regime: str = "auto", seed: int | None = 0,
+                   _assembly: Assembly | None = None) -> ModalResult:
+    """Natural frequencies, damping ratios and named mode shapes at one operating point.
+
+    Parameters
+    ----------
+    params : ModelParams, optional
+        Model parameters (default: the article's 7009C set).
+    temperature_K : float
+        Temperature of ring and pedestal (K); sets δ(T) by eq. (20).
+    speed_rpm : float
+        Shaft speed (rpm); sets the cage speed and the balls' centrifugal load.
+    initial_clearance_mm : float, optional
+        Initial diametral fit clearance δ0 at T0 (mm).
+    regime : {"auto", "floating", "resting", "bonded"}
+        Contact regime of the outer ring (module docs).
+    seed : int, optional
+        Ball-diameter scatter seed, as in :func:`highfi.simulate`.
+
+    Returns
+    -------
+    ModalResult
+        Modes sorted by frequency (ball modes filtered), with the regime used and the
+        ring's linear unbalance orbit at this speed.
+
+    Examples
+    --------
+    >>> r = modal_analysis(temperature_K=600, speed_rpm=20000)   # doctest: +SKIP
+    >>> [(m.name, round(m.frequency_Hz)) for m in r.modes][:2]    # doctest: +SKIP
+    [('rotor y', 316), ('rotor z', 498)]
+    """
+    params = params or ModelParams()
+    op = operating_point(params, temperature_K, speed_rpm, initial_clearance_mm)
+    reg = resolve_regime(params, op.clearance_m, op.speed_rpm, regime)
+    asm = _assembly or assemble(params, op, seed)
+    p, A = _linear_system(asm, reg)
+    vals, vecs = np.linalg.eig(A)
+    modes = _name_modes(vals, vecs, _masses(p, asm.ball_d.size))
+    p_u = p.copy()
+    p_u[K.P_U] = params.dynamics.unbalance_kg_m
+    orbit = unbalance_orbit_um(A, p_u, op.speed_rad_s)
+    return ModalResult(float(op.temperature_K), float(op.speed_rpm), float(op.clearance_m * 1e3), reg, tuple(modes),
+                       orbit)
+
+
+@dataclass(frozen=True)
+class CriticalSpeedRow:
+    """A crossing of a mode with an excitation line at one temperature.
+
+    ``amplification_factor`` is the linear estimate Q = 1/(2ζ) (API 684); the advisor
+    replaces it by the half-power AF of the nonlinear response where it has one.
+    ``bore_limited``: the linear forced orbit at the crossing exceeds the radial play
+    δ/2, so the bore caps the resonance (the ring sweeps the clearance).
+    """
+
+    temperature_K: float
+    speed_rpm: float
+    mode: str
+    order: float
+    frequency_Hz: float
+    damping_ratio: float
+    amplification_factor: float
+    regime: str
+    ring_orbit_um: float
+    radial_play_um: float
+    bore_limited: bool
+
+    def to_dict(self) -> dict:
+        return {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in self.__dict__.items()}
+
+
+@dataclass(frozen=True)
+class CampbellResult:
+    """Natural frequencies vs speed at one or more temperatures, with the critical speeds
+    (crossings with the excitation lines). ``rows``: one per (temperature, speed, mode)."""
+
+    temperatures_K: tuple[float, ...]
+    speeds_rpm: tuple[float, ...]
+    orders: tuple[float, ...]
+    rows: tuple[dict, ...]
+    critical_speeds: tuple[CriticalSpeedRow, ...]
+    first_modes: tuple[ModalResult, ...]
+
+    def critical_speeds_rpm(self, temperature_K: float | None = None) -> list[float]:
+        """Crossing speeds (rpm), sorted; all temperatures unless one is given."""
+        return sorted(c.speed_rpm for c in self.critical_speeds
+                      if temperature_K is None or abs(c.temperature_K - temperature_K) < 1e-9)
+
+    def to_frame(self):
+        import pandas as pd
+
+        return pd.DataFrame(list(self.rows))
+
+    def to_dict(self) -> dict:
+        """The ``modes`` JSON contract (DESIGN.md): critical_speeds_rpm, campbell, modes."""
+        return {"critical_speeds_rpm": self.critical_speeds_rpm(),
+                "critical_speed_map": [c.to_dict() for c in self.critical_speeds],
+                "campbell": [dict(r) for r in self.rows],
+                "modes": [m.to_dict() for m in self.first_modes[0].modes] if self.first_modes else [],
+                "modes_by_temperature": [r.to_dict() for r in self.first_modes],
+                "excitation_orders": list(self.orders)}
+
+    def plot(self, ax=None):
+        """Campbell diagram: frequency vs speed per mode and temperature, the excitation
+        lines, and the critical speeds marked. Returns the axes."""
+        from .plots import plot_campbell
+
+        return plot_campbell(self, ax)
+
+    def plot_map(self, ax=None):
+        """Critical-speed map: critical speed vs temperature, marker size by AF."""
+        from .plots import plot_critical_speed_map
+
+        return plot_critical_speed_map(self, ax)
+
+
+def _crossings(speeds: np.ndarray, freqs: np.ndarray, order: float):
+    """Speeds where f(n) = order·n/60 between grid points (linear interpolation)."""
+    g = freqs - order * speeds / 60.0
+    out = []
+    for i in range(len(speeds) - 1):
+        a, b = g[i], g[i + 1]
+        if not (np.isfinite(a) and np.isfinite(b)):
+            continue
+        if a == 0.0:
+            out.append((i, 0.0))
+        elif a * b < 0:
+            out.append((i, a / (a - b)))
+    return out
+
+
+def campbell(params: ModelParams | None = None, *, temperatures_K, speeds_rpm, initial_clearance_mm: float | None = None,
+             regime: str = "auto", orders=EXCITATION_ORDERS, seed: int | None = 0) -> CampbellResult:
+    """Campbell diagram and critical-speed map over ``speeds_rpm`` at each temperature.
+
+    Parameters
+    ----------
+    temperatures_K : sequence of float
+        Temperatures (K); one curve set each.
+    speeds_rpm : sequence of float
+        Increasing speeds (rpm), at least 3.
+    initial_clearance_mm, regime, seed
+        As :func:`modal_analysis`.
+    orders : sequence of float
+        Excitation lines k × shaft speed whose crossings are critical speeds.
+
+    Returns
+    -------
+    CampbellResult
+        Rows (temperature_K, speed_rpm, mode, frequency_Hz, damping_ratio, regime) and the
+        critical speeds (:class:`CriticalSpeedRow`).
+    """
+    params = params or ModelParams()
+    speeds = np.asarray([float(s) for s in speeds_rpm])
+    if speeds.ndim != 1 or speeds.size < 3:
+        raise ParameterError(f"speeds_rpm needs at least 3 speeds, got {speeds.size}")
+    if np.any(np.diff(speeds) <= 0):
+        raise ParameterError("speeds_rpm must be strictly increasing")
+    temps = [float(t) for t in np.atleast_1d(temperatures_K)]
+    if not temps:
+        raise ParameterError("temperatures_K needs at least one temperature")
+    cache: dict = {}
+
+    def analyse(T, n):
+        op = operating_point(params, T, n, initial_clearance_mm)
+        reg = resolve_regime(params, op.clearance_m, op.speed_rpm, regime)
+        # the floating system does not see δ: one analysis per speed serves every temperature
+        key = ("floating", n) if reg == "floating" else (reg, T, n)
+        if key not in cache:
+            cache[key] = modal_analysis(params, temperature_K=T, speed_rpm=n, initial_clearance_mm=initial_clearance_mm,
+                                        regime=reg, seed=seed)
+        r = cache[key]
+        return r if r.temperature_K == T else ModalResult(T, r.speed_rpm, op.clearance_m * 1e3, r.regime, r.modes,
+                                                          r.ring_orbit_um)
+
+    rows, crit, first = [], [], []
+    for T in temps:
+        results = [analyse(T, n) for n in speeds]
+        first.append(results[0])
+        names = sorted({m.name for r in results for m in r.modes})
+        for r in results:
+            for m in r.modes:
+                rows.append({"temperature_K": T, "speed_rpm": float(r.speed_rpm), "mode": m.name,
+                             "frequency_Hz": m.frequency_Hz, "damping_ratio": m.damping_ratio, "regime": r.regime})
+        for name in names:
+            if not name.startswith(LATERAL_MODE_PREFIXES):
+                continue
+            f = np.array([next((m.frequency_Hz for m in r.modes if m.name == name), np.nan) for r in results])
+            z = np.array([next((m.damping_ratio for m in r.modes if m.name == name), np.nan) for r in results])
+            for order in orders:
+                for i, w in _crossings(speeds, f, order):
+                    if results[i].regime != results[i + 1].regime:
+                        continue  # a jump of regime, not a crossing of one mode
+                    n_c = float(speeds[i] + w * (speeds[i + 1] - speeds[i]))
+                    zeta = float(z[i] + w * (z[i + 1] - z[i]))
+                    at = modal_analysis(params, temperature_K=T, speed_rpm=n_c, initial_clearance_mm=initial_clearance_mm,
+                                        regime=results[i].regime, seed=seed)
+                    play_um = 0.5 * at.clearance_mm * 1e3
+                    crit.append(CriticalSpeedRow(T, n_c, name, float(order), float(f[i] + w * (f[i + 1] - f[i])), zeta,
+                                                 1.0 / (2.0 * max(zeta, 1e-6)), results[i].regime, at.ring_orbit_um,
+                                                 play_um, bool(play_um > 0 and at.ring_orbit_um > play_um)))
+    return CampbellResult(tuple(temps), tuple(float(s) for s in speeds), tuple(float(o) for o in orders), tuple(rows),
+                          tuple(sorted(crit, key=lambda c: (c.temperature_K, c.speed_rpm))), tuple(first))
