@@ -1,17 +1,47 @@
-"""Critical speeds from the surrogate, the API 684 separation margins, and the vibration map.
+"""Critical speeds for the advice: where from the modal analysis, how strong from its
+damping (and the surrogate's response), with the API 684 separation margins.
 
-Critical speeds are peaks of the surrogate's predicted RMS velocity vs speed on a fine
-grid, at each temperature and initial clearance, by the prominence rule of
-:mod:`highfi.peaks` (prominence ≥ 20 % of the peak and ≥ 1 mm/s).
+Where: the 1× crossings of the linearised model's modes (:mod:`highfi.modes`) in each
+contact regime of the ring — ``floating`` (δ/2 above the rotor's mass eccentricity U/m and
+the unbalance lifting the ring), ``resting`` (a smaller play: the ring is held by the
+bore) and ``bonded`` (interference). The floating modes do not depend on δ, the resting
+and bonded ones barely, so one Campbell diagram per regime serves every clearance and
+temperature of the advice.
+
+How strong: the amplification factor of the linear damped response, AF = 1/(2ζ) (API 684
+§2.5; for a single mode the half-power width is 2ζ·N_c), unless the surrogate's response
+vs speed shows a peak within ±10 % of the crossing, whose half-power AF is used instead
+(the nonlinear response: the bore caps a resonance). A crossing whose AF < 2.5 needs no
+margin (API 684).
+
+References
+----------
+.. [1] API Standard 684, *Rotordynamic Tutorial: Lateral Critical Speeds, Unbalance
+   Response, Stability, Train Torsionals and Rotor Balancing*, 2nd ed., 2005.
+.. [2] API Standard 617, 8th ed., 2014, §2.6.2 (separation margins).
+.. [3] "Effect of Thermal-Related Fit Clearance between Outer Ring and Pedestal on the
+   Vibration of Full Ceramic Ball Bearing", Shock and Vibration 2019, 8357807,
+   doi:10.1155/2019/8357807.
 """
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import pandas as pd
 
-from highfi.peaks import CriticalSpeed, find_critical_speeds
+from highfi.peaks import find_critical_speeds
+
+#: A surrogate response peak within this fraction of a modal crossing gives its AF.
+RESPONSE_PEAK_MATCH = 0.10
+#: Speed step of the Campbell diagrams the map is built from (rpm).
+CAMPBELL_STEP_RPM = 1000.0
+#: Representative states of the δ-dependent regimes: a light interference (bonded) and a
+#: play below the floating threshold (resting), diametral, mm.
+BONDED_REFERENCE_CLEARANCE_MM = -0.005
+RESTING_REFERENCE_CLEARANCE_MM = 0.010
 
 
 def api684_margin_pct(af: float, below_window: bool) -> float:
@@ -25,6 +55,24 @@ def api684_margin_pct(af: float, below_window: bool) -> float:
     return min(16.0, base) if below_window else min(26.0, 10.0 + base)
 
 
+@dataclass(frozen=True)
+class CriticalSpeed:
+    """One critical speed of the advice: speed (rpm), AF, the mode and regime it comes
+    from, and where its AF comes from (``linear`` or ``response``)."""
+
+    speed_rpm: float
+    amplification_factor: float
+    mode: str = ""
+    regime: str = ""
+    af_source: str = "linear"
+    bore_limited: bool = False
+
+    def to_dict(self) -> dict:
+        return {"speed_rpm": float(self.speed_rpm), "amplification_factor": round(float(self.amplification_factor), 2),
+                "mode": self.mode, "regime": self.regime, "af_source": self.af_source,
+                "bore_limited": bool(self.bore_limited)}
+
+
 def exclusion_zone_rpm(c: CriticalSpeed, margin_pct: float | None = None) -> tuple[float, float]:
     """Speeds the window must avoid around critical speed ``c``: a window above it must start
     at N_c·(1 + SM_below); a window below it must end at N_c·(1 − SM_above). ``margin_pct``
@@ -32,6 +80,73 @@ def exclusion_zone_rpm(c: CriticalSpeed, margin_pct: float | None = None) -> tup
     below = api684_margin_pct(c.amplification_factor, True) if margin_pct is None else margin_pct
     above = api684_margin_pct(c.amplification_factor, False) if margin_pct is None else margin_pct
     return c.speed_rpm * (1 - above / 100.0), c.speed_rpm * (1 + below / 100.0)
+
+
+@dataclass(frozen=True)
+class RegimeCrossings:
+    """1× crossings of each regime's modes (rpm, AF, mode), from one Campbell diagram each."""
+
+    floating: tuple[CriticalSpeed, ...]
+    resting: tuple[CriticalSpeed, ...]
+    bonded: tuple[CriticalSpeed, ...]
+
+    def to_dict(self) -> dict:
+        return {k: [c.to_dict() for c in getattr(self, k)] for k in ("floating", "resting", "bonded")}
+
+
+@lru_cache(maxsize=8)
+def _crossings_cached(params_json: str, lo: float, hi: float) -> RegimeCrossings:
+    from highfi.modes import campbell
+    from highfi.params import ModelParams
+
+    params = ModelParams.from_dict(json.loads(params_json))
+    speeds = np.arange(lo, hi + 1e-9, CAMPBELL_STEP_RPM)
+    if speeds.size < 3:
+        speeds = np.linspace(lo, hi, 3)
+    T0 = params.thermal.initial_temperature_K
+    out = {}
+    for regime, d0 in (("floating", 1.0), ("resting", RESTING_REFERENCE_CLEARANCE_MM),
+                       ("bonded", BONDED_REFERENCE_CLEARANCE_MM)):
+        cb = campbell(params, temperatures_K=[T0], speeds_rpm=speeds, initial_clearance_mm=d0, regime=regime)
+        out[regime] = tuple(CriticalSpeed(c.speed_rpm, c.amplification_factor, c.mode, regime, "linear", c.bore_limited)
+                            for c in cb.critical_speeds)
+    return RegimeCrossings(**out)
+
+
+def regime_crossings(params, speed_range_rpm: tuple[float, float]) -> RegimeCrossings:
+    """The crossings of every regime over ``speed_range_rpm`` (±10 %, so a critical speed
+    just outside the range still keeps its margin), cached per parameter set."""
+    lo, hi = speed_range_rpm
+    lo = max(CAMPBELL_STEP_RPM, np.floor(lo * 0.9 / CAMPBELL_STEP_RPM) * CAMPBELL_STEP_RPM)
+    hi = np.ceil(hi * 1.1 / CAMPBELL_STEP_RPM) * CAMPBELL_STEP_RPM
+    return _crossings_cached(json.dumps(params.to_dict(), sort_keys=True), float(lo), float(hi))
+
+
+def regime_of(params, clearance_mm: float, speed_rpm: float) -> str:
+    """The contact regime at a diametral clearance δ(T) (mm) and speed (highfi.modes rule)."""
+    from highfi.modes import resolve_regime
+
+    return resolve_regime(params, clearance_mm * 1e-3, speed_rpm, "auto")
+
+
+def critical_speeds_at(params, crossings: RegimeCrossings, clearance_mm: float,
+                       response_speeds_rpm=None, response_mm_s=None) -> list[CriticalSpeed]:
+    """Critical speeds at one diametral clearance δ(T) (mm): the crossings of the regime the
+    ring is in at each crossing speed, with the AF of the response where it peaks there."""
+    out = []
+    peaks = []
+    if response_speeds_rpm is not None and len(response_speeds_rpm) >= 3:
+        peaks = find_critical_speeds(response_speeds_rpm, response_mm_s)
+    for regime in ("floating", "resting", "bonded"):
+        for c in getattr(crossings, regime):
+            if regime_of(params, clearance_mm, c.speed_rpm) != regime:
+                continue
+            match = [p for p in peaks if abs(p.speed_rpm - c.speed_rpm) <= RESPONSE_PEAK_MATCH * c.speed_rpm]
+            if match:
+                p = max(match, key=lambda p: p.amplitude_mm_s)
+                c = CriticalSpeed(c.speed_rpm, p.amplification_factor, c.mode, regime, "response", c.bore_limited)
+            out.append(c)
+    return out
 
 
 @dataclass(frozen=True)
@@ -60,9 +175,3 @@ def vibration_map(model, clearances_mm, speeds_rpm, temperatures_K, confidence: 
     shape = C.shape
     return VibrationMap(c, s, t, pred.vibration_mm_s.to_numpy().reshape(shape), pred.upper_mm_s.to_numpy().reshape(shape),
                         pred.lower_mm_s.to_numpy().reshape(shape), pred.in_domain.to_numpy().reshape(shape))
-
-
-def critical_speeds_by_cell(vmap: VibrationMap) -> list[list[list[CriticalSpeed]]]:
-    """[c][t] → critical speeds of the median curve vs speed."""
-    return [[find_critical_speeds(vmap.speeds_rpm, vmap.median_mm_s[i, :, k]) for k in range(len(vmap.temperatures_K))]
-            for i in range(len(vmap.clearances_mm))]

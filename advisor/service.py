@@ -15,7 +15,7 @@ from typing import Annotated, Optional, Union
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from .jsonsafe import clean
+from highfi.jsonsafe import clean
 
 #: Largest batch accepted by /predict.
 MAX_BATCH = 10_000

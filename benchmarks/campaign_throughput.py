@@ -20,8 +20,8 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=int, default=60)
     args = ap.parse_args(argv)
     from highfi.simulation import simulate
-    from surrogate.campaign import run_campaign
-    from surrogate.design import Sobol, DEFAULT_BOUNDS
+    from surrogate.campaign.run import run_campaign
+    from surrogate.campaign.design import Sobol, DEFAULT_BOUNDS
 
     simulate(temperature_K=300, speed_rpm=20000, duration_s=0.02)  # compile / load the kernel cache
     rates = {}

@@ -39,7 +39,7 @@ def main(argv=None) -> int:
     ap.add_argument("--methods", nargs="*", default=["RK45"])
     args = ap.parse_args(argv)
 
-    from highfi.model import assemble, operating_point
+    from highfi.assembly import assemble, operating_point
     from highfi.params import ModelParams
     from highfi.simulation import DEFAULT_DT_S, run_kernel, run_reference, settle_time_s, simulate
 

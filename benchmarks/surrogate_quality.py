@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import sys
 
-from surrogate import load_reference, read_dataset
+from surrogate import load_reference
+from surrogate.campaign import read_dataset
 from surrogate.evaluate import baseline_scores, evaluate, passes_gates
 from surrogate.persist import holdout_dataset_path, reference_dataset_path
 

@@ -1,8 +1,8 @@
 """Compiled (numba) kernels of the high-fidelity model: flat arrays and scalars only.
 
-Every kernel here mirrors a plain-numpy function in :mod:`highfi.reference`; the tests
+Every kernel here mirrors a plain-numpy function in :mod:`highfi.twin`; the tests
 (`tests/test_highfi_dynamics.py`) hold the two together. The friendly API packs the
-parameter objects into the flat vector ``p`` once (:func:`highfi.model.pack`), outside the
+parameter objects into the flat vector ``p`` once (:func:`highfi.assembly.pack`), outside the
 hot loop.
 
 State layout (N = 6 + 2Z positions, the same for velocities; indices ``Q_*``):
@@ -105,7 +105,7 @@ EXPLODE_SPEED_M_S = 50.0
 @njit(cache=True, fastmath=_FASTMATH, inline="always")
 def race_contact(centre_a, centre_r, rate_a, rate_r, groove_radius, half_d, k_hertz, zeta, mb):
     """Normal force of one ball–race contact (N) and its direction (ua, ur), ball → groove
-    centre; mirrors the per-race block of :func:`highfi.reference.ball_forces`.
+    centre; mirrors the per-race block of :func:`highfi.twin.ball_forces`.
 
     ``centre_a``, ``centre_r``: groove centre minus ball centre (m); ``rate_*`` their rates.
     Contact when δ = l − (r_groove − D/2) > 0 (eqs. (1)–(3)); Q = K·δ^1.5 + c(δ)·δ̇ ≥ 0 with
@@ -136,7 +136,7 @@ def damping_ramp(pen, full_pen):
 
 @njit(cache=True, fastmath=_FASTMATH)
 def rhs(t, q, v, acc, p, ball_d, psi0, diag):
-    """Accelerations of all DOF (m/s²) at time t; mirrors :func:`highfi.reference.accelerations`.
+    """Accelerations of all DOF (m/s²) at time t; mirrors :func:`highfi.twin.accelerations`.
 
     Ball–race contacts, eqs. (1)–(3), through :func:`race_contact` for both races; the
     groove-centre velocity includes the orbit term ωc·(z·cos ψ − y·sin ψ). Pedestal,
@@ -244,7 +244,7 @@ def rhs(t, q, v, acc, p, ball_d, psi0, diag):
 def integrate_rk4(q, v, p, ball_d, psi0, t0, dt, n_steps, n_skip, rec_every, rec, accum):
     """Classical fixed-step RK4 from (q, v) at t0 for ``n_steps`` steps of ``dt`` (s).
 
-    Mirrors :func:`highfi.reference.integrate_reference` (which uses solve_ivp). ``q`` and
+    Mirrors :func:`highfi.twin.integrate_reference` (which uses solve_ivp). ``q`` and
     ``v`` are updated in place. From step ``n_skip`` on, every ``rec_every``-th state is
     written to ``rec`` (columns REC_COLUMNS) and ``accum`` gathers contact time, impacts
     (contact onsets), the largest forces and the largest impact speed. Returns

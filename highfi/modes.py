@@ -50,7 +50,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _kernels as K
-from .model import Assembly, assemble, operating_point
+from .assembly import Assembly, assemble, operating_point
 from .params import ModelParams, ParameterError
 
 REGIMES = ("auto", "floating", "resting", "bonded")

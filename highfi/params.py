@@ -25,31 +25,42 @@ try:  # Python 3.11+
 except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
+from .domain import MODEL_LIMITS
+
 GRAVITY_M_S2 = 9.80665
-#: The temperature range over which the thermal model is trusted (K). The article covers
-#: 100–600 K; below 20 K or above 1000 K the linear expansion laws are meaningless.
-TEMPERATURE_RANGE_K = (20.0, 1000.0)
+#: The temperature range over which the thermal model is trusted (K), from
+#: :data:`highfi.domain.MODEL_LIMITS`.
+TEMPERATURE_RANGE_K = MODEL_LIMITS["temperature_K"].bounds
 
 
 class ParameterError(ValueError):
     """A user-supplied parameter is missing, unknown, non-finite or out of range."""
 
 
+def _short(value: Any, limit: int = 60) -> str:
+    """``repr(value)`` cut to ``limit`` characters: a message never echoes a huge input."""
+    r = repr(value)
+    return r if len(r) <= limit else r[:limit - 1] + "…"
+
+
 def check_range(name: str, value: Any, low: float | None = None, high: float | None = None,
                 *, low_inclusive: bool = True, high_inclusive: bool = True,
                 unit: str = "") -> float:
-    """Return ``value`` as float after checking it is finite and inside [low, high].
+    """Return ``value`` as float after checking it is a real number, finite and inside
+    [low, high].
 
     The one place where user numbers are validated: the message names the field, the
-    value and the allowed range.
+    value and the allowed range. Strings (``"1.25e-5"``) and booleans are refused, not
+    converted: a config that says ``true`` for a mass is a mistake.
     """
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a number, got {value!r}") from None
+    import numbers
+
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"{name} must be a number, got {_short(value)}")
+    x = float(value)
     u = f" {unit}" if unit else ""
     if not math.isfinite(x):
-        raise ParameterError(f"{name} must be finite, got {value!r}")
+        raise ParameterError(f"{name} must be finite, got {_short(value)}")
     lo_ok = low is None or (x >= low if low_inclusive else x > low)
     hi_ok = high is None or (x <= high if high_inclusive else x < high)
     if not (lo_ok and hi_ok):
@@ -61,14 +72,19 @@ def check_range(name: str, value: Any, low: float | None = None, high: float | N
     return x
 
 
+#: Upper bound of any positive parameter (SI): far above every physical value (the largest,
+#: a contact stiffness, is ~1e10 N/m), low enough that 1e300 is refused with a clear line.
+MAX_PARAMETER_SI = 1e15
+
+
 def _positive(obj: Any, *names: str) -> None:
     for n in names:
-        check_range(f"{type(obj).__name__}.{n}", getattr(obj, n), 0.0, None, low_inclusive=False)
+        check_range(f"{type(obj).__name__}.{n}", getattr(obj, n), 0.0, MAX_PARAMETER_SI, low_inclusive=False)
 
 
 def _non_negative(obj: Any, *names: str) -> None:
     for n in names:
-        check_range(f"{type(obj).__name__}.{n}", getattr(obj, n), 0.0, None)
+        check_range(f"{type(obj).__name__}.{n}", getattr(obj, n), 0.0, MAX_PARAMETER_SI)
 
 
 @dataclass(frozen=True)
@@ -84,6 +100,8 @@ class Material:
     modulus_temperature_coefficient_1_K: float = 0.0
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str):
+            raise ParameterError(f"Material.name must be a string, got {_short(self.name)}")
         _positive(self, "youngs_modulus_Pa", "density_kg_m3")
         check_range(f"{self.name}.poisson_ratio", self.poisson_ratio, 0.0, 0.5, high_inclusive=False)
         check_range(f"{self.name}.thermal_expansion_1_K", self.thermal_expansion_1_K, 0.0, 1e-4)
@@ -133,8 +151,13 @@ class BearingGeometry:
                   "outer_ring_max_thickness_m")
         _non_negative(self, "cage_bore_m", "cage_thickness_m", "cage_width_m",
                       "ball_diameter_scatter_m")
-        if int(self.ball_count) != self.ball_count or not 3 <= self.ball_count <= 100:
-            raise ParameterError(f"BearingGeometry.ball_count = {self.ball_count!r} must be an integer in [3, 100]")
+        import numbers
+
+        bc = self.ball_count
+        if isinstance(bc, bool) or not isinstance(bc, numbers.Real) or not math.isfinite(bc) or int(bc) != bc \
+                or not 3 <= bc <= 100:
+            raise ParameterError(f"BearingGeometry.ball_count = {_short(bc)} must be an integer in [3, 100]")
+        object.__setattr__(self, "ball_count", int(bc))  # 17.0 from a JSON file is 17
         check_range("BearingGeometry.contact_angle_deg", self.contact_angle_deg, 0.0, 60.0)
         check_range("BearingGeometry.inner_groove_curvature", self.inner_groove_curvature, 0.5, 0.6,
                     low_inclusive=False)
@@ -223,7 +246,8 @@ class Thermal:
 
     def __post_init__(self) -> None:
         check_range("Thermal.initial_temperature_K", self.initial_temperature_K, *TEMPERATURE_RANGE_K, unit="K")
-        check_range("Thermal.initial_clearance_m", self.initial_clearance_m, -1e-3, 2e-3, unit="m")
+        lim = MODEL_LIMITS["initial_clearance_mm"]
+        check_range("Thermal.initial_clearance_m", self.initial_clearance_m, lim.low * 1e-3, lim.high * 1e-3, unit="m")
 
 
 @dataclass(frozen=True)
@@ -369,35 +393,73 @@ class ModelParams:
             if sec not in known:
                 raise ParameterError(f"unknown parameter section {sec!r}; allowed: {', '.join(known)}")
             if not isinstance(values, Mapping):
-                raise ParameterError(f"parameter section {sec!r} must be a table/object")
+                raise ParameterError(f"parameter section {sec!r} must be a table/object, got {_short(values)}")
             base = getattr(default, sec)
             allowed = {f.name for f in fields(base)}
             unknown = set(values) - allowed
             if unknown:
                 raise ParameterError(
                     f"unknown key(s) {', '.join(sorted(unknown))} in section {sec!r}; allowed: {', '.join(sorted(allowed))}")
+            for k, v in values.items():
+                if isinstance(v, (Mapping, list)):
+                    raise ParameterError(f"{sec}.{k} must be a single value, got {_short(v)}")
             try:
                 kwargs[sec] = dataclasses.replace(base, **dict(values))
             except TypeError as exc:  # pragma: no cover - defensive
-                raise ParameterError(f"section {sec!r}: {exc}") from None
+                raise ParameterError(f"section {sec!r}: {str(exc)[:200]}") from None
         return cls(**kwargs)
 
 
+#: Largest parameter file read (bytes): a parameter set is a few kB.
+MAX_PARAMS_FILE_BYTES = 1_000_000
+#: Deepest nesting accepted in a parameter file (sections → keys → scalar is 2).
+MAX_PARAMS_DEPTH = 3
+
+
+def _depth(x: Any, limit: int) -> int:
+    """Nesting depth of dicts/lists, stopping as soon as it exceeds ``limit``."""
+    stack = [(x, 0)]
+    deepest = 0
+    while stack:
+        v, d = stack.pop()
+        deepest = max(deepest, d)
+        if deepest > limit:
+            return deepest
+        if isinstance(v, Mapping):
+            stack.extend((w, d + 1) for w in v.values())
+        elif isinstance(v, list):
+            stack.extend((w, d + 1) for w in v)
+    return deepest
+
+
 def load_params(path: str | Path) -> ModelParams:
-    """Read a parameter file (``.toml`` or ``.json``); missing keys keep the defaults."""
+    """Read a parameter file (``.toml`` or ``.json``); missing keys keep the defaults.
+
+    Refused with one line (:class:`ParameterError`): a missing or oversized file (over
+    MAX_PARAMS_FILE_BYTES), invalid UTF-8, a syntax error, nesting deeper than
+    MAX_PARAMS_DEPTH, unknown keys, wrong types and out-of-range values.
+    """
     p = Path(path)
     if not p.is_file():
         raise ParameterError(f"parameter file not found: {p}")
-    text = p.read_text(encoding="utf-8")
+    if p.suffix.lower() not in (".json", ".toml"):
+        raise ParameterError(f"parameter file {p} must end in .toml or .json")
+    size = p.stat().st_size
+    if size > MAX_PARAMS_FILE_BYTES:
+        raise ParameterError(f"parameter file {p} is {size} bytes; a parameter set is at most "
+                             f"{MAX_PARAMS_FILE_BYTES} bytes")
     try:
-        if p.suffix.lower() == ".json":
-            data = json.loads(text)
-        elif p.suffix.lower() == ".toml":
-            data = tomllib.loads(text)
-        else:
-            raise ParameterError(f"parameter file {p} must end in .toml or .json")
+        text = p.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"parameter file {p} is not valid UTF-8 (byte {exc.start})") from None
+    try:
+        data = json.loads(text) if p.suffix.lower() == ".json" else tomllib.loads(text)
+    except RecursionError:
+        raise ParameterError(f"parameter file {p} is nested too deeply") from None
     except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise ParameterError(f"cannot parse parameter file {p}: {exc}") from None
+        raise ParameterError(f"cannot parse parameter file {p}: {str(exc)[:200]}") from None
+    if _depth(data, MAX_PARAMS_DEPTH) > MAX_PARAMS_DEPTH:
+        raise ParameterError(f"parameter file {p} is nested deeper than sections → keys → values")
     return ModelParams.from_dict(data)
 
 

@@ -33,23 +33,44 @@ def plot_velocity(res, ax=None):
     return ax
 
 
-def plot_spectrum(res, ax=None, max_frequency_Hz: float = 2000.0):
-    """Amplitude spectrum of v (mm/s) over 0–max_frequency_Hz with k·f_r marked."""
+def spectrum_max_frequency_Hz(res) -> float:
+    """Upper end of a run's spectrum axis: 2000 Hz, or 6.5·f_r if that is higher (6× shown)."""
+    return max(2000.0, 6.5 * res.op.rotation_frequency_Hz)
+
+
+def plot_spectrum(res, ax=None, max_frequency_Hz: float | None = None):
+    """Amplitude spectra (mm/s) of the ring velocity per channel — ẏ_o, ż_o and the vector
+    amplitude sqrt(|Ẏ|² + |Ż|²) — beside FFT(|v|) (labelled: it rectifies 1× into DC and
+    2×), with k·f_r (k = 1…6) and the bearing frequencies FTF, BPFO, BPFI, BSF marked."""
+    from .geometry import bearing_frequencies
+
     ax = _axes(ax)
     s = res.series
+    fmax = spectrum_max_frequency_Hz(res) if max_frequency_Hz is None else float(max_frequency_Hz)
     dt = float(s["t_s"][1] - s["t_s"][0])
-    f, a = amplitude_spectrum(np.hypot(s["vy_o_m_s"], s["vz_o_m_s"]) * 1e3, dt, max_frequency_Hz)
-    ax.plot(f, a, lw=0.8, label=_label(res))
+    f, ay = amplitude_spectrum(s["vy_o_m_s"] * 1e3, dt, fmax)
+    _, az = amplitude_spectrum(s["vz_o_m_s"] * 1e3, dt, fmax)
+    _, av = amplitude_spectrum(np.hypot(s["vy_o_m_s"], s["vz_o_m_s"]) * 1e3, dt, fmax)
+    ax.plot(f, np.hypot(ay, az), lw=1.0, color="k", label="vector sqrt(|Ẏ|²+|Ż|²)")
+    ax.plot(f, ay, lw=0.6, alpha=0.7, label="ẏ_o")
+    ax.plot(f, az, lw=0.6, alpha=0.7, label="ż_o")
+    ax.plot(f, av, lw=0.6, ls=":", color="0.4", label="FFT(|v|) (rectified)")
     fr = res.op.rotation_frequency_Hz
     top = ax.get_xaxis_transform()  # x in data, y in axes fraction
     for k in HARMONIC_ORDERS:
-        if k * fr <= max_frequency_Hz:
+        if k * fr <= fmax:
             ax.axvline(k * fr, color="0.7", lw=0.5, ls="--")
             ax.text(k * fr, 1.01, f"{k}×", transform=top, fontsize=7, ha="center", va="bottom")
+    bf = bearing_frequencies(res.params.bearing, res.op.speed_rpm)
+    for name, fb in (("FTF", bf.ftf_Hz), ("BPFO", bf.bpfo_Hz), ("BPFI", bf.bpfi_Hz), ("BSF", bf.bsf_Hz)):
+        if fb <= fmax:
+            ax.axvline(fb, color="C3", lw=0.5, ls=":")
+            ax.text(fb, 0.93, name, transform=top, fontsize=6, color="C3", ha="center", rotation=90)
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("amplitude (mm/s)")
-    ax.set_xlim(0, max_frequency_Hz)
-    ax.legend(loc="upper left", fontsize=8)
+    ax.set_xlim(0, fmax)
+    ax.set_title(_label(res), fontsize=9, pad=14)
+    ax.legend(loc="upper right", fontsize=7)
     return ax
 
 
@@ -71,24 +92,11 @@ def plot_track(res, ax=None):
 
 def save_run_figures(res, out_dir) -> list:
     """Write velocity.png, spectrum.png and track.png of one run into ``out_dir``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from pathlib import Path
 
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for name, fn in (("velocity", plot_velocity), ("spectrum", plot_spectrum), ("track", plot_track)):
-        fig, ax = plt.subplots(figsize=(6, 4))
-        fn(res, ax)
-        fig.tight_layout()
-        path = out / f"{name}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        paths.append(path)
-    return paths
+    return [save_figure(lambda ax, fn=fn: fn(res, ax), out / f"{name}.png")
+            for name, fn in (("velocity", plot_velocity), ("spectrum", plot_spectrum), ("track", plot_track))]
 
 
 def plot_campbell(result, ax=None):
@@ -148,11 +156,11 @@ def plot_sweep(result, ax=None, metric: str = "rms_velocity_mm_s"):
     ax = _axes(ax)
     style = {"up": ("-", "^"), "down": ("--", "v"), "independent": (":", "o")}
     colors: dict = {}
-    for (T, d), rows in result.branches().items():
-        c = colors.setdefault(T, f"C{len(colors) % 10}")
+    for (T, f, d), rows in result.branches().items():
+        c = colors.setdefault((T, f), f"C{len(colors) % 10}")
         ls, mk = style.get(d, ("-", "o"))
         ax.plot([r["speed_rpm"] for r in rows], [r.get(metric, np.nan) for r in rows], ls=ls, marker=mk, ms=3,
-                color=c, lw=1.0, label=f"{T:g} K, {d}")
+                color=c, lw=1.0, label=f"{T:g} K, f = {f:g}, {d}")
     ax.set_xlabel("speed (rpm)")
     ax.set_ylabel(metric.replace("_mm_s", " (mm/s)").replace("_", " "))
     ax.legend(fontsize=7)
@@ -164,11 +172,13 @@ def plot_waterfall(result, ax=None, temperature_K: float | None = None):
     k = 1…6 a curve, offset upwards so the set reads as a waterfall of the order spectrum."""
     ax = _axes(ax)
     branches = result.branches()
-    temps = sorted({T for T, _ in branches})
+    temps = sorted({k[0] for k in branches})
     T = temps[-1] if temperature_K is None else float(temperature_K)
-    key = next((k for k in ((T, "up"), (T, "independent"), (T, "down")) if k in branches), None)
-    if key is None:
+    order = {"up": 0, "independent": 1, "down": 2}
+    keys = sorted((k for k in branches if k[0] == T), key=lambda k: order.get(k[2], 3))
+    if not keys:
         raise ValueError(f"no sweep rows at {T:g} K")
+    key = keys[0]
     rows = branches[key]
     n = np.array([r["speed_rpm"] for r in rows])
     H = np.array([[r.get(f"harmonic_{k}x_mm_s", np.nan) for k in HARMONIC_ORDERS] for r in rows])
@@ -178,26 +188,52 @@ def plot_waterfall(result, ax=None, temperature_K: float | None = None):
         ax.fill_between(n, j * off, H[:, j] + j * off, alpha=0.15)
     ax.set_xlabel("speed (rpm)")
     ax.set_ylabel(f"A_k (mm/s), offset {off:.3g} per order")
-    ax.set_title(f"order waterfall at {T:g} K ({key[1]})", fontsize=9)
+    ax.set_title(f"order waterfall at {T:g} K, f = {key[1]:g} ({key[2]})", fontsize=9)
     ax.legend(fontsize=7, ncol=3)
     return ax
 
 
 def save_sweep(result, out) -> list:
     """sweep.csv, sweep.png and waterfall.png of a SweepResult into ``out`` (atomically)."""
+    from .io import atomic_write_text
+
+    paths = [atomic_write_text(out / "sweep.csv", result.to_frame().to_csv(index=False))]
+    return paths + [save_figure(fn, out / name, (6.5, 4))
+                    for name, fn in (("sweep.png", result.plot), ("waterfall.png", result.plot_waterfall))]
+
+
+def plot_clearance(table, ax=None):
+    """δ(T), δp and δo (mm) of a :class:`highfi.thermal.ClearanceTable` (article Fig. 4)."""
+    ax = _axes(ax)
+    T = table.temperature_K
+    mark = max(len(T) // 10, 1)
+    ax.plot(T, table.pedestal_growth_m * 1e3, "s-", markevery=mark, label="pedestal bore growth δp")
+    ax.plot(T, table.ring_growth_m * 1e3, "o-", markevery=mark, label="outer ring growth δo")
+    ax.plot(T, table.clearance_m * 1e3, "^-", markevery=mark, label="fit clearance δ")
+    ax.axhline(0, color="0.6", lw=0.6)
+    neg = table.clearance_m < 0
+    if neg.any():
+        ax.fill_between(T, 0, table.clearance_m * 1e3, where=neg, color="C3", alpha=0.15, label="interference")
+    ax.set_xlabel("temperature (K)")
+    ax.set_ylabel("mm")
+    ax.set_title("Thermal fit clearance (article Fig. 4)")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def save_figure(plot, path, size=(6, 4)):
+    """Draw ``plot(ax)`` on a new figure and write it to ``path`` (PNG, atomically)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .io import atomic_write, atomic_write_text
+    from .io import atomic_write
 
-    out.mkdir(parents=True, exist_ok=True)
-    paths = [atomic_write_text(out / "sweep.csv", result.to_frame().to_csv(index=False))]
-    for name, fn in (("sweep.png", result.plot), ("waterfall.png", result.plot_waterfall)):
-        fig, ax = plt.subplots(figsize=(6.5, 4))
-        fn(ax)
-        fig.tight_layout()
-        paths.append(atomic_write(out / name, lambda p: fig.savefig(p, dpi=110, format="png")))
+    fig, ax = plt.subplots(figsize=size)
+    plot(ax)
+    fig.tight_layout()
+    try:
+        return atomic_write(path, lambda p: fig.savefig(p, dpi=110, format="png"))
+    finally:
         plt.close(fig)
-    return paths

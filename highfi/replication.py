@@ -10,7 +10,6 @@ from __future__ import annotations
 import datetime as dt
 import hashlib
 import json
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -20,18 +19,29 @@ import pandas as pd
 from .io import atomic_write, atomic_write_text
 from .params import ModelParams
 from .peaks import find_critical_speeds
-from .sweep import default_workers
+from .runner import run_tasks
 from .thermal import clearance_table
 from .version import code_version
 
 #: Samples kept of each track (relative orbit) for the figures.
 TRACK_POINTS = 4000
 SPECTRUM_MAX_HZ = 2000.0
-#: Article critical speeds (rpm), read from its Figures 6 and 13 (MODEL.md §3).
-ARTICLE_CRITICAL_RPM = {300.0: (15000.0, 25000.0), 600.0: (20000.0, 30000.0)}
-#: A detected critical speed "matches" an article one within this distance (rpm): the
-#: article's sweeps have 3000–5000 rpm steps, so ± half of 5000 rpm.
-CRITICAL_MATCH_RPM = 2500.0
+#: Article critical speeds (rpm): ≈ 20000 and 30000 rpm at both 300 K and 600 K (its
+#: Figures 13–15; MODEL.md §3, corrected reading). At 300 K the vibration *dips* there (the
+#: track covers the clearance) and peaks between them, at 15000 and 25000 rpm.
+ARTICLE_CRITICAL_RPM = (20000.0, 30000.0)
+ARTICLE_300K_MAXIMA_RPM = (15000.0, 25000.0)
+#: A model critical speed, peak or dip "matches" an article speed within this distance
+#: (rpm): the article reads them off curves with 5000 rpm steps, so ± 2000 rpm.
+CRITICAL_MATCH_RPM = 2000.0
+#: "The track covers the clearance": coverage at the dip at least this (MODEL.md §4 metric).
+DIP_COVERAGE = 0.5
+#: Uniform speed grid of the speed studies (rpm).
+SPEED_GRID_RPM = tuple(float(n) for n in range(10000, 40001, 1000))
+#: Sensitivity study: assumed parameters scaled, findings 4a–4c recomputed.
+SENSITIVITY = {"U ×0.5": {"dynamics.balance_grade_mm_s": 0.5}, "U ×2": {"dynamics.balance_grade_mm_s": 2.0},
+               "k_support ×0.8": {"dynamics.support_stiffness_y_N_m": 0.8, "dynamics.support_stiffness_z_N_m": 0.8},
+               "k_support ×1.25": {"dynamics.support_stiffness_y_N_m": 1.25, "dynamics.support_stiffness_z_N_m": 1.25}}
 
 
 @dataclass(frozen=True)
@@ -47,29 +57,30 @@ class Spec:
 
 
 def studies(quick: bool) -> dict[str, list[Spec]]:
-    """The runs of each study (quick: a reduced set for the test suite)."""
+    """The runs of each study (quick: a reduced set for the test suite). Every speed study
+    is on the uniform :data:`SPEED_GRID_RPM` (quick: every 5000 rpm)."""
     T6 = (100.0, 200.0, 300.0, 400.0, 500.0, 600.0)
+    grid = SPEED_GRID_RPM if not quick else tuple(n for n in SPEED_GRID_RPM if n % 5000 == 0)
     if quick:
         return {
-            "fig6": [Spec(t, n) for t in (100.0, 600.0) for n in (10000.0, 20000.0, 30000.0, 40000.0)],
+            "speed": [Spec(t, n) for t in (100.0, 600.0) for n in grid],
             "fig8": [Spec(t, 24000.0) for t in (100.0, 300.0)],
             "fig9": [Spec(t, 18000.0) for t in (100.0, 300.0, 600.0)],
             "fig14": [Spec(t, n) for t in (300.0, 600.0) for n in (10000.0, 30000.0)],
-            "fig13": [],
             "fig16": [Spec(t, n, f) for t in (300.0, 600.0) for f in (0.2, 0.0) for n in (10000.0, 20000.0, 30000.0)],
         }
     return {
-        "fig6": [Spec(t, float(n)) for t in (100.0, 600.0) for n in range(9000, 36001, 3000)],
+        "speed": [Spec(t, n) for t in (100.0, 300.0, 600.0) for n in grid],
         "fig8": [Spec(t, 24000.0) for t in (100.0, 300.0)],
         "fig9": [Spec(t, 18000.0) for t in T6],
         "fig14": [Spec(t, float(n)) for t in (300.0, 600.0) for n in (10000, 20000, 30000, 40000)],
-        "fig13": [Spec(t, float(n)) for t in (300.0, 600.0) for n in range(10000, 40001, 5000)],
-        "fig16": [Spec(t, float(n), f) for t in (300.0, 450.0, 600.0) for f in (0.2, 0.0) for n in range(10000, 40001, 5000)],
+        "fig16": [Spec(t, n, f) for t in (300.0, 450.0, 600.0) for f in (0.2, 0.0) for n in grid[::2]],
     }
 
 
 def run_one(params: ModelParams, spec: Spec) -> dict:
-    """Simulate one spec → metrics, spectrum of v (0–2000 Hz) and a decimated track."""
+    """Simulate one spec → metrics, per-channel spectrum of the ring velocity (0–2000 Hz)
+    and a decimated track."""
     from .metrics import amplitude_spectrum
     from .simulation import simulate
 
@@ -77,9 +88,11 @@ def run_one(params: ModelParams, spec: Spec) -> dict:
                    duration_s=spec.duration_s)
     s = res.series
     dt_s = float(s["t_s"][1] - s["t_s"][0])
-    v = np.hypot(s["vy_o_m_s"], s["vz_o_m_s"]) * 1e3
-    f, a = amplitude_spectrum(v, dt_s, SPECTRUM_MAX_HZ)
-    step = max(1, len(v) // TRACK_POINTS)
+    # per channel (MODEL.md §4): the vector amplitude sqrt(|Ẏ|² + |Ż|²) at each frequency
+    f, ay = amplitude_spectrum(s["vy_o_m_s"] * 1e3, dt_s, SPECTRUM_MAX_HZ)
+    _, az = amplitude_spectrum(s["vz_o_m_s"] * 1e3, dt_s, SPECTRUM_MAX_HZ)
+    a = np.hypot(ay, az)
+    step = max(1, len(s["t_s"]) // TRACK_POINTS)
     return {"metrics": res.metrics.to_flat_dict(), "freq_Hz": f, "spectrum_mm_s": a,
             "track_y_um": s["y_o_m"][::step] * 1e6, "track_z_um": s["z_o_m"][::step] * 1e6,
             "clearance_mm": res.op.clearance_m * 1e3}
@@ -111,9 +124,7 @@ def _load(cache: Path, key: str) -> dict | None:
 
 def run_all(params: ModelParams, specs: list[Spec], cache: Path, workers: int | None = None,
             progress: bool = True) -> dict[Spec, dict]:
-    """Run (or load from ``cache``) every distinct spec, in parallel with a progress bar."""
-    from tqdm import tqdm
-
+    """Run (or load from ``cache``) every distinct spec through :func:`highfi.runner.run_tasks`."""
     cache.mkdir(parents=True, exist_ok=True)
     todo, done = [], {}
     for s in dict.fromkeys(specs):
@@ -122,24 +133,10 @@ def run_all(params: ModelParams, specs: list[Spec], cache: Path, workers: int | 
             todo.append(s)
         else:
             done[s] = r
-    workers = workers or default_workers()
-    bar = tqdm(total=len(todo), desc="replication", unit="run", disable=not progress or not todo)
-    try:
-        if workers == 1 or len(todo) <= 1:
-            for s in todo:
-                done[s] = run_one(params, s)
-                _save(cache, s.key(params), done[s])
-                bar.update()
-        else:
-            with ProcessPoolExecutor(workers) as pool:
-                futs = {pool.submit(run_one, params, s): s for s in todo}
-                for fut in as_completed(futs):
-                    s = futs[fut]
-                    done[s] = fut.result()
-                    _save(cache, s.key(params), done[s])
-                    bar.update()
-    finally:
-        bar.close()
+    for i, r in run_tasks(run_one, todo, (params,), workers=workers, progress=progress and bool(todo),
+                          desc="replication"):
+        done[todo[i]] = r
+        _save(cache, todo[i].key(params), r)
     return done
 
 
@@ -177,9 +174,12 @@ def spectral_peaks_at_harmonics(r: dict, speed_rpm: float, n_peaks: int = 3) -> 
     return ok, [float(f[i]) for i in top]
 
 
-def findings(results: dict, plan: dict[str, list[Spec]], params: ModelParams) -> tuple[list[Finding], dict]:
+def findings(results: dict, plan: dict[str, list[Spec]], params: ModelParams,
+             modal_critical_speeds_rpm: dict | None = None) -> tuple[list[Finding], dict]:
+    """The article's findings (MODEL.md §5), each PASS/FAIL from the runs; ``modal_…`` are
+    the Campbell crossings (1×) at 300 and 600 K (:func:`highfi.modes.campbell`)."""
     out: list[Finding] = []
-    extra: dict = {}
+    extra: dict = {"modal_critical_speeds_rpm": modal_critical_speeds_rpm or {}}
     tab = clearance_table([100.0, 300.0, 600.0], params)
     d = tab.clearance_m * 1e3
     out.append(Finding("1", "δ(T) = 0.003 mm at 100 K, 0.1515 mm at 300 K, ≈ 0.385 mm at 600 K",
@@ -210,31 +210,9 @@ def findings(results: dict, plan: dict[str, list[Spec]], params: ModelParams) ->
         fast = tot[i[600.0]] - tot[i[500.0]]
         out.append(Finding("3b", "… slowly up to 300 K, faster at 500–600 K",
                            f"increase 200→300 K {slow:.1f}, 500→600 K {fast:.1f} mm/s", bool(0 <= slow < fast)))
-    f6 = plan["fig6"]
-    lo = sorted([s for s in f6 if s.temperature_K == 100.0], key=lambda s: s.speed_rpm)
-    hi = sorted([s for s in f6 if s.temperature_K == 600.0], key=lambda s: s.speed_rpm)
-    r_lo, r_hi = _rms(results, lo), _rms(results, hi)
-    # "varies little" vs "pronounced changes": the spread over speed at 600 K is at least 5×
-    # the 100 K spread (an order-of-magnitude reading of the article's Figure 6)
-    out.append(Finding("4a", "At 100 K vibration varies little with speed; at 600 K it changes strongly",
-                       f"RMS spread over speed: 100 K {r_lo.max() - r_lo.min():.1f} mm/s, 600 K "
-                       f"{r_hi.max() - r_hi.min():.1f} mm/s", bool((r_hi.max() - r_hi.min()) >= 5 * (r_lo.max() - r_lo.min()))))
-    crit = {}
-    for t in (300.0, 600.0):
-        ss = sorted({s.speed_rpm: s for s in plan["fig13"] + plan["fig6"] if s.temperature_K == t}.values(),
-                    key=lambda s: s.speed_rpm)
-        if len(ss) >= 3:
-            crit[t] = [c.speed_rpm for c in find_critical_speeds([s.speed_rpm for s in ss], _rms(results, ss))]
-    extra["critical_speeds_rpm"] = crit
-    if 600.0 in crit and plan["fig13"]:  # needs the full sweep
-        out.append(Finding("4b", "At 600 K pronounced peaks at critical speeds", f"critical speeds found at 600 K: {crit[600.0]}",
-                           len(crit[600.0]) >= 1))
-    for t, art in ARTICLE_CRITICAL_RPM.items():
-        if t in crit and plan["fig13"]:
-            found = crit[t]
-            match = [any(abs(f - a) <= CRITICAL_MATCH_RPM for f in found) for a in art]
-            out.append(Finding(f"4c-{t:g}K", f"Critical speeds at {t:g} K ≈ {art[0]:g} and {art[1]:g} rpm",
-                               f"found {found} (match within ±{CRITICAL_MATCH_RPM:g} rpm: {match})", all(match)))
+    speed_found, peaks = speed_findings(results, plan, extra["modal_critical_speeds_rpm"])
+    out.extend(speed_found)
+    extra["response_peaks_rpm"] = peaks
     cov = {s.temperature_K: results[s]["metrics"]["track_coverage"] for s in f9}
     t_small, t_large = min(cov), max(cov)
     out.append(Finding("5a", "Small clearance: the track follows the bore (near a circle); large clearance: irregular, "
@@ -266,6 +244,72 @@ def findings(results: dict, plan: dict[str, list[Spec]], params: ModelParams) ->
                        bool(np.all(h300[:3] > h100[:3]))))
     extra["gaps_pct"] = gaps
     return out, extra
+
+
+def speed_findings(results: dict, plan: dict, modal: dict) -> tuple[list[Finding], dict]:
+    """Findings 4a–4c from the speed study (runs from rest) and the modal critical speeds;
+    returns them and the response peaks {T: [rpm]}."""
+    out: list[Finding] = []
+    curves = speed_curves(results, plan)
+    r_lo, r_hi = curves[100.0]["rms"], curves[600.0]["rms"]
+    # "varies little" vs "pronounced changes": the spread over speed at 600 K is at least 5×
+    # the 100 K spread (an order-of-magnitude reading of the article's Figure 6)
+    out.append(Finding("4a", "At 100 K vibration varies little with speed; at 600 K it changes strongly",
+                       f"RMS spread over speed: 100 K {np.ptp(r_lo):.1f} mm/s, 600 K {np.ptp(r_hi):.1f} mm/s",
+                       bool(np.ptp(r_hi) >= 5 * np.ptp(r_lo))))
+    peaks = {t: [c.speed_rpm for c in find_critical_speeds(c_["speed"], c_["rms"])] for t, c_ in curves.items()}
+    if not quick_plan(plan):
+        near = lambda xs, a: any(abs(x - a) <= CRITICAL_MATCH_RPM for x in xs)  # noqa: E731
+        m600 = modal.get(600.0, [])
+        shown = [c for c in m600 if near(peaks[600.0], c)]
+        out.append(Finding("4b", "At 600 K pronounced peaks at critical speeds",
+                           f"modal critical speeds {np.round(m600).tolist()} rpm; response peaks (prominence rule) "
+                           f"{peaks[600.0]} rpm; critical speeds with a peak within ±{CRITICAL_MATCH_RPM:g}: "
+                           f"{np.round(shown).tolist()}", bool(shown)))
+        ok600 = [near(m600, a) and near(peaks[600.0], a) for a in ARTICLE_CRITICAL_RPM]
+        out.append(Finding("4c-600K", "At 600 K the peaks sit at the critical speeds ≈ 20000 and 30000 rpm",
+                           f"modal critical speeds {np.round(m600).tolist()}, response peaks {peaks[600.0]} rpm; "
+                           f"both within ±{CRITICAL_MATCH_RPM:g} of 20000 / 30000: {ok600}", all(ok600)))
+        c3 = curves[300.0]
+        m300 = modal.get(300.0, [])
+        dips = local_minima(c3["speed"], c3["rms"], c3["coverage"])
+        dip_ok = [near(m300, a) and any(abs(d - a) <= CRITICAL_MATCH_RPM and cov >= DIP_COVERAGE
+                                        for d, cov in dips) for a in ARTICLE_CRITICAL_RPM]
+        max_ok = [near(peaks[300.0], a) for a in ARTICLE_300K_MAXIMA_RPM]
+        out.append(Finding("4c-300K", "At 300 K the same critical speeds (≈ 20000/30000 rpm) show as dips where the "
+                           "track covers the clearance; the vibration peaks between them, at 15000 and 25000 rpm",
+                           f"modal critical speeds {np.round(m300).tolist()} rpm; dips (speed, coverage) "
+                           f"{[(d, round(c, 2)) for d, c in dips]}; peaks {peaks[300.0]}; dips at 20000/30000 with "
+                           f"coverage ≥ {DIP_COVERAGE:g}: {dip_ok}; peaks at 15000/25000: {max_ok}",
+                           all(dip_ok) and all(max_ok)))
+    return out, peaks
+
+
+def quick_plan(plan: dict) -> bool:
+    return len({s.speed_rpm for s in plan["speed"]}) < len(SPEED_GRID_RPM)
+
+
+def speed_curves(results: dict, plan: dict) -> dict[float, dict]:
+    """{T: {"speed", "rms", "coverage"}} of the speed study (runs from rest)."""
+    out = {}
+    for t in sorted({s.temperature_K for s in plan["speed"]}):
+        ss = sorted([s for s in plan["speed"] if s.temperature_K == t], key=lambda s: s.speed_rpm)
+        out[t] = {"speed": [s.speed_rpm for s in ss], "rms": _rms(results, ss),
+                  "coverage": np.array([results[s]["metrics"]["track_coverage"] for s in ss])}
+    return out
+
+
+def local_minima(speeds, rms, coverage) -> list[tuple[float, float]]:
+    """Interior local minima of an RMS-vs-speed curve whose depth is at least
+    ``REL_PROMINENCE`` of the lower neighbouring maximum (the peak rule, upside down), as
+    (speed, track coverage there)."""
+    from .peaks import REL_PROMINENCE
+    from scipy.signal import find_peaks
+
+    r = np.asarray(rms, float)
+    idx, props = find_peaks(-r, prominence=0.0)
+    return [(float(speeds[i]), float(coverage[i])) for i, pr in zip(idx, props["prominences"])
+            if pr >= REL_PROMINENCE * (r[i] + pr)]
 
 
 # ----------------------------------------------------------------------------- figures
@@ -306,11 +350,11 @@ def figures(results, plan, params, out: Path) -> pd.DataFrame:
         ax.legend(fontsize=8)
         save(fig, f"{name}.png")
 
-    speed_plot("fig06_speed", "Fig. 6: vibration vs speed", [(f"{t:g} K", [s for s in plan["fig6"] if s.temperature_K == t])
+    speed_plot("fig06_speed", "Fig. 6: vibration vs speed", [(f"{t:g} K", [s for s in plan["speed"] if s.temperature_K == t])
                                                             for t in (100.0, 600.0)])
-    if plan["fig13"]:
-        speed_plot("fig13_speed", "Fig. 13: vibration vs speed", [(f"{t:g} K", [s for s in plan["fig13"] if s.temperature_K == t])
-                                                                  for t in (300.0, 600.0)])
+    if not quick_plan(plan):
+        speed_plot("fig13_speed", "Fig. 13: vibration vs speed (runs from rest)",
+                   [(f"{t:g} K", [s for s in plan["speed"] if s.temperature_K == t]) for t in (300.0, 600.0)])
     temps16 = sorted({s.temperature_K for s in plan["fig16"]})
     speed_plot("fig16_friction", "Fig. 16: with and without friction",
                [(f"{t:g} K, f = {f:g}", [s for s in plan["fig16"] if s.temperature_K == t and s.friction == f])
@@ -328,7 +372,7 @@ def figures(results, plan, params, out: Path) -> pd.DataFrame:
         for k in range(1, 7):
             if k * fr <= SPECTRUM_MAX_HZ:
                 ax.axvline(k * fr, color="0.8", lw=0.5, ls="--")
-        ax.set(xlabel="frequency (Hz)", ylabel="amplitude of v (mm/s)", title=title, xlim=(0, SPECTRUM_MAX_HZ))
+        ax.set(xlabel="frequency (Hz)", ylabel="sqrt(|Ẏ|²+|Ż|²) (mm/s)", title=title, xlim=(0, SPECTRUM_MAX_HZ))
         ax.legend(fontsize=8)
         save(fig, f"{name}.png")
 
@@ -372,17 +416,70 @@ def figures(results, plan, params, out: Path) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def modal_critical_speeds(params: ModelParams, temperatures_K, speeds_rpm) -> tuple[dict, object]:
+    """1× Campbell crossings {T: [rpm]} of the linearised model, and the Campbell result."""
+    from .modes import campbell
+
+    cb = campbell(params, temperatures_K=list(temperatures_K), speeds_rpm=list(speeds_rpm))
+    return {float(t): [round(c, 1) for c in cb.critical_speeds_rpm(t)] for t in temperatures_K}, cb
+
+
+def _cached_branches(params: ModelParams, cache: Path, temperatures_K, workers, progress):
+    """Run-up and run-down branches (continuation) at ``temperatures_K``, cached as Parquet."""
+    from .sweep import SweepResult, continuation_sweep
+
+    blob = json.dumps({"branches": list(temperatures_K), "grid": SPEED_GRID_RPM, "params": params.to_dict(),
+                       "code": code_version()}, sort_keys=True)
+    path = cache / f"branches-{hashlib.sha256(blob.encode()).hexdigest()[:16]}.parquet"
+    if path.is_file():
+        return SweepResult(tuple(pd.read_parquet(path).to_dict("records")))
+    res = continuation_sweep(params, temperatures_K, SPEED_GRID_RPM, "both", workers=workers, progress=progress)
+    atomic_write(path, lambda p: res.to_frame().to_parquet(p, index=False))
+    return res
+
+
+def sensitivity(params: ModelParams, cache: Path, workers, progress) -> list[dict]:
+    """Findings 4a–4c with the most influential assumed parameters scaled (:data:`SENSITIVITY`)."""
+    rows = []
+    for label, scales in SENSITIVITY.items():
+        var = params.replace(**{k: getattr(getattr(params, k.split(".")[0]), k.split(".")[1]) * f
+                                for k, f in scales.items()})
+        plan = {"speed": [Spec(t, n) for t in (100.0, 300.0, 600.0) for n in SPEED_GRID_RPM]}
+        res = run_all(var, plan["speed"], cache, workers, progress)
+        modal, _ = modal_critical_speeds(var, (300.0, 600.0), SPEED_GRID_RPM)
+        found, extra = speed_findings(res, plan, modal)
+        rows.append({"variant": label, "modal_critical_speeds_rpm": modal, "response_peaks_rpm": extra,
+                     **{f.id: f.passed for f in found}})
+    return rows
+
+
 def replicate(out_dir: str | Path, quick: bool = False, workers: int | None = None, progress: bool = True,
               params: ModelParams | None = None) -> dict:
-    """Run the replication into ``out_dir``; returns {"findings": [...], "critical_speeds_rpm": ...}."""
+    """Run the replication into ``out_dir``; returns {"findings": [...], "critical_speeds_rpm": ...}.
+
+    Speed studies on a uniform 1000 rpm grid (quick: 5000), runs from rest scored;
+    run-up/run-down branches at 300 and 600 K (full only) shown with their jumps; modal
+    critical speeds from the Campbell diagram; a sensitivity study to U and the support
+    stiffness (full only).
+    """
     params = params or ModelParams()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     plan = studies(quick)
     specs = [s for ss in plan.values() for s in ss]
     results = run_all(params, specs, out / "cache", workers, progress)
-    found, extra = findings(results, plan, params)
+    grid = sorted({s.speed_rpm for s in plan["speed"]})
+    modal, cb = modal_critical_speeds(params, (100.0, 300.0, 600.0), SPEED_GRID_RPM)
+    found, extra = findings(results, plan, params, modal)
     numbers = figures(results, plan, params, out)
+    _campbell_figures(cb, out)
+    branches = sens = None
+    if not quick:
+        branches = _cached_branches(params, out / "cache", (300.0, 600.0), workers, progress)
+        _branch_figure(branches, modal, out)
+        extra["jumps"] = branches.jumps()
+        sens = sensitivity(params, out / "cache", workers, progress)
+        extra["sensitivity"] = sens
     atomic_write_text(out / "numbers.csv", numbers.to_csv(index=False))
     runs = pd.DataFrame([{**asdict(s), **results[s]["metrics"]} for s in dict.fromkeys(specs)])
     atomic_write(out / "runs.parquet", lambda p: runs.to_parquet(p, index=False))
@@ -396,8 +493,14 @@ def replicate(out_dir: str | Path, quick: bool = False, workers: int | None = No
         f"**{n_pass} of {len(found)} findings reproduced.**", "",
         "| # | the article reports | measured here | result |", "|---|---|---|---|",
         *[f.row() for f in found], "",
-        "## Critical speeds (prominence rule of `highfi.peaks`: ≥ 20 % of the peak and ≥ 1 mm/s)", "",
-        *[f"- {t:g} K: {v} rpm (article ≈ {ARTICLE_CRITICAL_RPM.get(t, '—')})" for t, v in extra["critical_speeds_rpm"].items()], "",
+        "## Critical speeds", "",
+        "Where: the 1× crossings of the linearised model's modes (Campbell diagram, `highfi.modes`); how strong: "
+        f"the response of runs from rest on a {grid[1] - grid[0]:g} rpm grid (peak rule of `highfi.peaks`: "
+        "prominence ≥ 20 % of the peak and ≥ 1 mm/s). Article: ≈ 20000 and 30000 rpm at 300 K and 600 K.", "",
+        *[f"- {t:g} K: modal {modal.get(t, [])} rpm; response peaks {extra['response_peaks_rpm'].get(t, [])} rpm"
+          for t in sorted(extra["response_peaks_rpm"])], "",
+        *(_branch_lines(extra.get("jumps")) if branches is not None else []),
+        *(_sensitivity_lines(sens) if sens is not None else []),
         "## Figures", "",
         *[f"![{p.stem}]({p.name})" for p in sorted(out.glob("fig*.png"))], "",
     ]
@@ -405,3 +508,45 @@ def replicate(out_dir: str | Path, quick: bool = False, workers: int | None = No
         lines += ["Where and why the model departs from the article: [discussion.md](discussion.md).", ""]
     atomic_write_text(out / "report.md", "\n".join(lines))
     return {"findings": [asdict(f) for f in found], **extra, "runs": len(runs), "out": str(out)}
+
+
+def _branch_lines(jumps) -> list[str]:
+    lines = ["## Run-up and run-down (continuation, 300 K and 600 K)", "",
+             "Each branch carries the state from one speed to the next (`fitadvisor sweep --direction both`); "
+             "a jump is a change of more than 1.6× between neighbouring speeds. Not scored: the article's runs "
+             "start from rest.", ""]
+    lines += [f"- {j['temperature_K']:g} K, {j['direction']}: {j['kind']} {j['from_rpm']:g} → {j['to_rpm']:g} rpm "
+              f"({j['from_mm_s']:.0f} → {j['to_mm_s']:.0f} mm/s)" for j in jumps] or ["- no jumps"]
+    return lines + ["", "![branches](fig13_branches.png)", ""]
+
+
+def _sensitivity_lines(rows) -> list[str]:
+    ids = ["4a", "4b", "4c-600K", "4c-300K"]
+    lines = ["## Sensitivity of the speed findings to the assumed parameters", "",
+             "| variant | modal critical speeds 300 K / 600 K (rpm) | " + " | ".join(ids) + " |",
+             "|---|---|" + "---|" * len(ids)]
+    for r in rows:
+        m = r["modal_critical_speeds_rpm"]
+        lines.append(f"| {r['variant']} | {m.get(300.0)} / {m.get(600.0)} | "
+                     + " | ".join("PASS" if r.get(i) else "FAIL" for i in ids) + " |")
+    return lines + [""]
+
+
+def _campbell_figures(cb, out: Path) -> None:
+    from .plots import save_figure
+
+    save_figure(cb.plot, out / "campbell.png", (7, 4.5))
+    save_figure(cb.plot_map, out / "critical_speed_map.png")
+
+
+def _branch_figure(branches, modal, out: Path) -> None:
+    from .plots import save_figure
+
+    def draw(ax):
+        branches.plot(ax)
+        for t, cs in modal.items():
+            for c in cs:
+                ax.axvline(c, color="0.6", lw=0.6, ls=":")
+        ax.set_title("run-up (solid) and run-down (dashed); dotted: modal critical speeds", fontsize=9)
+
+    save_figure(draw, out / "fig13_branches.png", (7, 4.5))

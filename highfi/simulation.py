@@ -10,7 +10,7 @@ import numpy as np
 
 from . import _kernels as K
 from .metrics import Metrics, compute_metrics
-from .model import Assembly, OperatingPoint, assemble, operating_point
+from .assembly import Assembly, OperatingPoint, assemble, operating_point
 from .params import ModelParams, ParameterError, check_range
 
 #: Default time step (s). RK4 is stable up to ≈ 4 µs in regular cases (ball modes along
@@ -68,11 +68,28 @@ class SimulationResult:
     final_state: RunState | None = field(default=None, repr=False)
 
     def metrics_dict(self) -> dict:
-        """Metrics as a JSON-ready dict (keys of DESIGN.md) plus the operating point."""
+        """Metrics as a JSON-ready dict (keys of DESIGN.md) plus the operating point and the
+        bearing frequencies (Hz) at this speed."""
+        from .geometry import bearing_frequencies
+
         d = {"temperature_K": self.op.temperature_K, "speed_rpm": self.op.speed_rpm,
              "initial_clearance_mm": self.op.initial_clearance_m * 1e3, "friction": self.op.friction}
         d.update(self.metrics.to_dict())
+        d["bearing_frequencies_Hz"] = bearing_frequencies(self.params.bearing, self.op.speed_rpm).to_dict()
         return d
+
+    def save(self, out_dir: str | Path) -> list[Path]:
+        """timeseries.parquet, metrics.json and the figures (velocity, spectrum, track) into
+        ``out_dir`` (each file atomically)."""
+        import json
+
+        from .io import atomic_write_text
+        from .plots import save_run_figures
+
+        out = Path(out_dir)
+        paths = [self.to_parquet(out / "timeseries.parquet"),
+                 atomic_write_text(out / "metrics.json", json.dumps(self.metrics_dict(), indent=2))]
+        return paths + save_run_figures(self, out)
 
     def to_frame(self):
         """The analysis-window time series as a pandas DataFrame in user units
@@ -111,14 +128,17 @@ class SimulationResult:
 
     # plots live in highfi.plots (matplotlib imported lazily)
     def plot_velocity(self, ax=None):
+        """v(t) over the analysis window (:func:`highfi.plots.plot_velocity`)."""
         from .plots import plot_velocity
         return plot_velocity(self, ax)
 
-    def plot_spectrum(self, ax=None, max_frequency_Hz: float = 2000.0):
+    def plot_spectrum(self, ax=None, max_frequency_Hz: float | None = None):
+        """Per-channel spectra with k·f_r and the bearing frequencies (:func:`highfi.plots.plot_spectrum`)."""
         from .plots import plot_spectrum
         return plot_spectrum(self, ax, max_frequency_Hz)
 
     def plot_track(self, ax=None):
+        """Relative track with the clearance circle (:func:`highfi.plots.plot_track`)."""
         from .plots import plot_track
         return plot_track(self, ax)
 
@@ -173,11 +193,11 @@ def run_kernel(asm: Assembly, dt_s: float, settle_s: float, duration_s: float, r
 def run_reference(asm: Assembly, dt_s: float, settle_s: float, duration_s: float,
                   record_every: int = RECORD_EVERY, start: RunState | None = None, method: str = "RK45",
                   rtol: float = 1e-7):
-    """The same run through the numpy equations and ``solve_ivp`` (:mod:`highfi.reference`).
+    """The same run through the numpy equations and ``solve_ivp`` (:mod:`highfi.twin`).
 
     Samples at the kernel's record times; contact time, impacts and the largest forces are
     taken from those samples (the kernel gathers them at every step)."""
-    from .reference import ball_forces, integrate_reference, pedestal_force
+    from .twin import ball_forces, integrate_reference, pedestal_force
 
     n_skip = int(round(settle_s / dt_s))
     n_win = int(round(duration_s / dt_s))

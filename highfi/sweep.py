@@ -116,7 +116,7 @@ def _continuation_chain(params: ModelParams, chain: tuple[str, list[RunSpec]]) -
 
 def continuation_sweep(params: ModelParams, temperatures_K: Sequence[float], speeds_rpm: Sequence[float],
                        direction: str = "both", initial_clearance_mm: float | None = None,
-                       friction: float | None = None, duration_s: float = 0.1, seed: int = 0,
+                       frictions: Sequence[float | None] = (None,), duration_s: float = 0.1, seed: int = 0,
                        workers: int | None = None, progress: bool = True) -> "SweepResult":
     """Run-up and/or run-down sweeps: each branch starts from the static equilibrium at its
     first speed and carries the full state (positions, velocities, cage and unbalance
@@ -138,13 +138,13 @@ def continuation_sweep(params: ModelParams, temperatures_K: Sequence[float], spe
     speeds = sorted(float(s) for s in speeds_rpm)
     if len(speeds) < 3 and direction != "independent":
         raise ParameterError(f"a continuation sweep needs at least 3 speeds, got {len(speeds)}")
-    base = [RunSpec(float(t), n, initial_clearance_mm, friction, duration_s, seed) for t in temperatures_K for n in speeds]
+    base = grid_specs(temperatures_K, speeds, [initial_clearance_mm], list(frictions) or [None], duration_s, seed)
     if direction == "independent":
         rows = [dict(r, direction="independent") for r in run_many(params, base, workers, progress, desc="sweep")]
         return SweepResult(tuple(rows))
     chains = []
-    for t in temperatures_K:
-        up = [s for s in base if s.temperature_K == float(t)]
+    for _, group in itertools.groupby(base, key=lambda s: (s.temperature_K, s.friction)):
+        up = sorted(group, key=lambda s: s.speed_rpm)
         if direction in ("up", "both"):
             chains.append(("up", up))
         if direction in ("down", "both"):
@@ -153,12 +153,13 @@ def continuation_sweep(params: ModelParams, temperatures_K: Sequence[float], spe
     for _, branch in run_tasks(_continuation_chain, chains, (params,), workers=workers, progress=progress,
                                desc="sweep branches"):
         rows.extend(branch)
-    rows.sort(key=lambda r: (r["temperature_K"], r["direction"], r["speed_rpm"]))
+    rows.sort(key=lambda r: (r["temperature_K"], r["friction"], r["direction"], r["speed_rpm"]))
     return SweepResult(tuple(rows))
 
 
-#: A jump: the RMS changes by more than this factor between neighbouring speeds of a branch.
-JUMP_RATIO = 1.5
+#: A jump: the RMS changes by more than this factor between neighbouring speeds of a branch
+#: (a resonance flank at 1000 rpm steps rises by ≤ 1.5×: measured on the 600 K sweeps).
+JUMP_RATIO = 1.6
 
 
 @dataclass(frozen=True)
@@ -173,22 +174,22 @@ class SweepResult:
         return pd.DataFrame(list(self.rows))
 
     def branches(self):
-        """{(temperature_K, direction): rows sorted by speed}."""
+        """{(temperature_K, friction, direction): rows sorted by speed}."""
         out: dict = {}
         for r in self.rows:
-            out.setdefault((r["temperature_K"], r.get("direction", "independent")), []).append(r)
+            out.setdefault((r["temperature_K"], r["friction"], r.get("direction", "independent")), []).append(r)
         return {k: sorted(v, key=lambda r: r["speed_rpm"]) for k, v in out.items()}
 
     def jumps(self, metric: str = "rms_velocity_mm_s", ratio: float = JUMP_RATIO) -> list[dict]:
         """Jumps: neighbouring speeds of one branch whose ``metric`` differs by more than
         ``ratio``×, in the branch's own direction of travel."""
         out = []
-        for (T, d), rows in self.branches().items():
+        for (T, f, d), rows in self.branches().items():
             seq = rows if d != "down" else rows[::-1]
             for a, b in zip(seq, seq[1:]):
                 va, vb = a.get(metric, np.nan), b.get(metric, np.nan)
                 if np.isfinite(va) and np.isfinite(vb) and min(va, vb) > 0 and max(va, vb) / min(va, vb) > ratio:
-                    out.append({"temperature_K": T, "direction": d, "from_rpm": a["speed_rpm"], "to_rpm": b["speed_rpm"],
+                    out.append({"temperature_K": T, "friction": f, "direction": d, "from_rpm": a["speed_rpm"], "to_rpm": b["speed_rpm"],
                                 "from_mm_s": float(va), "to_mm_s": float(vb), "kind": "jump up" if vb > va else "jump down"})
         return out
 
@@ -197,11 +198,11 @@ class SweepResult:
         from .peaks import find_critical_speeds
 
         out = []
-        for (T, d), rows in self.branches().items():
+        for (T, f, d), rows in self.branches().items():
             if len(rows) < 3:
                 continue
             cs = find_critical_speeds([r["speed_rpm"] for r in rows], [r.get(metric, np.nan) for r in rows])
-            out.extend({"temperature_K": T, "direction": d, **c.to_dict()} for c in cs)
+            out.extend({"temperature_K": T, "friction": f, "direction": d, **c.to_dict()} for c in cs)
         return out
 
     def to_dict(self) -> dict:

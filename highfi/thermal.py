@@ -2,6 +2,15 @@
 article equations (11)–(20), and the Lamé thick-cylinder fit when δ < 0 (interference).
 
 All functions are vectorised over temperature arrays and work in SI (m, K, Pa).
+
+References
+----------
+.. [1] "Effect of Thermal-Related Fit Clearance between Outer Ring and Pedestal on the
+   Vibration of Full Ceramic Ball Bearing", Shock and Vibration 2019, 8357807,
+   doi:10.1155/2019/8357807, eqs. (11)–(20).
+.. [2] S. P. Timoshenko, J. N. Goodier, *Theory of Elasticity*, 3rd ed., 1970, §33
+   (Lamé's thick-walled cylinder); W. C. Young, R. G. Budynas, *Roark's Formulas for
+   Stress and Strain*, 7th ed., Table 13.5 (shrink fits).
 """
 from __future__ import annotations
 
@@ -79,8 +88,27 @@ def fit_clearance_m(temperature_K, params: ModelParams, initial_clearance_m: flo
                     ring_temperature_K=None):
     """Diametral fit clearance δ(T) = δ0 + δp − δo (m), eq. (20).
 
-    ``ring_temperature_K`` (default: the pedestal's ``temperature_K``) lets the ring and the
-    pedestal sit at different temperatures. Negative values are an interference.
+    Parameters
+    ----------
+    temperature_K : float or array
+        Pedestal temperature (K).
+    params : ModelParams
+        Geometry and materials; T0 and δ0 from ``params.thermal``.
+    initial_clearance_m : float, optional
+        δ0 at T0 (m); default ``params.thermal.initial_clearance_m``.
+    ring_temperature_K : float or array, optional
+        Outer-ring temperature (K) if it differs from the pedestal's.
+
+    Returns
+    -------
+    ndarray
+        δ(T) (m); negative values are an interference.
+
+    Examples
+    --------
+    >>> from highfi import ModelParams
+    >>> round(float(fit_clearance_m(300.0, ModelParams())) * 1e3, 4)
+    0.1514
     """
     d0 = params.thermal.initial_clearance_m if initial_clearance_m is None else float(initial_clearance_m)
     t_ring = temperature_K if ring_temperature_K is None else ring_temperature_K
@@ -150,12 +178,33 @@ class ClearanceTable:
             })
         return out
 
+    def plot(self, ax=None):
+        """δ(T) with its parts, pedestal bore growth δp and ring growth δo, in mm (article
+        Fig. 4); the interference region (δ < 0) shaded. Returns the axes."""
+        from .plots import plot_clearance
+
+        return plot_clearance(self, ax)
+
 
 def clearance_table(temperature_K, params: ModelParams | None = None, initial_clearance_mm: float | None = None,
                     ring_temperature_K=None) -> ClearanceTable:
     """δ(T), its parts and the Lamé fit state at each temperature (eqs. (11)–(20)).
 
-    ``initial_clearance_mm`` overrides ``params.thermal.initial_clearance_m``.
+    Parameters
+    ----------
+    temperature_K : float or sequence
+        Temperatures (K) in the model's range.
+    params : ModelParams, optional
+        Default: the article's parameter set.
+    initial_clearance_mm : float, optional
+        δ0 at T0 (mm), overriding ``params.thermal.initial_clearance_m``.
+    ring_temperature_K : float or sequence, optional
+        Ring temperatures (K) if they differ from the pedestal's.
+
+    Returns
+    -------
+    ClearanceTable
+        SI arrays; ``to_records()`` in mm / MPa / µm, ``plot(ax)``.
     """
     params = params or ModelParams()
     t = np.atleast_1d(validate_temperature_K(temperature_K))
@@ -163,9 +212,9 @@ def clearance_table(temperature_K, params: ModelParams | None = None, initial_cl
         validate_temperature_K(ring_temperature_K, "ring_temperature_K"), t.shape)
     d0 = None
     if initial_clearance_mm is not None:
-        from .params import check_range
+        from .domain import MODEL_LIMITS
 
-        d0 = check_range("initial_clearance_mm", initial_clearance_mm, -1.0, 2.0, unit="mm") * 1e-3
+        d0 = MODEL_LIMITS["initial_clearance_mm"].check(initial_clearance_mm) * 1e-3
     delta = fit_clearance_m(t, params, d0, t_ring)
     fit = lame_fit(-delta, params, t)
     return ClearanceTable(t, delta, pedestal_growth_m(t, params), ring_growth_m(t_ring, params), fit)

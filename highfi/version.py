@@ -16,7 +16,7 @@ def package_version() -> str:
 
 
 #: The modules whose code decides a run's numbers (not I/O, plotting or the CLI).
-PHYSICS_MODULES = ("params.py", "thermal.py", "geometry.py", "_kernels.py", "reference.py", "model.py",
+PHYSICS_MODULES = ("params.py", "thermal.py", "geometry.py", "_kernels.py", "twin.py", "assembly.py",
                    "simulation.py", "metrics.py")
 
 

@@ -1,18 +1,17 @@
-"""Designs of experiments, dataset campaigns and surrogates of the high-fidelity model.
+"""Surrogates of the high-fidelity model (GP, NN ensemble), their persistence and the
+retraining pipeline; experiment campaigns live in :mod:`surrogate.campaign`.
 
     from surrogate import load_reference
     load_reference().predict(temperature_K=450, speed_rpm=27000, initial_clearance_mm=0.005)
 
-Names are imported lazily, so that a what-if query does not pay for the design and
-campaign machinery (scipy.stats, Dask).
+The learner names below are imported on first use (PEP 562), so that a what-if query does
+not pay for torch or scikit-learn's model selection before it needs them.
 """
 from importlib import import_module
 
 _WHERE = {
-    "DEFAULT_BOUNDS": "design", "FullGrid": "design", "LatinHypercube": "design", "Sobol": "design",
-    "make_design": "design", "run_campaign": "campaign", "ALL_TARGETS": "model", "MAIN_TARGET": "model",
-    "VibrationSurrogate": "model", "fit_surrogate": "model", "ModelFileError": "persist", "load_model": "persist",
-    "load_reference": "persist", "save_model": "persist", "DatasetError": "store", "read_dataset": "store",
+    "ALL_TARGETS": "model", "MAIN_TARGET": "model", "VibrationSurrogate": "model", "fit_surrogate": "model",
+    "ModelFileError": "persist", "load_model": "persist", "load_reference": "persist", "save_model": "persist",
 }
 __all__ = sorted(_WHERE)
 

@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 from scipy.stats import norm
 
-from . import store
+from .campaign import store
 from .features import INPUTS, validate_inputs
 from .model import MAIN_TARGET, from_latent, to_latent
 

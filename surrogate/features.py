@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pandas as pd
 
+from highfi.domain import MODEL_LIMITS
 from highfi.params import ModelParams, ParameterError
 from highfi.thermal import fit_clearance_m
 
@@ -36,15 +37,13 @@ def validate_inputs(df: pd.DataFrame, columns=INPUTS) -> pd.DataFrame:
 def check_point(q: dict) -> None:
     """The unit checks of :func:`validate_inputs` on arrays (the fast single-query path)."""
     for c, v in q.items():
+        v = np.asarray(v, float)
         if not np.all(np.isfinite(v)):
             raise ParameterError(f"{c} must be finite numbers (found NaN or a non-number)")
-    if np.any(q["speed_rpm"] <= 0):
-        raise ParameterError("speed_rpm must be > 0 (rpm)")
-    t = q["temperature_K"]
-    if np.any((t < 20) | (t > 1000)):
-        raise ParameterError("temperature_K must lie in [20, 1000] K (kelvin, not °C)")
-    if np.any(np.abs(q["initial_clearance_mm"]) > 1.0):
-        raise ParameterError("initial_clearance_mm must lie in [-1, 1] mm (millimetres, not µm)")
+        r = MODEL_LIMITS.get(c)
+        if r is not None and not np.all((v >= r.low if r.low_inclusive else v > r.low) & (v <= r.high)):
+            lb = "[" if r.low_inclusive else "("
+            raise ParameterError(f"{c} must lie in {lb}{r.low:g}, {r.high:g}] {r.unit} ({r.description})")
 
 
 def physics_features(inputs: pd.DataFrame, params: ModelParams | None = None,

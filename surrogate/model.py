@@ -16,7 +16,7 @@ from scipy.special import ndtri
 
 from highfi.params import ModelParams, ParameterError
 
-from . import store
+from .campaign import store
 from .features import INPUTS, OPTIONAL_INPUTS, check_point, physics_features, validate_inputs
 
 MAIN_TARGET = "rms_velocity_mm_s"

@@ -6,7 +6,7 @@ from typing import Sequence
 
 from highfi.params import ModelParams
 
-from . import store
+from .campaign import store
 from .evaluate import baseline_scores, evaluate, passes_gates
 from .model import MAIN_TARGET, fit_surrogate
 from .persist import save_model

@@ -13,9 +13,9 @@ from scipy.stats import qmc
 
 import highfi.simulation as hs
 from highfi import ModelParams
-from surrogate import store
-from surrogate.campaign import run_campaign
-from surrogate.design import DEFAULT_BOUNDS, FullGrid, LatinHypercube, Sobol, make_design, validate_bounds
+from surrogate.campaign import store
+from surrogate.campaign.run import run_campaign
+from surrogate.campaign.design import DEFAULT_BOUNDS, FullGrid, LatinHypercube, Sobol, make_design, validate_bounds
 from highfi.params import ParameterError
 
 FAST_BOUNDS = {"temperature_K": (100.0, 600.0), "speed_rpm": (20000.0, 40000.0), "initial_clearance_mm": (-0.02, 0.05)}

@@ -8,13 +8,13 @@ import highfi.simulation as hs
 from highfi import ModelParams, ParameterError, SimulationError, simulate
 from highfi import _kernels as K
 from highfi.metrics import harmonic_amplitudes, track_coverage
-from highfi.model import assemble, operating_point
-from highfi.reference import accelerations, mechanical_energy_J
+from highfi.assembly import assemble, operating_point
+from highfi.twin import accelerations, mechanical_energy_J
 
 
 def _conservative(asm):
     p = asm.p.copy()
-    for i in (K.P_ZETA, K.P_CS, K.P_CP, K.P_CAX, K.P_F, K.P_U, K.P_OMEGA, K.P_OMEGAC):
+    for i in (K.P_ZETA, K.P_CS, K.P_CP, K.P_CAX, K.P_CXI, K.P_F, K.P_U, K.P_OMEGA, K.P_OMEGAC):
         p[i] = 0.0
     return p
 

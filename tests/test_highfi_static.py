@@ -9,7 +9,7 @@ from scipy.special import ellipe, ellipk
 from highfi import ModelParams
 from highfi import _kernels as K
 from highfi.geometry import curvature_sum_1_m, effective_modulus_Pa, groove_geometry, hertz_constant
-from highfi.model import assemble, operating_point
+from highfi.assembly import assemble, operating_point
 
 
 def exact_hertz_constant(inv_rx, inv_ry, e_eff):

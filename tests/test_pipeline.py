@@ -5,9 +5,9 @@ from pathlib import Path
 
 import pytest
 
-from advisor.pipeline import gates, run_pipeline
+from surrogate.pipeline import gates, run_pipeline
 from surrogate.persist import reference_dataset_path, reference_model_dir
-from surrogate.store import read_dataset, write_dataset
+from surrogate.campaign.store import read_dataset, write_dataset
 
 
 def _tree_hash(d: Path) -> str:

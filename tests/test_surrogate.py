@@ -12,7 +12,7 @@ from surrogate.ensemble import MLPEnsemble
 from surrogate.gp import GPRegressor
 from surrogate.model import VibrationSurrogate
 from surrogate.persist import ModelFileError, load_model, reference_dataset_path, save_model
-from surrogate.store import read_dataset
+from surrogate.campaign.store import read_dataset
 
 
 def _analytic(n, rng, noise=0.1):
@@ -160,7 +160,7 @@ def test_reference_surrogate_meets_its_targets_on_held_out_runs():
 
 def test_cli_train_query_inspect(tmp_path, small_data, capsys):
     from advisor.cli import main
-    from surrogate.store import write_dataset
+    from surrogate.campaign.store import write_dataset
 
     ds = tmp_path / "d.parquet"
     _, meta = read_dataset(reference_dataset_path())
@@ -183,8 +183,8 @@ def test_cli_train_query_inspect(tmp_path, small_data, capsys):
 
 
 def test_varied_optional_input_becomes_a_feature(tmp_path):
-    from surrogate.campaign import run_campaign
-    from surrogate.design import Sobol
+    from surrogate.campaign.run import run_campaign
+    from surrogate.campaign.design import Sobol
 
     d = Sobol({"temperature_K": (300.0, 600.0), "speed_rpm": (20000.0, 40000.0), "friction": (0.0, 0.4)}, 3)
     run_campaign(tmp_path / "f.parquet", d, 24, workers=2, duration_s=0.02, progress=False)

@@ -8,6 +8,7 @@ skips every run id already in the file. A run that fails is a row with ``status 
 """
 from __future__ import annotations
 
+import contextlib
 import datetime as dt
 import math
 import shlex
@@ -15,20 +16,18 @@ import signal
 import sys
 import threading
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable
 
 import numpy as np
 import pandas as pd
 
 from highfi.params import ModelParams, ParameterError
-from highfi.sweep import default_workers
+from highfi.runner import DaskBackend, default_workers, run_tasks
 from highfi.version import code_version
 
 from . import store
-from .design import _Design, design_from_spec
+from .design import _Design
 
 
 @dataclass(frozen=True)
@@ -49,11 +48,14 @@ class CampaignSummary:
                 "skipped": self.skipped, "wall_s": round(self.wall_s, 2), "runs_per_min": round(self.runs_per_min, 1)}
 
 
+_nullcontext = contextlib.nullcontext
+
+
 class RunTimeout(Exception):
     pass
 
 
-def execute_run(params: ModelParams, inputs: dict, timeout_s: float | None = None, dt_s: float | None = None) -> dict:
+def execute_run(params: ModelParams, timeout_s: float | None, dt_s: float | None, inputs: dict) -> dict:
     """One campaign run: inputs → a row (inputs, metrics, status, error, wall time).
 
     Any exception, a non-finite metric or the per-run timeout gives ``status = "failed"``
@@ -118,66 +120,26 @@ def design_rows(design: _Design, n_runs: int, params: ModelParams, seed: int, du
     return rows
 
 
-def _check_compatible(meta: dict, design: _Design, params: ModelParams, path: Path) -> None:
+def _check_compatible(meta: dict, design: _Design, params: ModelParams, path: Path, seed: int,
+                      duration_s: float) -> None:
+    """Every option that changes a run's result must match the file's, or resuming would
+    mix rows of two experiments: parameters, design, ball-set seed, window, physics code."""
     if meta.get("params") != params.to_dict():
         raise store.DatasetError(f"{path} was made with other model parameters; resume with the same --config "
                                  "or write to another --out")
     if meta.get("design") != design.spec():
         raise store.DatasetError(f"{path} was made with another design ({meta.get('design')}); resume with the same "
                                  "--design/--seed/--bounds or write to another --out")
-
-
-class _Backend:
-    """Submit runs and yield (index, row) as they finish."""
-
-    def __init__(self, workers: int, scheduler: str | None, dask_local: int | None):
-        self.workers, self.scheduler, self.dask_local = workers, scheduler, dask_local
-        self.client = self.cluster = None
-
-    def __enter__(self):
-        if self.scheduler or self.dask_local:
-            try:
-                from distributed import Client, LocalCluster
-            except ImportError:
-                raise ParameterError("the Dask backend needs `pip install fitadvisor[dask]`") from None
-            if self.scheduler:
-                try:
-                    self.client = Client(self.scheduler, timeout="10s")
-                except (OSError, TimeoutError, ValueError) as exc:
-                    raise ParameterError(f"cannot reach the Dask scheduler at {self.scheduler!r} ({exc}); "
-                                         "give its tcp://host:port, or use --dask-local N") from None
-            else:
-                self.cluster = LocalCluster(n_workers=int(self.dask_local), threads_per_worker=1, processes=True,
-                                            dashboard_address=None)
-                self.client = Client(self.cluster)
-        return self
-
-    def __exit__(self, *exc):
-        if self.client is not None:
-            self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
-
-    def run(self, fn: Callable, tasks: list[tuple[int, dict]], *args) -> Iterable[tuple[int, dict]]:
-        if self.client is not None:
-            from distributed import as_completed as dask_completed
-
-            futs = {self.client.submit(fn, *args[:1], inp, *args[1:], pure=False): i for i, inp in tasks}
-            for fut in dask_completed(futs):
-                yield futs[fut], fut.result()
-        elif self.workers <= 1:
-            for i, inp in tasks:
-                yield i, fn(args[0], inp, *args[1:])
-        else:
-            with ProcessPoolExecutor(max_workers=self.workers) as pool:
-                futs = {pool.submit(fn, args[0], inp, *args[1:]): i for i, inp in tasks}
-                try:
-                    for fut in as_completed(futs):
-                        yield futs[fut], fut.result()
-                except BaseException:
-                    for f in futs:
-                        f.cancel()
-                    raise
+    if float(meta.get("duration_s", duration_s)) != float(duration_s):
+        raise store.DatasetError(f"{path} was made with --duration-s {meta.get('duration_s'):g}; resume with the same "
+                                 "value or write to another --out")
+    if int(meta.get("seed", seed)) != int(seed):
+        raise store.DatasetError(f"{path} was made with --seed {meta.get('seed')}; resume with the same seed "
+                                 "or write to another --out")
+    if meta.get("code_version") != code_version():
+        raise store.DatasetError(f"{path} was made by physics code {meta.get('code_version')}, this is "
+                                 f"{code_version()}: its rows would not match new ones; regenerate it "
+                                 "(fitadvisor pipeline does) or write to another --out")
 
 
 def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelParams | None = None, *,
@@ -190,8 +152,6 @@ def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelPar
     ``seed`` is the ball-set seed of every run (the design has its own seed). Existing
     rows with the same run id are skipped; the design and parameters must match the file's.
     """
-    from tqdm import tqdm
-
     params = params or ModelParams()
     path = store.resolve_path(out)
     workers = default_workers() if workers is None else int(workers)
@@ -201,7 +161,7 @@ def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelPar
     now = dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")
     if path.exists():
         existing, meta = store.read_dataset(path)
-        _check_compatible(meta, design, params, path)
+        _check_compatible(meta, design, params, path, seed, duration_s)
         meta["n_runs"] = max(int(meta.get("n_runs", 0)), int(n_runs))
         meta.setdefault("history", []).append({"time": now, "command": command, "n_runs": int(n_runs)})
     else:
@@ -232,26 +192,30 @@ def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelPar
         store.write_dataset(path, frame, meta)
         last_flush = time.monotonic()
 
-    tasks = [(int(r.design_index), {**{c: float(r[c]) for c in store.INPUT_COLUMNS}})
-             for _, r in todo.iterrows()]
-    ids = dict(zip(todo["design_index"].astype(int), todo["run_id"]))
-    bar = tqdm(total=len(rows), initial=skipped, desc="campaign", unit="run", disable=not progress,
-               dynamic_ncols=True, file=sys.stderr)
+    tasks = [{c: float(r[c]) for c in store.INPUT_COLUMNS} for _, r in todo.iterrows()]
+    index = todo["design_index"].astype(int).tolist()
+    ids = todo["run_id"].tolist()
+    counts = {"failed": 0}
+
+    def postfix(row):
+        counts["failed"] += row["status"] != store.STATUS_OK
+        return counts
+
+    dask = DaskBackend(scheduler, dask_local) if (scheduler or dask_local) else None
     try:
-        with _Backend(workers, scheduler, dask_local) as backend:
-            for idx, row in backend.run(execute_run, tasks, params, timeout_s, dt_s):
-                row.update(run_id=ids[idx], design_index=idx)
+        with (dask if dask is not None else _nullcontext()):
+            for i, row in run_tasks(execute_run, tasks, (params, timeout_s, dt_s), workers=workers, dask=dask,
+                                    progress=progress, desc="campaign", initial=skipped, total=len(rows),
+                                    postfix=postfix):
+                row.update(run_id=ids[i], design_index=index[i])
                 buffer.append(row)
                 if row["status"] == store.STATUS_OK:
                     n_ok += 1
                 else:
                     n_fail += 1
-                bar.update()
-                bar.set_postfix(failed=n_fail, refresh=False)
                 if time.monotonic() - last_flush > flush_every_s:
                     flush()
     finally:
-        bar.close()
         flush()
     summary = CampaignSummary(path, len(rows), n_ok, n_fail, skipped, time.perf_counter() - t0)
     return summary
@@ -261,8 +225,3 @@ def command_line() -> str:
     """The command that is running, for the dataset's metadata."""
     return " ".join(shlex.quote(a) for a in ["fitadvisor", *sys.argv[1:]]) if sys.argv else ""
 
-
-def resume_design(path: str | Path) -> tuple[_Design, dict]:
-    """Design and metadata of an existing dataset (to extend it without restating them)."""
-    _, meta = store.read_dataset(path)
-    return design_from_spec(meta["design"]), meta

@@ -10,13 +10,13 @@ from scipy.optimize import root
 
 from . import _kernels as K
 from .geometry import ball_diameters_m, groove_geometry, hertz_constant
-from .params import ModelParams, ParameterError, check_range
-from .reference import accelerations, ball_forces
+from .domain import MODEL_LIMITS
+from .params import ModelParams, ParameterError
+from .twin import accelerations, ball_forces
 from .thermal import fit_clearance_m, lame_fit, validate_temperature_K
 
-#: Upper end of the speed range the model is meant for (rpm); beyond it the kinematic
-#: cage and the neglect of gyroscopic moments are not defensible for this bearing size.
-MAX_SPEED_RPM = 100_000.0
+#: Upper end of the speed range the model is meant for (rpm), :data:`highfi.domain.MODEL_LIMITS`.
+MAX_SPEED_RPM = MODEL_LIMITS["speed_rpm"].high
 
 
 @dataclass(frozen=True)
@@ -45,10 +45,10 @@ def operating_point(params: ModelParams, temperature_K: float, speed_rpm: float,
     """Validate the user's operating point and compute δ(T) (eq. (20))."""
     T = float(validate_temperature_K(temperature_K))
     Tr = T if ring_temperature_K is None else float(validate_temperature_K(ring_temperature_K, "ring_temperature_K"))
-    n = check_range("speed_rpm", speed_rpm, 0.0, MAX_SPEED_RPM, low_inclusive=False, unit="rpm")
+    n = MODEL_LIMITS["speed_rpm"].check(speed_rpm)
     d0 = (params.thermal.initial_clearance_m if initial_clearance_mm is None
-          else check_range("initial_clearance_mm", initial_clearance_mm, -1.0, 2.0, unit="mm") * 1e-3)
-    f = params.loads.friction if friction is None else check_range("friction", friction, 0.0, 1.0)
+          else MODEL_LIMITS["initial_clearance_mm"].check(initial_clearance_mm) * 1e-3)
+    f = params.loads.friction if friction is None else MODEL_LIMITS["friction"].check(friction)
     delta = float(fit_clearance_m(T, params, d0, Tr))
     return OperatingPoint(T, n * 2.0 * math.pi / 60.0, delta, d0, f, Tr)
 

@@ -17,24 +17,14 @@ import numpy as np
 import pandas as pd
 from scipy.stats import qmc
 
+from highfi.domain import DESIGN_BOUNDS, MODEL_LIMITS
 from highfi.params import ParameterError
 
-#: Variables a design may vary, with their hard limits (what the high-fi model accepts).
-VARIABLE_LIMITS = {
-    "temperature_K": (20.0, 1000.0),
-    "speed_rpm": (100.0, 100_000.0),
-    "initial_clearance_mm": (-1.0, 2.0),
-    "friction": (0.0, 1.0),
-    "axial_load_N": (1.0, 1e5),
-    "radial_load_N": (0.0, 1e5),
-}
-#: Default bounds: the article's temperatures, the studied speeds, and initial clearances
-#: from a small interference to a loose fit.
-DEFAULT_BOUNDS = {
-    "temperature_K": (100.0, 600.0),
-    "speed_rpm": (9000.0, 40000.0),
-    "initial_clearance_mm": (-0.02, 0.05),
-}
+#: Variables a design may vary, with their hard limits (what the high-fi model accepts,
+#: :data:`highfi.domain.MODEL_LIMITS`).
+VARIABLE_LIMITS = {name: r.bounds for name, r in MODEL_LIMITS.items()}
+#: Default bounds: the shipped design domain, :data:`highfi.domain.DESIGN_BOUNDS`.
+DEFAULT_BOUNDS = dict(DESIGN_BOUNDS)
 
 
 def validate_bounds(bounds: Mapping[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:

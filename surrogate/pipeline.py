@@ -31,9 +31,9 @@ REGRESSION_TOLERANCE = {"ci": 0.10, "full": 0.05}
 
 def _fresh_dataset(src: Path, work: Path, name: str, log) -> Path:
     """Working copy of ``src`` in ``work``; regenerated when its physics code is stale."""
-    from surrogate.campaign import run_campaign
-    from surrogate.design import design_from_spec
-    from surrogate.store import read_dataset
+    from surrogate.campaign.run import run_campaign
+    from surrogate.campaign.design import design_from_spec
+    from surrogate.campaign.store import read_dataset
 
     dst = work / name
     origins_file = work / "origins.json"
@@ -79,7 +79,7 @@ def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_ou
     from surrogate.model import ALL_TARGETS, MAIN_TARGET, fit_surrogate
     from surrogate.persist import (CARD, holdout_dataset_path, load_model, load_reference, reference_dataset_path,
                                    save_model)
-    from surrogate.store import read_dataset
+    from surrogate.campaign.store import read_dataset
 
     if budget not in REGRESSION_TOLERANCE:
         raise ParameterError(f"budget {budget!r}; allowed: {', '.join(REGRESSION_TOLERANCE)}")

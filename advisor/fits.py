@@ -1,0 +1,110 @@
+"""The fit as a designer specifies it: ISO 286 tolerance classes of the pedestal bore and
+the ring's outside diameter, machined at an assembly temperature, and the diametral
+clearance band they give at any temperature.
+
+The model's convention (the article's) is δ0 at T0 = 100 K; a fit is machined at the
+assembly temperature T_a (default 293 K). With g(T) = δ(T) − δ0 the thermal part of
+eq. (20), a clearance c_a at T_a is δ0 = c_a − g(T_a), and δ(T) = c_a + g(T) − g(T_a).
+
+References
+----------
+.. [1] ISO 286-1:2010 and ISO 286-2:2010, ISO code system for tolerances on linear sizes
+   (limit deviations of holes C…S and shafts h); the shipped table ``iso286.json``.
+.. [2] ISO 492:2014, Rolling bearings — Radial bearings — Geometrical product
+   specifications and tolerance values (outer-ring outside diameter, class Normal = h5
+   over 50 up to 80 mm).
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib.resources import files
+
+import numpy as np
+
+from highfi.params import ModelParams, ParameterError
+from highfi.thermal import fit_clearance_m
+
+#: Ring (outside diameter) classes offered: ISO 286 h5 (= ISO 492 Normal for 50–80 mm) and h6.
+RING_CLASSES = ("h5", "h6")
+
+
+@lru_cache(maxsize=1)
+def iso286_table() -> dict:
+    """The shipped ISO 286-2 limit-deviation table (µm), with its source."""
+    return json.loads((files("advisor") / "iso286.json").read_text(encoding="utf-8"))
+
+
+def _range_for(diameter_mm: float) -> dict:
+    for r in iso286_table()["ranges_mm"]:
+        if r["over"] < diameter_mm <= r["up_to"]:
+            return r
+    spans = ", ".join(f"{r['over']}–{r['up_to']}" for r in iso286_table()["ranges_mm"])
+    raise ParameterError(f"no ISO 286 limit deviations shipped for Ø{diameter_mm:g} mm (the table covers "
+                         f"over/up to {spans} mm); add the range to advisor/iso286.json")
+
+
+def limit_deviations_um(tolerance_class: str, diameter_mm: float) -> tuple[float, float]:
+    """(lower, upper) limit deviation (µm) of a hole class (upper-case letter, e.g. ``J6``)
+    or a shaft class (lower-case, e.g. ``h5``) at nominal diameter ``diameter_mm``."""
+    r = _range_for(diameter_mm)
+    table = r["holes"] if tolerance_class[:1].isupper() else r["shafts"]
+    if tolerance_class not in table:
+        raise ParameterError(f"tolerance class {tolerance_class!r} is not in the shipped ISO 286 table for "
+                             f"Ø{diameter_mm:g} mm; available: {', '.join(table)}")
+    lo, hi = table[tolerance_class]
+    return float(lo), float(hi)
+
+
+@dataclass(frozen=True)
+class IsoFit:
+    """A bore class + ring class at one diameter: the diametral clearance band (mm) at
+    assembly, bore − ring (negative = interference)."""
+
+    bore_class: str
+    ring_class: str
+    diameter_mm: float
+    assembly_band_mm: tuple[float, float]
+
+    @property
+    def nominal_mm(self) -> float:
+        """Middle of the band (mm)."""
+        return 0.5 * (self.assembly_band_mm[0] + self.assembly_band_mm[1])
+
+    @property
+    def label(self) -> str:
+        return f"bore Ø{self.diameter_mm:g} {self.bore_class}, ring Ø{self.diameter_mm:g} {self.ring_class}"
+
+    def to_dict(self) -> dict:
+        return {"bore": self.bore_class, "ring": self.ring_class, "diameter_mm": self.diameter_mm,
+                "assembly_band_mm": list(self.assembly_band_mm), "label": self.label}
+
+
+def iso_fit(bore_class: str, ring_class: str, diameter_mm: float) -> IsoFit:
+    """The clearance band of ``bore_class``/``ring_class``: min = EI − es, max = ES − ei."""
+    h_lo, h_hi = limit_deviations_um(bore_class, diameter_mm)
+    s_lo, s_hi = limit_deviations_um(ring_class, diameter_mm)
+    return IsoFit(bore_class, ring_class, float(diameter_mm), ((h_lo - s_hi) * 1e-3, (h_hi - s_lo) * 1e-3))
+
+
+def candidate_fits(diameter_mm: float, ring_classes=RING_CLASSES) -> list[IsoFit]:
+    """Every shipped bore class with every ring class, loosest first."""
+    holes = _range_for(diameter_mm)["holes"]
+    fits = [iso_fit(h, s, diameter_mm) for h in holes for s in ring_classes]
+    return sorted(fits, key=lambda f: -f.nominal_mm)
+
+
+def thermal_part_mm(params: ModelParams, temperature_K) -> np.ndarray:
+    """g(T) = δ(T) − δ0 (mm): the thermal opening of eq. (20) since T0."""
+    return np.asarray(fit_clearance_m(temperature_K, params, 0.0), float) * 1e3
+
+
+def initial_from_assembly_mm(params: ModelParams, assembly_clearance_mm, assembly_temperature_K: float):
+    """δ0 at T0 (mm) of a clearance machined at the assembly temperature: c_a − g(T_a)."""
+    return np.asarray(assembly_clearance_mm, float) - float(thermal_part_mm(params, assembly_temperature_K))
+
+
+def clearance_at_mm(params: ModelParams, initial_clearance_mm, temperature_K):
+    """δ(T) (mm) of an initial clearance δ0 (mm at T0): δ0 + g(T)."""
+    return np.asarray(initial_clearance_mm, float) + thermal_part_mm(params, temperature_K)

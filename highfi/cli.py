@@ -1,0 +1,211 @@
+"""Commands of the high-fidelity model: clearance, simulate, sweep, modes, export-ross,
+replicate (assembled into ``fitadvisor`` by :mod:`advisor.cli`)."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from .cliutil import UserError, command_app, emit_json as _emit_json, fmt as _fmt, load_params_option as _params, print_table
+
+app = command_app()
+
+
+# ----------------------------------------------------------------------------- clearance
+@app.command()
+def clearance(
+    temperature_K: List[float] = typer.Option(..., "--temperature-K", help="Temperatures in kelvin (one or more)."),
+    initial_clearance_mm: Optional[float] = typer.Option(None, "--initial-clearance-mm",
+                                                         help="Initial diametral fit clearance δ0 at T0 (mm); negative = interference."),
+    ring_temperature_K: Optional[float] = typer.Option(None, "--ring-temperature-K",
+                                                       help="Outer-ring temperature if it differs from the pedestal's (K)."),
+    config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
+    as_json: bool = typer.Option(False, "--json", help="Print a JSON array of records."),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Write δ(T) (and its parts) to this PNG."),
+) -> None:
+    """Thermal fit clearance δ(T) between outer ring and pedestal (article eqs. 11–20)."""
+    from highfi.thermal import clearance_table
+
+    params = _params(config)
+    table = clearance_table(temperature_K, params, initial_clearance_mm,
+                            None if ring_temperature_K is None else [ring_temperature_K] * len(temperature_K))
+    records = table.to_records()
+    if plot is not None:
+        import numpy as np
+
+        from highfi.plots import save_figure
+
+        lo, hi = min(min(temperature_K), 100.0), max(max(temperature_K), 600.0)
+        curve = clearance_table(np.linspace(lo, hi, 101), params, initial_clearance_mm)
+        typer.echo(f"figure: {save_figure(curve.plot, plot)}", err=True)
+    if as_json:
+        _emit_json(records)
+        return
+    cols = ["temperature_K", "clearance_mm", "pedestal_growth_mm", "ring_growth_mm"]
+    if any(r["interference"] for r in records):
+        cols += ["fit_pressure_MPa", "ring_hoop_stress_MPa", "internal_clearance_loss_um"]
+    print_table(records, cols)
+
+
+# ----------------------------------------------------------------------------- simulate
+@app.command()
+def simulate(
+    temperature_K: float = typer.Option(..., "--temperature-K", help="Temperature (K)."),
+    speed_rpm: float = typer.Option(..., "--speed-rpm", help="Shaft speed (rpm)."),
+    initial_clearance_mm: Optional[float] = typer.Option(None, "--initial-clearance-mm", help="δ0 at T0 (mm)."),
+    friction: Optional[float] = typer.Option(None, "--friction", help="Ring–bore friction coefficient (article 0.2)."),
+    duration_s: float = typer.Option(0.1, "--duration-s", help="Analysis window after the transient (s)."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the ball-diameter scatter."),
+    config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Directory for the time series (Parquet) and figures."),
+    as_json: bool = typer.Option(False, "--json", help="Print the metrics as one JSON object."),
+) -> None:
+    """Run the high-fidelity model at one operating point and print its metrics."""
+    from highfi.simulation import simulate as run
+
+    params = _params(config)
+    res = run(params, temperature_K=temperature_K, speed_rpm=speed_rpm, initial_clearance_mm=initial_clearance_mm,
+              friction=friction, duration_s=duration_s, seed=seed)
+    if out is not None:
+        written = res.save(out)
+        typer.echo(f"wrote {len(written)} files to {out}", err=True)
+    if as_json:
+        _emit_json(res.metrics_dict())
+        return
+    d = res.metrics_dict()
+    for k, v in d.items():
+        if isinstance(v, list):  # harmonic amplitudes at k·f_r, k = 1…6
+            v = "  ".join(f"{i}×: {x:.3g}" for i, x in enumerate(v, start=1))
+        elif isinstance(v, dict):
+            v = "  ".join(f"{n.replace('_Hz', '')}: {x:.4g}" for n, x in v.items()) + "  (Hz)"
+        typer.echo(f"{k:>28}  {_fmt(v) if not isinstance(v, str) else v}")
+    typer.echo(f"{'(wall time)':>28}  {res.wall_s:.2f} s at dt = {res.dt_s * 1e6:g} µs", err=True)
+
+
+# ----------------------------------------------------------------------------- sweep
+@app.command()
+def sweep(
+    speed_rpm: str = typer.Option("10000:40000:5000", "--speed-rpm", help="START:STOP:STEP or a comma list (rpm)."),
+    temperature_K: List[float] = typer.Option([100.0, 300.0, 600.0], "--temperature-K", help="Temperatures (K)."),
+    friction: List[float] = typer.Option([], "--friction", help="Friction coefficients (default: the parameter set's)."),
+    initial_clearance_mm: Optional[float] = typer.Option(None, "--initial-clearance-mm", help="δ0 at T0 (mm)."),
+    direction: str = typer.Option("independent", "--direction",
+                                  help="independent (each run from rest) | up | down | both (run-up/run-down "
+                                       "continuation: the state carries from one speed to the next)."),
+    duration_s: float = typer.Option(0.1, "--duration-s", help="Analysis window per run (s)."),
+    seed: int = typer.Option(0, "--seed"),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Worker processes (default: all cores)."),
+    config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Directory for sweep.csv, sweep.png and waterfall.png."),
+    as_json: bool = typer.Option(False, "--json", help="Print the rows as a JSON array."),
+) -> None:
+    """Vibration vs speed at several temperatures (article Figs. 6, 13, 16), optionally as run-up/run-down.
+
+    With --direction up|down|both the state carries from one speed to the next, so jumps
+    and hysteresis show."""
+    from highfi.sweep import continuation_sweep, parse_range
+
+    params = _params(config)
+    speeds = parse_range(speed_rpm, 3 if direction in ("up", "down", "both") else 1, "--speed-rpm")
+    res = continuation_sweep(params, temperature_K, speeds, direction, initial_clearance_mm, friction or [None],
+                             duration_s, seed, workers)
+    if out is not None:
+        typer.echo(f"wrote {len(res.save(out))} files to {out}", err=True)
+    if as_json:
+        _emit_json(list(res.rows))
+        return
+    print_table(list(res.rows), ["temperature_K", "direction", "speed_rpm", "friction", "rms_velocity_mm_s",
+                                 "peak_velocity_mm_s", "contact_fraction", "track_coverage", "status"])
+    for j in res.jumps():
+        typer.echo(f"{j['kind']} at {j['temperature_K']:g} K ({j['direction']}): {j['from_rpm']:g} → {j['to_rpm']:g} rpm, "
+                   f"{j['from_mm_s']:.3g} → {j['to_mm_s']:.3g} mm/s")
+
+
+# ----------------------------------------------------------------------------- modes
+@app.command()
+def modes(
+    temperature_K: List[float] = typer.Option(..., "--temperature-K", help="Temperature(s) (K)."),
+    speed_rpm: str = typer.Option(..., "--speed-rpm", help="A:B:STEP or a comma list (rpm), at least 3 speeds."),
+    initial_clearance_mm: Optional[float] = typer.Option(None, "--initial-clearance-mm", help="δ0 at T0 (mm)."),
+    regime: str = typer.Option("auto", "--regime", help="auto | floating | resting | bonded (contact regime of the ring)."),
+    order: List[float] = typer.Option([1.0], "--order", help="Excitation orders whose crossings are critical speeds."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the ball-diameter scatter."),
+    config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Write the Campbell diagram to this PNG "
+                                                             "(and the critical-speed map beside it, *_map.png)."),
+    as_json: bool = typer.Option(False, "--json", help="Print critical_speeds_rpm, campbell and modes as one object."),
+) -> None:
+    """Campbell diagram and critical speeds of the linearised model at one or more temperatures."""
+    from highfi.modes import campbell
+    from highfi.sweep import parse_range
+
+    params = _params(config)
+    speeds = parse_range(speed_rpm, 3, "--speed-rpm")
+    if any(o <= 0 for o in order):
+        raise UserError("--order values must be > 0")
+    res = campbell(params, temperatures_K=temperature_K, speeds_rpm=speeds, initial_clearance_mm=initial_clearance_mm,
+                   regime=regime, orders=order, seed=seed)
+    if plot is not None:
+        from highfi.plots import save_figure
+
+        written = [save_figure(res.plot, plot, (7, 4.5)),
+                   save_figure(res.plot_map, plot.with_name(plot.stem + "_map" + plot.suffix))]
+        typer.echo("figures: " + ", ".join(map(str, written)), err=True)
+    if as_json:
+        _emit_json(res.to_dict())
+        return
+    for r in res.first_modes:
+        typer.echo(f"modes at {r.temperature_K:g} K, {r.speed_rpm:g} rpm ({r.regime} ring, δ = {r.clearance_mm:.4g} mm):")
+        print_table([{"mode": m.name, "frequency_Hz": m.frequency_Hz, "damping_ratio": m.damping_ratio} for m in r.modes])
+    typer.echo("critical speeds:")
+    print_table([{k: c.to_dict()[k] for k in ("temperature_K", "speed_rpm", "mode", "order", "damping_ratio",
+                                              "amplification_factor", "regime", "ring_orbit_um", "radial_play_um",
+                                              "bore_limited")} for c in res.critical_speeds])
+
+
+# ----------------------------------------------------------------------------- ROSS
+@app.command("export-ross")
+def export_ross(
+    temperature_K: float = typer.Option(..., "--temperature-K", help="Temperature (K)."),
+    speed_rpm: float = typer.Option(..., "--speed-rpm", help="Speed at which the bearing is linearised (rpm)."),
+    out: Path = typer.Option(..., "--out", help="TOML file for ross.BearingElement.load."),
+    initial_clearance_mm: Optional[float] = typer.Option(None, "--initial-clearance-mm", help="δ0 at T0 (mm)."),
+    regime: str = typer.Option("auto", "--regime", help="auto | floating | resting | bonded."),
+    n: int = typer.Option(0, "--node", help="ROSS shaft node of the bearing."),
+    config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the coefficients as JSON."),
+) -> None:
+    """Export the linearised bearing + fit as a ROSS bearing element (stiffness, damping vs speed)."""
+    from highfi.ross_export import bearing_coefficients, write_ross_bearing
+
+    params = _params(config)
+    coef = bearing_coefficients(params, temperature_K=temperature_K, speed_rpm=speed_rpm,
+                                initial_clearance_mm=initial_clearance_mm, regime=regime)
+    path = write_ross_bearing(coef, out, n)
+    if as_json:
+        _emit_json({**coef.to_dict(), "file": str(path)})
+        return
+    typer.echo(f"ROSS bearing element ({coef.regime} ring) written to {path}")
+
+
+# ----------------------------------------------------------------------------- replication
+@app.command()
+def replicate(
+    out: Path = typer.Option(Path("docs/replication"), "--out", help="Output directory (figures, numbers, report)."),
+    quick: bool = typer.Option(False, "--quick", help="Reduced set of runs (seconds; used by the tests)."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Worker processes (default: all cores)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the findings as JSON."),
+) -> None:
+    """Regenerate the article's studies (Figures 4, 6, 8–16) and check its findings."""
+    from highfi.replication import replicate as run_replication
+
+    res = run_replication(out, quick=quick, workers=workers)
+    if as_json:
+        _emit_json(res)
+        return
+    for f in res["findings"]:
+        typer.echo(f"{'PASS' if f['passed'] else 'FAIL'}  {f['id']:>7}  {f['article']}")
+    typer.echo(f"report: {Path(res['out']) / 'report.md'}")
+
+

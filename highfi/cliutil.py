@@ -1,0 +1,85 @@
+"""Command-line plumbing shared by the packages' commands (highfi, surrogate, advisor):
+one JSON value on stdout, readable tables, one-line user errors, multi-value options.
+
+Each package owns its commands (``highfi/cli.py``, ``surrogate/cli.py``,
+``advisor/cli.py``); :mod:`advisor.cli` assembles them into the one ``fitadvisor`` app.
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+#: Options that take several space-separated values (``--temperature-K 100 300 600``).
+MULTI_VALUE_OPTIONS = ("--temperature-K", "--friction", "--initial-clearance-mm", "--bounds", "--temperature-range-K",
+                       "--speed-range-rpm", "--required-speed-rpm", "--order")
+
+
+class UserError(Exception):
+    """A mistake of the user's (bad value, missing file): one line on stderr, exit 2."""
+
+
+def command_app() -> typer.Typer:
+    """A Typer app that only collects one package's commands (assembled by advisor.cli)."""
+    return typer.Typer(add_completion=False, pretty_exceptions_enable=False)
+
+
+def load_params_option(config: Optional[Path]):
+    """The model parameters of a ``--config`` option (defaults when None)."""
+    from highfi.params import ModelParams, load_params
+
+    return load_params(config) if config is not None else ModelParams()
+
+
+def emit_json(value) -> None:
+    """One JSON value on stdout (NaN and inf become null: JSON has neither)."""
+    from highfi.jsonsafe import clean
+
+    sys.stdout.write(json.dumps(clean(value), indent=2, allow_nan=False) + "\n")
+
+
+def fmt(x, digits=4) -> str:
+    """``digits`` significant figures; numbers from 1 to 1e6 in fixed notation (no exponent)."""
+    if not isinstance(x, float):
+        return str(x)
+    if 1.0 <= abs(x) < 1e6:
+        return f"{x:.{max(digits - int(math.log10(abs(x))) - 1, 0)}f}"
+    return f"{x:.{digits}g}"
+
+
+def print_table(rows: list[dict], columns: list[str] | None = None) -> None:
+    """Readable fixed-width table of ``rows`` on stdout."""
+    if not rows:
+        typer.echo("(no rows)")
+        return
+    cols = columns or list(rows[0])
+    cells = [[fmt(r.get(c, "")) for c in cols] for r in rows]
+    widths = [max(len(c), *(len(row[i]) for row in cells)) for i, c in enumerate(cols)]
+    typer.echo("  ".join(c.rjust(w) for c, w in zip(cols, widths)))
+    typer.echo("  ".join("-" * w for w in widths))
+    for row in cells:
+        typer.echo("  ".join(v.rjust(w) for v, w in zip(row, widths)))
+
+
+def expand_multi_value_options(argv: list[str], names=MULTI_VALUE_OPTIONS) -> list[str]:
+    """Turn ``--temperature-K 100 300 600`` into repeated options, which click understands:
+    values are the following tokens up to the next one that starts with ``--``."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        tok = argv[i]
+        out.append(tok)
+        i += 1
+        if tok in names:
+            first = True
+            while i < len(argv) and not argv[i].startswith("--"):
+                if not first:
+                    out.append(tok)
+                out.append(argv[i])
+                first = False
+                i += 1
+    return out

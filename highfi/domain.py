@@ -1,0 +1,83 @@
+"""The input domain, declared once (units in the names), and read everywhere: the model's
+checks, the design bounds of the campaigns, the surrogate's input checks, the service's
+schemas, the CLI and the advisor.
+
+Two layers:
+
+* :data:`MODEL_LIMITS` — what the high-fidelity model accepts at all (physically
+  meaningful inputs); outside them an input is a mistake (one clear line, exit 2 / 422).
+* :data:`DESIGN_BOUNDS` — the default design domain of the shipped dataset and surrogate:
+  the article's temperatures and speeds, and initial clearances covering every ISO 286 fit
+  the advisor offers for a Ø75 mm ring machined at 293 K (S7/h5 … C11/h5).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+
+@dataclass(frozen=True)
+class Range:
+    """A closed interval [low, high] of one input, with its unit and meaning."""
+
+    name: str
+    low: float
+    high: float
+    unit: str
+    description: str
+    low_inclusive: bool = True
+
+    def check(self, value: Any, name: str | None = None) -> float:
+        """``value`` as float if finite and inside the range, else :class:`ParameterError`."""
+        from .params import check_range
+
+        return check_range(name or self.name, value, self.low, self.high, unit=self.unit,
+                           low_inclusive=self.low_inclusive)
+
+    def contains(self, value: float) -> bool:
+        return math.isfinite(value) and (value >= self.low if self.low_inclusive else value > self.low) \
+            and value <= self.high
+
+    @property
+    def bounds(self) -> tuple[float, float]:
+        return (self.low, self.high)
+
+
+#: What the model accepts. Temperature: below 20 K or above 1000 K the linear expansion
+#: laws are meaningless (the article covers 100–600 K). Speed: above 100 000 rpm the
+#: kinematic cage and the neglect of gyroscopic moments are not defensible for a 7009C.
+#: Initial clearance: ±1 mm on a 75 mm bore is already far outside any fit (a user who
+#: types µm as mm is caught).
+MODEL_LIMITS: dict[str, Range] = {r.name: r for r in (
+    Range("temperature_K", 20.0, 1000.0, "K", "temperature of ring and pedestal (kelvin, not °C)"),
+    Range("speed_rpm", 0.0, 100_000.0, "rpm", "shaft speed", low_inclusive=False),
+    Range("initial_clearance_mm", -1.0, 1.0, "mm", "diametral fit clearance δ0 at T0; negative = interference"),
+    Range("friction", 0.0, 1.0, "", "ring–bore friction coefficient"),
+    Range("axial_load_N", 1.0, 1e5, "N", "axial preload on the inner ring"),
+    Range("radial_load_N", 0.0, 1e5, "N", "radial load on the inner ring"),
+)}
+
+#: The default design domain (shipped dataset and surrogate). Temperatures and speeds: the
+#: article's studies (100–600 K, 10000–40000 rpm, with margin down to 9000). δ0 at T0 =
+#: 100 K from −0.25 to +0.25 mm: a fit machined at 293 K opens by g(293 K) = 0.146 mm from
+#: 100 K, so the ISO classes from S7/h5 (−78…−35 µm at 293 K → δ0 ≈ −0.22…−0.18 mm) to
+#: C11/h5 (+150…+353 µm → δ0 ≈ +0.004…+0.207 mm) all lie inside.
+DESIGN_BOUNDS: dict[str, tuple[float, float]] = {
+    "temperature_K": (100.0, 600.0),
+    "speed_rpm": (9000.0, 40000.0),
+    "initial_clearance_mm": (-0.25, 0.25),
+}
+
+#: Defaults of the advice (what a designer asks when they say nothing).
+ADVICE_DEFAULTS: dict[str, Any] = {
+    "temperature_range_K": (100.0, 300.0),
+    "speed_range_rpm": (9000.0, 40000.0),
+    "assembly_temperature_K": 293.0,
+    "confidence": 0.95,
+}
+
+
+def limit(name: str) -> Range:
+    """The model limit of input ``name``."""
+    return MODEL_LIMITS[name]

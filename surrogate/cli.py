@@ -1,0 +1,214 @@
+"""Commands of the surrogate stage: dataset, inspect, train, query, pipeline
+(assembled into ``fitadvisor`` by :mod:`advisor.cli`)."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from highfi.cliutil import UserError, command_app, emit_json as _emit_json, load_params_option as _params, print_table
+
+app = command_app()
+
+
+# ----------------------------------------------------------------------------- dataset
+@app.command()
+def dataset(
+    out: Path = typer.Option(..., "--out", help="Dataset file (*.parquet) or directory (→ DIR/dataset.parquet)."),
+    design: str = typer.Option("lhs", "--design", help="lhs | sobol | grid."),
+    runs: int = typer.Option(200, "--runs", help="Number of design points (grid: levels^d, see --levels)."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the design and of the ball sets."),
+    bounds: List[str] = typer.Option([], "--bounds", help="NAME=LOW:HIGH, repeatable; names: temperature_K, speed_rpm, "
+                                                          "initial_clearance_mm, friction, axial_load_N, radial_load_N."),
+    levels: int = typer.Option(5, "--levels", help="Grid levels per variable (--design grid)."),
+    block_size: int = typer.Option(512, "--block-size", help="LHS block size (kept when a campaign is extended)."),
+    duration_s: float = typer.Option(0.1, "--duration-s", help="Analysis window of each run (s)."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes (default: all cores)."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, e.g. tcp://host:8786."),
+    dask_local: Optional[int] = typer.Option(None, "--dask-local", help="Start a Dask LocalCluster with N workers."),
+    timeout_s: float = typer.Option(120.0, "--timeout-s", help="Per-run timeout (s)."),
+    flush_every_s: float = typer.Option(5.0, "--flush-every-s", help="Write the file at least this often (s)."),
+    config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+) -> None:
+    """Run a design of experiments through the high-fidelity model into a resumable Parquet dataset."""
+    from surrogate.campaign.run import command_line, run_campaign
+    from surrogate.campaign.design import make_design, parse_bounds
+
+    if runs < 1:
+        raise UserError(f"--runs = {runs} must be ≥ 1")
+    b = parse_bounds(bounds)
+    kw = {"block_size": block_size} if design == "lhs" else ({"levels": levels} if design == "grid" else {})
+    d = make_design(design, b, seed, **kw)
+    summary = run_campaign(out, d, runs, _params(config), workers=workers, seed=seed, duration_s=duration_s,
+                           timeout_s=timeout_s, scheduler=scheduler, dask_local=dask_local, command=command_line(),
+                           flush_every_s=flush_every_s)
+    s = summary.to_dict()
+    if as_json:
+        _emit_json(s)
+        return
+    typer.echo(f"dataset {s['path']}: {s['done']} done, {s['failed']} failed, {s['skipped']} skipped (already there) "
+               f"of {s['total']}; {s['wall_s']} s wall, {s['runs_per_min']} runs/min")
+
+
+@app.command()
+def inspect(
+    path: Path = typer.Argument(..., help="A dataset (.parquet) or a model directory."),
+    as_json: bool = typer.Option(False, "--json", help="Print as JSON."),
+) -> None:
+    """Describe a dataset (rows, failures, coverage, metadata) or a model directory (model card)."""
+    if path.is_dir() and (path / "model_card.json").exists():
+        from surrogate.persist import read_model_card
+
+        card = read_model_card(path)
+        if as_json:
+            _emit_json(card)
+            return
+        _print_nested(card)
+        return
+    from surrogate.campaign.store import read_dataset, summarize
+
+    df, meta = read_dataset(path)
+    s = summarize(df, meta)
+    if as_json:
+        _emit_json(s)
+        return
+    typer.echo(f"dataset {path}: {s['rows']} rows, {s['ok']} ok, {s['failed']} failed")
+    for c, v in s["coverage"].items():
+        typer.echo(f"  {c:>22}: {v['min']:g} … {v['max']:g} ({v['unique']} distinct)")
+    if s["rms_velocity_mm_s"]:
+        r = s["rms_velocity_mm_s"]
+        typer.echo(f"  {'rms_velocity_mm_s':>22}: min {r['min']:.3g}, median {r['median']:.3g}, max {r['max']:.3g}")
+    for e, n in s["top_errors"].items():
+        typer.echo(f"  failed ×{n}: {e}")
+    m = s["metadata"]
+    typer.echo(f"  design {m.get('design')}, seed {m.get('seed')}, code {m.get('code_version')}, created {m.get('created')}")
+    typer.echo(f"  command: {m.get('command')}")
+
+
+def _print_nested(d: dict, indent: int = 0) -> None:
+    for k, v in d.items():
+        if isinstance(v, dict):
+            typer.echo(" " * indent + f"{k}:")
+            _print_nested(v, indent + 2)
+        else:
+            typer.echo(" " * indent + f"{k}: {v}")
+
+
+# ----------------------------------------------------------------------------- surrogate
+@app.command()
+def train(
+    dataset: Path = typer.Option(..., "--dataset", help="Training dataset (.parquet)."),
+    out: Path = typer.Option(..., "--out", help="Model directory to write."),
+    kind: str = typer.Option("gp", "--kind", help="gp | nn | auto (auto: 3-fold CV picks)."),
+    targets: str = typer.Option("main", "--targets", help="main (RMS velocity only), all, or a comma list."),
+    holdout: Optional[Path] = typer.Option(None, "--holdout", help="Held-out dataset (another design) to score on."),
+    seed: int = typer.Option(0, "--seed", help="Random state of the fit."),
+    as_json: bool = typer.Option(False, "--json", help="Print the metrics as JSON."),
+) -> None:
+    """Train a surrogate of vibration amplitude on a campaign dataset."""
+    from surrogate.campaign.run import command_line
+    from surrogate.model import ALL_TARGETS, MAIN_TARGET
+    from surrogate.train import train as run_train
+
+    tg = [MAIN_TARGET] if targets == "main" else ALL_TARGETS if targets == "all" else [t.strip() for t in targets.split(",")]
+    metrics = run_train(dataset, out, kind, tg, holdout, seed, command=command_line(),
+                        progress=lambda t: typer.echo(f"fitted {t}", err=True))
+    if as_json:
+        _emit_json(metrics)
+        return
+    typer.echo(f"model written to {out}")
+    h = metrics.get("held_out")
+    if h:
+        rows = [{"model": "surrogate", **{k: h[k] for k in ("n", "r2_log", "rmse_log", "mae_mm_s", "coverage_95")}}]
+        b = metrics.get("baseline_default_gp_raw_inputs")
+        if b:
+            rows.append({"model": "baseline GP (raw)", **{k: b[k] for k in ("n", "r2_log", "rmse_log", "mae_mm_s", "coverage_95")}})
+        print_table(rows)
+        g = metrics["reference_gates"]
+        typer.echo("reference gates: " + ("PASS" if g["pass"] else "FAIL: " + "; ".join(g["failures"])))
+
+
+def load_surrogate(model: Optional[Path]):
+    """The surrogate of a ``--model`` option (the shipped reference when None)."""
+    from surrogate.persist import load_model, load_reference
+
+    return load_reference() if model is None else load_model(model)
+
+
+@app.command()
+def query(
+    temperature_K: Optional[float] = typer.Option(None, "--temperature-K", help="Temperature (K)."),
+    speed_rpm: Optional[float] = typer.Option(None, "--speed-rpm", help="Speed (rpm)."),
+    initial_clearance_mm: Optional[float] = typer.Option(None, "--initial-clearance-mm", help="δ0 at T0 (mm)."),
+    input_file: Optional[Path] = typer.Option(None, "--input", help="Batch: CSV or Parquet with the three input columns."),
+    output_file: Optional[Path] = typer.Option(None, "--output", help="Batch: predictions file (.parquet or .csv)."),
+    model: Optional[Path] = typer.Option(None, "--model", help="Model directory (default: the shipped reference)."),
+    confidence: float = typer.Option(0.95, "--confidence", help="Interval confidence level."),
+    all_targets: bool = typer.Option(False, "--all-targets", help="Also peak velocity, harmonics, contact fraction."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object (or array for a batch)."),
+) -> None:
+    """What-if: predicted RMS vibration with its interval at one point or a batch."""
+    import warnings
+
+    import pandas as pd
+
+    sur = load_surrogate(model)
+    if input_file is not None:
+        if not input_file.is_file():
+            raise UserError(f"input file not found: {input_file}")
+        try:
+            pts = pd.read_parquet(input_file) if input_file.suffix == ".parquet" else pd.read_csv(input_file)
+        except Exception as exc:
+            raise UserError(f"cannot read {input_file}: {exc}") from None
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            pred = sur.predict_frame(pts, confidence, all_targets=all_targets)
+        if output_file is not None:
+            from highfi.io import atomic_write
+
+            if output_file.suffix == ".parquet":
+                atomic_write(output_file, lambda p: pred.to_parquet(p, index=False))
+            else:
+                atomic_write(output_file, lambda p: pred.to_csv(p, index=False))
+            typer.echo(f"{len(pred)} predictions written to {output_file} "
+                       f"({int((~pred.in_domain).sum())} outside the training domain)", err=True)
+        if as_json:
+            _emit_json(pred.to_dict("records"))
+        elif output_file is None:
+            print_table(pred.to_dict("records"), ["temperature_K", "speed_rpm", "initial_clearance_mm", "vibration_mm_s",
+                                                  "lower_mm_s", "upper_mm_s", "in_domain"])
+        return
+    if None in (temperature_K, speed_rpm, initial_clearance_mm):
+        raise UserError("give --temperature-K, --speed-rpm and --initial-clearance-mm (or --input FILE)")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        d = sur.predict(temperature_K, speed_rpm, initial_clearance_mm, confidence, all_targets=all_targets)
+    if as_json:
+        _emit_json(d)
+        return
+    flag = "" if d["in_domain"] else "   (outside the training domain: extrapolation)"
+    typer.echo(f"{d['vibration_mm_s']:.3g} mm/s RMS outer-ring velocity "
+               f"({confidence:.0%} interval {d['lower_mm_s']:.3g}–{d['upper_mm_s']:.3g} mm/s){flag}")
+
+
+# ----------------------------------------------------------------------------- pipeline
+@app.command()
+def pipeline(
+    budget: str = typer.Option("ci", "--budget", help="ci (main target, minutes) | full (all targets, auto kind)."),
+    dataset: Optional[Path] = typer.Option(None, "--dataset", help="Dataset to resume/extend (default: the reference)."),
+    model_out: Optional[Path] = typer.Option(None, "--model-out", help="Where a passing model is promoted "
+                                                                       "(default: WORK_DIR/model)."),
+    holdout: Optional[Path] = typer.Option(None, "--holdout", help="Hold-out dataset (default: the shipped one)."),
+    work_dir: Path = typer.Option(Path("pipeline-work"), "--work-dir", help="Working copies, metrics.json, summary.md."),
+) -> None:
+    """Regenerate/extend data, retrain, evaluate on the fixed hold-out set, promote only if the gates pass."""
+    from surrogate.pipeline import run_pipeline
+
+    m = run_pipeline(budget, dataset, model_out, holdout, work_dir, log=lambda s: typer.echo(s, err=True))
+    if not m["gates_passed"]:
+        typer.echo("pipeline: quality gates failed; the current model was left in place", err=True)
+        raise typer.Exit(1)
+
+
