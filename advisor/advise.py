@@ -348,7 +348,7 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
     use = [c for c, ok in zip(candidates, admissible) if ok] or candidates
     samples = np.unique(np.round(np.concatenate([c.samples_mm for c in use]), 6))
     vmap = vibration_map(model, samples, fine, temps_all, req.confidence)
-    crossings = regime_crossings(params, (n_lo, n_hi))
+    crossings = regime_crossings(params, (n_lo, n_hi), getattr(model, "critical_speeds_", None))
     crit = [[critical_speeds_at(params, crossings, float(clearance_at_mm(params, c0, T)), fine,
                                 vmap.median_mm_s[i, :, k]) for k, T in enumerate(temps_all)]
             for i, c0 in enumerate(samples)]

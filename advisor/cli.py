@@ -57,20 +57,30 @@ def advise(
                                                           help="Speeds the window may use (rpm); default 9000 40000."),
     required_speed_rpm: Optional[List[float]] = typer.Option(None, "--required-speed-rpm",
                                                              help="A B: the window must cover this range; maximise the margin."),
+    vibration_ratio: Optional[float] = typer.Option(None, "--vibration-ratio",
+                                                    help="Criterion: ring vibration ≤ this × a tight ring's at the same "
+                                                         "speed (default 10, +20 dB)."),
     vibration_limit_mm_s: Optional[float] = typer.Option(None, "--vibration-limit-mm-s",
-                                                         help="RMS velocity limit (mm/s); default from ISO 10816-3."),
-    machine_class: str = typer.Option("group1-flexible", "--machine-class",
-                                      help="ISO 10816-3 class for the default limit: group1/2-rigid/flexible."),
+                                                         help="Criterion: absolute limit on the ring's RMS velocity (mm/s)."),
+    machine_class: Optional[str] = typer.Option(None, "--machine-class",
+                                                help="Criterion: ISO 10816-3 class (group1/2-rigid/flexible), a casing limit."),
+    zone_boundary: str = typer.Option("B/C", "--zone-boundary", help="ISO zone boundary with --machine-class."),
+    assembly_temperature_K: float = typer.Option(293.0, "--assembly-temperature-K",
+                                                 help="Temperature at which the fit is machined and assembled (K)."),
     confidence: float = typer.Option(0.95, "--confidence", help="Confidence of the vibration upper bound."),
     margin_pct: Optional[float] = typer.Option(None, "--margin-pct", help="Fixed separation margin (%) instead of API 684."),
     model: Optional[Path] = typer.Option(None, "--model", help="Model directory (default: the shipped reference)."),
+    config: Optional[Path] = typer.Option(None, "--config", help="Parameter file of the bearing/pedestal; must match "
+                                                                 "the surrogate's (train one for another bearing)."),
+    allow_failed_model: bool = typer.Option(False, "--allow-failed-model",
+                                            help="Advise even from a surrogate that failed its quality gates."),
     report: Optional[Path] = typer.Option(None, "--report", help="HTML report path (default: fitadvisor-report.html)."),
     as_json: bool = typer.Option(False, "--json", help="Print the advice as one JSON object."),
-    verify: bool = typer.Option(False, "--verify", help="Rerun the high-fidelity model at the window edges."),
+    verify: bool = typer.Option(False, "--verify", help="Rerun the high-fidelity model at the window's corners."),
 ) -> None:
-    """Recommend the initial fit clearance and the operating speed window (writes an HTML report)."""
-    from advisor.advise import AdviceRequest, advise as run_advise, public
-    from advisor.report import write_report
+    """Recommend the ISO fit and the speed window(s) (writes an HTML report)."""
+    from advisor.advise import AdviceRequest, advise as run_advise
+    from highfi.cliutil import check_output_path, load_params_option
 
     def pair(name, v, default):
         if v is None or len(v) == 0:
@@ -79,21 +89,31 @@ def advise(
             raise UserError(f"{name} takes two values (low high), got {len(v)}")
         return (float(v[0]), float(v[1]))
 
+    path = check_output_path(report or Path("fitadvisor-report.html"), "--report", (".html", ".htm"))
     req = AdviceRequest(temperature_range_K=pair("--temperature-range-K", temperature_range_K, (100.0, 300.0)),
                         speed_range_rpm=pair("--speed-range-rpm", speed_range_rpm, (9000.0, 40000.0)),
                         required_speed_rpm=pair("--required-speed-rpm", required_speed_rpm, None),
-                        vibration_limit_mm_s=vibration_limit_mm_s, machine_class=machine_class, confidence=confidence,
-                        margin_pct=margin_pct)
+                        vibration_limit_mm_s=vibration_limit_mm_s, vibration_ratio=vibration_ratio,
+                        machine_class=machine_class, zone_boundary=zone_boundary,
+                        assembly_temperature_K=assembly_temperature_K, confidence=confidence, margin_pct=margin_pct,
+                        allow_failed_model=allow_failed_model)
+    params = load_params_option(config) if config is not None else None
     sur = _load_surrogate(model)
-    out = run_advise(req, sur, verify=verify)
-    path = report or Path("fitadvisor-report.html")
-    write_report(out, sur, path)
-    res = public(out)
+    advice = run_advise(req, sur, verify=verify, params=params)
+    advice.write_report(path)
+    res = advice.to_dict()
     res["report"] = str(path)
     if as_json:
         _emit_json(res)
         return
     typer.echo(res["recommendation"])
+    if res.get("binding_constraints"):
+        typer.echo("binding: " + "; ".join(res["binding_constraints"]))
+    ver = res.get("verification")
+    if ver:
+        s = ver["summary"]
+        typer.echo(f"high-fidelity check: {s['inside_interval']}/{s['points']} reruns inside the surrogate's interval, "
+                   f"{s['within_limit']}/{s['points']} within the criterion")
     typer.echo(f"report: {path}")
 
 

@@ -36,12 +36,6 @@ from highfi.peaks import find_critical_speeds
 
 #: A surrogate response peak within this fraction of a modal crossing gives its AF.
 RESPONSE_PEAK_MATCH = 0.10
-#: Speed step of the Campbell diagrams the map is built from (rpm).
-CAMPBELL_STEP_RPM = 1000.0
-#: Representative states of the δ-dependent regimes: a light interference (bonded) and a
-#: play below the floating threshold (resting), diametral, mm.
-BONDED_REFERENCE_CLEARANCE_MM = -0.005
-RESTING_REFERENCE_CLEARANCE_MM = 0.010
 
 
 def api684_margin_pct(af: float, below_window: bool) -> float:
@@ -94,32 +88,36 @@ class RegimeCrossings:
         return {k: [c.to_dict() for c in getattr(self, k)] for k in ("floating", "resting", "bonded")}
 
 
+def crossings_from_dict(d: dict) -> RegimeCrossings:
+    """:class:`RegimeCrossings` from :func:`highfi.modes.regime_crossings` output."""
+    return RegimeCrossings(**{regime: tuple(CriticalSpeed(r["speed_rpm"], r["amplification_factor"], r["mode"], regime,
+                                                          "linear", bool(r["bore_limited"])) for r in d[regime])
+                              for regime in ("floating", "resting", "bonded")})
+
+
 @lru_cache(maxsize=8)
 def _crossings_cached(params_json: str, lo: float, hi: float) -> RegimeCrossings:
-    from highfi.modes import campbell
+    from highfi.modes import campbell_speeds_rpm, regime_crossings_cached
     from highfi.params import ModelParams
 
     params = ModelParams.from_dict(json.loads(params_json))
-    speeds = np.arange(lo, hi + 1e-9, CAMPBELL_STEP_RPM)
-    if speeds.size < 3:
-        speeds = np.linspace(lo, hi, 3)
-    T0 = params.thermal.initial_temperature_K
-    out = {}
-    for regime, d0 in (("floating", 1.0), ("resting", RESTING_REFERENCE_CLEARANCE_MM),
-                       ("bonded", BONDED_REFERENCE_CLEARANCE_MM)):
-        cb = campbell(params, temperatures_K=[T0], speeds_rpm=speeds, initial_clearance_mm=d0, regime=regime)
-        out[regime] = tuple(CriticalSpeed(c.speed_rpm, c.amplification_factor, c.mode, regime, "linear", c.bore_limited)
-                            for c in cb.critical_speeds)
-    return RegimeCrossings(**out)
+    return crossings_from_dict(regime_crossings_cached(params, campbell_speeds_rpm((lo, hi))))
 
 
-def regime_crossings(params, speed_range_rpm: tuple[float, float]) -> RegimeCrossings:
-    """The crossings of every regime over ``speed_range_rpm`` (±10 %, so a critical speed
-    just outside the range still keeps its margin), cached per parameter set."""
-    lo, hi = speed_range_rpm
-    lo = max(CAMPBELL_STEP_RPM, np.floor(lo * 0.9 / CAMPBELL_STEP_RPM) * CAMPBELL_STEP_RPM)
-    hi = np.ceil(hi * 1.1 / CAMPBELL_STEP_RPM) * CAMPBELL_STEP_RPM
-    return _crossings_cached(json.dumps(params.to_dict(), sort_keys=True), float(lo), float(hi))
+def regime_crossings(params, speed_range_rpm: tuple[float, float], stored: dict | None = None) -> RegimeCrossings:
+    """The crossings of every regime over ``speed_range_rpm`` (±10 %): from ``stored`` (a
+    surrogate's ``critical_speeds_``, made at training for its own parameters) when it
+    covers the range, else computed and cached per parameter set."""
+    from highfi.modes import campbell_speeds_rpm
+
+    grid = campbell_speeds_rpm(speed_range_rpm)
+    lo, hi = float(grid[0]), float(grid[-1])
+    if stored and stored.get("speeds_rpm") and min(stored["speeds_rpm"]) <= lo + 1e-6 \
+            and max(stored["speeds_rpm"]) >= hi - 1e-6:
+        c = crossings_from_dict(stored)
+        keep = lambda cs: tuple(x for x in cs if lo <= x.speed_rpm <= hi)  # noqa: E731
+        return RegimeCrossings(keep(c.floating), keep(c.resting), keep(c.bonded))
+    return _crossings_cached(json.dumps(params.to_dict(), sort_keys=True), *map(float, speed_range_rpm))
 
 
 def regime_of(params, clearance_mm: float, speed_rpm: float) -> str:

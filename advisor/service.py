@@ -2,33 +2,63 @@
 
 Endpoints: ``GET /health``, ``GET /model`` (model card), ``POST /predict`` (one point or
 ``{"points": [...]}`` up to MAX_BATCH), ``POST /clearance`` (δ(T) and stresses),
-``POST /advise`` (the same inputs and JSON as ``fitadvisor advise --json``). Bad input is a
-422 naming the field and the allowed range; bodies over MAX_BODY_BYTES and batches over
-MAX_BATCH are refused with 413. No endpoint touches a path the client chooses. The model
-is loaded once, when the app is created.
+``POST /advise`` (the same inputs and JSON as ``fitadvisor advise --json``).
+
+Behaviour a client can rely on:
+
+* Every error has the body :class:`ErrorBody` (``{"detail": [{"field", "message",
+  "allowed"?}]}``), published in the OpenAPI schema for every status the endpoint can
+  return: 422 bad input (the field and the allowed range), 413 too large, 429 ``/advise``
+  queue full (with ``Retry-After``), 400 malformed headers. Never a 5xx for client input.
+* Numbers are strict: ``true`` or ``"27_000"`` is not a number.
+* Computation runs off the event loop (a thread pool per kind of work), so ``/health``
+  answers while a 10k-point batch or an advice is being computed; ``/advise`` admits
+  ADVISE_CONCURRENCY at a time plus ADVISE_QUEUE waiting, and refuses more with 429.
+* The docs at ``/docs`` are served from the installed package (fastapi-offline), with no
+  external host. No endpoint touches a path the client chooses.
 """
 from __future__ import annotations
 
+import json
+import threading
 import time
 from pathlib import Path
 from typing import Annotated, Optional, Union
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from highfi.domain import ADVICE_DEFAULTS, MODEL_LIMITS
 from highfi.jsonsafe import clean
 
 #: Largest batch accepted by /predict.
 MAX_BATCH = 10_000
 #: Largest request body (bytes).
 MAX_BODY_BYTES = 2_000_000
+#: Advice computations at once, and how many more may wait before 429.
+ADVISE_CONCURRENCY = 1
+ADVISE_QUEUE = 2
+#: Retry-After (s) of a 429 from /advise (an advice takes 1–4 s).
+ADVISE_RETRY_AFTER_S = 5
+#: Threads for /predict and /clearance work.
+PREDICT_THREADS = 2
 
-Temperature = Annotated[float, Field(ge=20.0, le=1000.0, allow_inf_nan=False, description="K")]
-Speed = Annotated[float, Field(gt=0.0, le=100_000.0, allow_inf_nan=False, description="rpm")]
-Clearance = Annotated[float, Field(ge=-1.0, le=1.0, allow_inf_nan=False, description="mm")]
+
+def _num(name: str, **kw):
+    r = MODEL_LIMITS[name]
+    bounds = {"ge" if r.low_inclusive else "gt": r.low, "le": r.high}
+    bounds.update(kw)
+    return Annotated[float, Field(strict=True, allow_inf_nan=False, description=f"{r.description} ({r.unit})",
+                                  **bounds)]
+
+
+Temperature = _num("temperature_K")
+Speed = _num("speed_rpm")
+Clearance = _num("initial_clearance_mm")
+Confidence = Annotated[float, Field(strict=True, gt=0.5, lt=1.0, allow_inf_nan=False)]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", strict=True)
 
 
 class Point(_Strict):
@@ -39,11 +69,11 @@ class Point(_Strict):
 
 class Batch(_Strict):
     points: list[Point]
-    confidence: Annotated[float, Field(gt=0.5, lt=1.0, allow_inf_nan=False)] = 0.95
+    confidence: Confidence = 0.95
 
 
 class PointRequest(Point):
-    confidence: Annotated[float, Field(gt=0.5, lt=1.0, allow_inf_nan=False)] = 0.95
+    confidence: Confidence = 0.95
 
 
 class ClearanceRequest(_Strict):
@@ -53,13 +83,16 @@ class ClearanceRequest(_Strict):
 
 
 class AdviseRequest(_Strict):
-    temperature_range_K: tuple[Temperature, Temperature] = (100.0, 300.0)
-    speed_range_rpm: tuple[Speed, Speed] = (9000.0, 40000.0)
+    temperature_range_K: tuple[Temperature, Temperature] = ADVICE_DEFAULTS["temperature_range_K"]
+    speed_range_rpm: tuple[Speed, Speed] = ADVICE_DEFAULTS["speed_range_rpm"]
     required_speed_rpm: Optional[tuple[Speed, Speed]] = None
-    vibration_limit_mm_s: Optional[Annotated[float, Field(gt=0.0, le=1e4, allow_inf_nan=False)]] = None
-    machine_class: str = "group1-flexible"
-    confidence: Annotated[float, Field(ge=0.5, le=0.999, allow_inf_nan=False)] = 0.95
-    margin_pct: Optional[Annotated[float, Field(ge=0.0, le=50.0, allow_inf_nan=False)]] = None
+    vibration_ratio: Optional[Annotated[float, Field(strict=True, ge=1.0, le=1000.0, allow_inf_nan=False)]] = None
+    vibration_limit_mm_s: Optional[Annotated[float, Field(strict=True, gt=0.0, le=1e4, allow_inf_nan=False)]] = None
+    machine_class: Optional[str] = None
+    assembly_temperature_K: Annotated[float, Field(strict=True, ge=200.0, le=400.0, allow_inf_nan=False)] = \
+        ADVICE_DEFAULTS["assembly_temperature_K"]
+    confidence: Annotated[float, Field(strict=True, ge=0.5, le=0.999, allow_inf_nan=False)] = 0.95
+    margin_pct: Optional[Annotated[float, Field(strict=True, ge=0.0, le=50.0, allow_inf_nan=False)]] = None
 
     @model_validator(mode="after")
     def _ordered(self):
@@ -70,12 +103,37 @@ class AdviseRequest(_Strict):
         return self
 
 
+class ErrorItem(BaseModel):
+    field: str
+    message: str
+    allowed: Optional[str] = None
+
+
+class ErrorBody(BaseModel):
+    """The body of every error response."""
+
+    detail: list[ErrorItem]
+
+
+def _error(status: int, message: str, field: str = "body", headers: dict | None = None):
+    from fastapi.responses import JSONResponse
+
+    return JSONResponse({"detail": [{"field": field, "message": message}]}, status_code=status, headers=headers)
+
+
+def _responses(*codes: int) -> dict:
+    text = {400: "malformed request", 413: "request too large", 422: "invalid input (field and allowed range)",
+            429: "advice queue full: retry after Retry-After seconds"}
+    return {c: {"model": ErrorBody, "description": text[c]} for c in codes}
+
+
 def create_app(model_dir: str | Path | None = None):
     """The FastAPI app with the surrogate (``model_dir`` or the shipped reference) loaded."""
+    import anyio
     import numpy as np
-    from fastapi import FastAPI, Request
+    from fastapi import Request
     from fastapi.exceptions import RequestValidationError
-    from fastapi.responses import JSONResponse
+    from fastapi_offline import FastAPIOffline
 
     from highfi.params import ParameterError
     from surrogate.persist import load_model, load_reference
@@ -83,9 +141,14 @@ def create_app(model_dir: str | Path | None = None):
     model = load_reference() if model_dir is None else load_model(model_dir)
     model.predict(450.0, 27000.0, 0.005)  # condition the GP now, not on the first request
     started = time.time()
-    app = FastAPI(title="fitadvisor what-if service", version=getattr(model, "card_", {}).get("code_version", ""),
-                  description="Predicted outer-ring vibration of a full-ceramic bearing in a steel pedestal, "
-                              "fit clearance δ(T), and design advice. Units are in the field names.")
+    predict_limiter = anyio.CapacityLimiter(PREDICT_THREADS)
+    advise_limiter = anyio.CapacityLimiter(ADVISE_CONCURRENCY)
+    advise_lock = threading.Lock()
+    advise_state = {"admitted": 0}
+    app = FastAPIOffline(title="fitadvisor what-if service", version=getattr(model, "card_", {}).get("code_version", ""),
+                         description="Predicted outer-ring vibration of a full-ceramic bearing in a steel pedestal, "
+                                     "fit clearance δ(T), and design advice. Units are in the field names. Every "
+                                     "error body is an ErrorBody.")
 
     @app.middleware("http")
     async def limit_body(request: Request, call_next):
@@ -94,84 +157,118 @@ def create_app(model_dir: str | Path | None = None):
             try:
                 too_big = int(length) > MAX_BODY_BYTES
             except ValueError:
-                return JSONResponse({"detail": "invalid Content-Length header"}, status_code=400)
+                return _error(400, "invalid Content-Length header", "content-length")
             if too_big:
-                return JSONResponse({"detail": f"request body exceeds {MAX_BODY_BYTES} bytes"}, status_code=413)
+                return _error(413, f"request body exceeds {MAX_BODY_BYTES} bytes")
         elif request.method in ("POST", "PUT", "PATCH"):
             body = b""
             async for chunk in request.stream():
                 body += chunk
                 if len(body) > MAX_BODY_BYTES:
-                    return JSONResponse({"detail": f"request body exceeds {MAX_BODY_BYTES} bytes"}, status_code=413)
+                    return _error(413, f"request body exceeds {MAX_BODY_BYTES} bytes")
             request._body = body  # starlette re-reads the cached body
         return await call_next(request)
 
     @app.exception_handler(RequestValidationError)
     async def validation(request: Request, exc: RequestValidationError):
-        errors = []
-        for e in exc.errors():
-            loc = [str(x) for x in e.get("loc", ()) if x not in ("body",)]
+        errors = list(exc.errors())
+        if request.url.path == "/predict":  # a union body: report the errors of the shape the client sent
+            try:
+                sent = json.loads((await request.body()) or b"null")
+            except ValueError:
+                sent = None
+            member = "Batch" if isinstance(sent, dict) and "points" in sent else "PointRequest"
+            mine = [e for e in errors if member in [str(x) for x in e.get("loc", ())]]
+            errors = mine or errors
+        out = []
+        for e in errors:
+            loc = [str(x) for x in e.get("loc", ()) if x not in ("body", "Batch", "PointRequest")
+                   and not str(x).startswith(("function-", "union["))]
             ctx = e.get("ctx") or {}
             allowed = ", ".join(f"{k} {v}" for k, v in ctx.items() if k in ("gt", "ge", "lt", "le"))
-            errors.append({"field": ".".join(loc) or "body", "message": e.get("msg", "invalid"),
-                           **({"allowed": allowed} if allowed else {})})
-        return JSONResponse({"detail": errors}, status_code=422)
+            out.append({"field": ".".join(loc) or "body", "message": str(e.get("msg", "invalid")),
+                        **({"allowed": allowed} if allowed else {})})
+        from fastapi.responses import JSONResponse
+
+        return JSONResponse(clean({"detail": out}), status_code=422)
 
     @app.exception_handler(ParameterError)
     async def parameter_error(request: Request, exc: ParameterError):
-        return JSONResponse({"detail": [{"field": "body", "message": str(exc)}]}, status_code=422)
+        return _error(422, str(exc))
 
     @app.get("/health")
-    def health():
+    async def health():
         return {"status": "ok", "model_kind": model.kind, "training_rows": int(model.n_train_),
-                "uptime_s": round(time.time() - started, 1)}
+                "uptime_s": round(time.time() - started, 1),
+                "advise_in_flight": advise_state["admitted"]}
 
     @app.get("/model")
-    def card():
+    async def card():
         c = dict(getattr(model, "card_", {}))
         c.pop("estimators", None)  # internal state, large
         return clean(c)
 
-    @app.post("/predict")
-    async def predict(body: Union[Batch, PointRequest]):  # short CPU work: no thread-pool hop
-        if isinstance(body, Batch):
-            if len(body.points) > MAX_BATCH:
-                return JSONResponse({"detail": f"batch of {len(body.points)} points exceeds the limit of {MAX_BATCH}"},
-                                    status_code=413)
-            if not body.points:
-                return {"predictions": []}
-            q = {k: np.array([getattr(p, k) for p in body.points]) for k in ("temperature_K", "speed_rpm",
-                                                                            "initial_clearance_mm")}
-            res = model._predict_arrays(q, body.confidence)
-            preds = [{**{k: float(q[k][i]) for k in q}, **{k: (bool(v[i]) if k == "in_domain" else float(v[i]))
-                                                          for k, v in res.items()}} for i in range(len(body.points))]
-            return {"predictions": preds, "confidence": body.confidence}
+    def _predict_batch(body: Batch) -> dict:
+        q = {k: np.array([getattr(p, k) for p in body.points]) for k in ("temperature_K", "speed_rpm",
+                                                                        "initial_clearance_mm")}
+        res = model._predict_arrays(q, body.confidence)
+        preds = [{**{k: float(q[k][i]) for k in q}, **{k: (bool(v[i]) if k == "in_domain" else float(v[i]))
+                                                      for k, v in res.items()}} for i in range(len(body.points))]
+        return {"predictions": preds, "confidence": body.confidence}
+
+    def _predict_point(body: PointRequest) -> dict:
         import warnings
 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             return model.predict(body.temperature_K, body.speed_rpm, body.initial_clearance_mm, body.confidence)
 
-    @app.post("/clearance")
-    def clearance(body: ClearanceRequest):
+    @app.post("/predict", responses=_responses(400, 413, 422))
+    async def predict(body: Union[Batch, PointRequest]):
+        if isinstance(body, Batch):
+            if len(body.points) > MAX_BATCH:
+                return _error(413, f"batch of {len(body.points)} points exceeds the limit of {MAX_BATCH}", "points")
+            if not body.points:
+                return {"predictions": [], "confidence": body.confidence}
+            return await anyio.to_thread.run_sync(_predict_batch, body, limiter=predict_limiter)
+        return await anyio.to_thread.run_sync(_predict_point, body, limiter=predict_limiter)
+
+    @app.post("/clearance", responses=_responses(400, 413, 422))
+    async def clearance(body: ClearanceRequest):
         from highfi.thermal import clearance_table
 
         temps = body.temperature_K if isinstance(body.temperature_K, list) else [body.temperature_K]
         if len(temps) > MAX_BATCH:
-            return JSONResponse({"detail": f"{len(temps)} temperatures exceed the limit of {MAX_BATCH}"}, status_code=413)
+            return _error(413, f"{len(temps)} temperatures exceed the limit of {MAX_BATCH}", "temperature_K")
         if not temps:
             return []
         ring = None if body.ring_temperature_K is None else [body.ring_temperature_K] * len(temps)
-        return clearance_table(temps, model.params, body.initial_clearance_mm, ring).to_records()
+        return await anyio.to_thread.run_sync(
+            lambda: clearance_table(temps, model.params, body.initial_clearance_mm, ring).to_records(),
+            limiter=predict_limiter)
 
-    @app.post("/advise")
-    def advise(body: AdviseRequest):
-        from advisor.advise import AdviceRequest, advise as run_advise, public
+    def _advise(body: AdviseRequest) -> dict:
+        from advisor.advise import AdviceRequest, advise as run_advise
 
         req = AdviceRequest(temperature_range_K=body.temperature_range_K, speed_range_rpm=body.speed_range_rpm,
-                            required_speed_rpm=body.required_speed_rpm, vibration_limit_mm_s=body.vibration_limit_mm_s,
-                            machine_class=body.machine_class, confidence=body.confidence, margin_pct=body.margin_pct)
-        return clean(public(run_advise(req, model)))
+                            required_speed_rpm=body.required_speed_rpm, vibration_ratio=body.vibration_ratio,
+                            vibration_limit_mm_s=body.vibration_limit_mm_s, machine_class=body.machine_class,
+                            assembly_temperature_K=body.assembly_temperature_K, confidence=body.confidence,
+                            margin_pct=body.margin_pct)
+        return clean(run_advise(req, model).to_dict())
+
+    @app.post("/advise", responses=_responses(400, 413, 422, 429))
+    async def advise(body: AdviseRequest):
+        with advise_lock:
+            if advise_state["admitted"] >= ADVISE_CONCURRENCY + ADVISE_QUEUE:
+                return _error(429, f"{advise_state['admitted']} advice requests in progress or queued; retry later",
+                              headers={"Retry-After": str(ADVISE_RETRY_AFTER_S)})
+            advise_state["admitted"] += 1
+        try:
+            return await anyio.to_thread.run_sync(_advise, body, limiter=advise_limiter)
+        finally:
+            with advise_lock:
+                advise_state["admitted"] -= 1
 
     return app
 

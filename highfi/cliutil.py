@@ -83,3 +83,23 @@ def expand_multi_value_options(argv: list[str], names=MULTI_VALUE_OPTIONS) -> li
                 first = False
                 i += 1
     return out
+
+
+def check_output_path(path: Path, option: str, suffixes: tuple[str, ...] | None = None,
+                      not_same_as: Path | None = None) -> Path:
+    """The output-path policy of every command: the suffix must be one the command writes,
+    the folder must exist or be creatable (no existing file in the way), and the output
+    must not be the command's own input. Files are written atomically (temp + rename)."""
+    p = Path(path)
+    if suffixes and p.suffix.lower() not in suffixes:
+        raise UserError(f"{option} {p}: the file name must end in {' or '.join(suffixes)}")
+    for parent in [p.parent, *p.parent.parents]:
+        if parent.exists():
+            if not parent.is_dir():
+                raise UserError(f"{option} {p}: {parent} is a file, not a folder")
+            break
+    if p.is_dir():
+        raise UserError(f"{option} {p} is a folder; give a file name")
+    if not_same_as is not None and p.exists() and Path(not_same_as).exists() and p.resolve() == Path(not_same_as).resolve():
+        raise UserError(f"{option} {p} is the input file: refusing to overwrite it")
+    return p

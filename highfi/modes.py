@@ -44,8 +44,10 @@ References
 """
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -461,3 +463,53 @@ def campbell(params: ModelParams | None = None, *, temperatures_K, speeds_rpm, i
                                                  play_um, bool(play_um > 0 and at.ring_orbit_um > play_um)))
     return CampbellResult(tuple(temps), tuple(float(s) for s in speeds), tuple(float(o) for o in orders), tuple(rows),
                           tuple(sorted(crit, key=lambda c: (c.temperature_K, c.speed_rpm))), tuple(first))
+
+
+#: Representative states of the δ-dependent regimes for :func:`regime_crossings`: a light
+#: interference (bonded) and a play below the floating threshold (resting), diametral, mm.
+BONDED_REFERENCE_CLEARANCE_MM = -0.005
+RESTING_REFERENCE_CLEARANCE_MM = 0.010
+
+
+#: Speed step of the Campbell diagrams of :func:`regime_crossings` (rpm).
+CAMPBELL_STEP_RPM = 1000.0
+
+
+def campbell_speeds_rpm(speed_range_rpm: tuple[float, float]) -> np.ndarray:
+    """The speeds a critical-speed map must cover for ``speed_range_rpm``: ±10 % (so a
+    critical speed just outside the range keeps its margin), on a CAMPBELL_STEP_RPM grid."""
+    lo, hi = speed_range_rpm
+    lo = max(CAMPBELL_STEP_RPM, math.floor(lo * 0.9 / CAMPBELL_STEP_RPM) * CAMPBELL_STEP_RPM)
+    hi = math.ceil(hi * 1.1 / CAMPBELL_STEP_RPM) * CAMPBELL_STEP_RPM
+    return np.arange(lo, hi + 1e-9, CAMPBELL_STEP_RPM)
+
+
+def regime_crossings(params: ModelParams | None = None, speeds_rpm=None, seed: int | None = 0) -> dict:
+    """The 1× critical speeds of each contact regime over ``speeds_rpm``, as plain dicts
+    (JSON-ready, stored with a surrogate so the advisor need not recompute them).
+
+    The floating modes do not depend on δ; the resting and bonded ones barely (Lamé shrink,
+    rest penetration), so one Campbell diagram per regime at a representative clearance
+    serves every clearance and temperature: {"floating": [...], "resting": [...],
+    "bonded": [...], "speeds_rpm": [...]}; rows are :class:`CriticalSpeedRow` dicts.
+    """
+    params = params or ModelParams()
+    speeds = np.asarray(speeds_rpm, float)
+    T0 = params.thermal.initial_temperature_K
+    out: dict = {"speeds_rpm": [float(s) for s in speeds]}
+    for regime, d0 in (("floating", 1.0), ("resting", RESTING_REFERENCE_CLEARANCE_MM),
+                       ("bonded", BONDED_REFERENCE_CLEARANCE_MM)):
+        cb = campbell(params, temperatures_K=[T0], speeds_rpm=speeds, initial_clearance_mm=d0, regime=regime, seed=seed)
+        out[regime] = [c.to_dict() for c in cb.critical_speeds]
+    return out
+
+
+@lru_cache(maxsize=16)
+def _regime_crossings_json(params_json: str, speeds: tuple[float, ...]) -> str:
+    return json.dumps(regime_crossings(ModelParams.from_dict(json.loads(params_json)), speeds))
+
+
+def regime_crossings_cached(params: ModelParams, speeds_rpm) -> dict:
+    """:func:`regime_crossings` memoised per (parameters, speeds) in this process."""
+    return json.loads(_regime_crossings_json(json.dumps(params.to_dict(), sort_keys=True),
+                                             tuple(float(x) for x in speeds_rpm)))

@@ -154,21 +154,34 @@ def query(
 
     import pandas as pd
 
+    from highfi.cliutil import check_output_path
+
+    if output_file is not None:
+        if input_file is None:
+            raise UserError("--output writes batch predictions: give --input FILE too")
+        check_output_path(output_file, "--output", (".parquet", ".csv"), not_same_as=input_file)
     sur = load_surrogate(model)
     if input_file is not None:
         if not input_file.is_file():
             raise UserError(f"input file not found: {input_file}")
         try:
-            pts = pd.read_parquet(input_file) if input_file.suffix == ".parquet" else pd.read_csv(input_file)
+            pts = pd.read_parquet(input_file) if input_file.suffix.lower() == ".parquet" else pd.read_csv(input_file)
         except Exception as exc:
-            raise UserError(f"cannot read {input_file}: {exc}") from None
+            raise UserError(f"cannot read {input_file}: {str(exc)[:200]}") from None
+        if len(pts) == 0:
+            raise UserError(f"{input_file} has no rows (only a header?): nothing to predict")
+        known = set(sur.query_inputs()) | {"confidence"}
+        extra = [c for c in pts.columns if c not in known]
+        if extra:
+            typer.echo(f"note: column(s) {', '.join(map(str, extra))} are not inputs of this surrogate and are "
+                       f"ignored (inputs: {', '.join(sur.query_inputs())})", err=True)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             pred = sur.predict_frame(pts, confidence, all_targets=all_targets)
         if output_file is not None:
             from highfi.io import atomic_write
 
-            if output_file.suffix == ".parquet":
+            if output_file.suffix.lower() == ".parquet":
                 atomic_write(output_file, lambda p: pred.to_parquet(p, index=False))
             else:
                 atomic_write(output_file, lambda p: pred.to_csv(p, index=False))
@@ -177,8 +190,9 @@ def query(
         if as_json:
             _emit_json(pred.to_dict("records"))
         elif output_file is None:
-            print_table(pred.to_dict("records"), ["temperature_K", "speed_rpm", "initial_clearance_mm", "vibration_mm_s",
-                                                  "lower_mm_s", "upper_mm_s", "in_domain"])
+            cols = ["temperature_K", "speed_rpm", "initial_clearance_mm", "vibration_mm_s", "lower_mm_s", "upper_mm_s",
+                    "in_domain"]
+            print_table(pred.to_dict("records"), cols + ([c for c in pred.columns if c not in cols] if all_targets else []))
         return
     if None in (temperature_K, speed_rpm, initial_clearance_mm):
         raise UserError("give --temperature-K, --speed-rpm and --initial-clearance-mm (or --input FILE)")
@@ -191,6 +205,10 @@ def query(
     flag = "" if d["in_domain"] else "   (outside the training domain: extrapolation)"
     typer.echo(f"{d['vibration_mm_s']:.3g} mm/s RMS outer-ring velocity "
                f"({confidence:.0%} interval {d['lower_mm_s']:.3g}–{d['upper_mm_s']:.3g} mm/s){flag}")
+    if all_targets:
+        for k, v in d.items():
+            if k not in ("vibration_mm_s", "lower_mm_s", "upper_mm_s", "in_domain") and isinstance(v, (int, float)):
+                typer.echo(f"  {k:>28}: {v:.4g}")
 
 
 # ----------------------------------------------------------------------------- pipeline

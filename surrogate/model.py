@@ -161,6 +161,11 @@ class VibrationSurrogate:
                 progress(target)
         self.fit_seconds_ = time.perf_counter() - t0
         self.domain_ = Domain.from_inputs(inputs[INPUTS].to_numpy(float), design_bounds)
+        # the critical speeds of each contact regime over the speed domain, stored with the
+        # model so the advisor need not linearise the bearing again (highfi.modes)
+        from highfi.modes import campbell_speeds_rpm, regime_crossings_cached
+
+        self.critical_speeds_ = regime_crossings_cached(self.params, campbell_speeds_rpm(tuple(self.domain_bounds()["speed_rpm"])))
         self.n_train_ = len(ok)
         self.train_hash_ = store.dataset_hash(ok)
         return self
@@ -230,7 +235,13 @@ class VibrationSurrogate:
                           stacklevel=2)
         return d
 
+    def query_inputs(self) -> list[str]:
+        """The columns a query may carry that this model reads: the three inputs and the
+        optional inputs it was trained on (``extra_inputs_``)."""
+        return list(INPUTS) + list(getattr(self, "extra_inputs_", []))
+
     def domain_bounds(self) -> dict:
+        """Training-domain bounds {input: [low, high]} in the users' units (K, rpm, mm)."""
         return {k: [float(self.domain_.lower[i]), float(self.domain_.upper[i])] for i, k in enumerate(INPUTS)}
 
 

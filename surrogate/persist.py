@@ -7,8 +7,17 @@ Layout::
     MODEL_DIR/<target>.safetensors     one per target (GP arrays, or torch state dicts)
     MODEL_DIR/domain.safetensors       training inputs for the domain check
 
-Loading checks the schema and the SHA-256 of every weight file, and refuses pickle-family
-files, unknown schema versions and anything tampered with, with a clear error.
+    MODEL_DIR/critical_speeds.json     the critical speeds of each contact regime (highfi.modes)
+
+Loading checks the schema, the SHA-256 of every file and of the card itself
+(``card_sha256``: any edit of the card is refused), that the card names exactly the files
+in the directory (no missing entry, no stray file) and that every name is a plain file
+name inside the directory; it refuses pickle-family files and unknown schema versions.
+
+Promotion (:func:`save_model` onto an existing directory) swaps the two directories in one
+``renameat2(RENAME_EXCHANGE)`` on Linux, so at every instant the path holds the old or the
+new model, complete; elsewhere it falls back to two renames, and :func:`recover` (run by
+every load) puts a stranded old model back.
 """
 from __future__ import annotations
 
@@ -28,6 +37,7 @@ from highfi.version import code_version
 MODEL_SCHEMA = "fitadvisor.surrogate"
 MODEL_SCHEMA_VERSION = 1
 CARD = "model_card.json"
+CRITICAL_SPEEDS = "critical_speeds.json"
 PICKLE_SUFFIXES = {".pkl", ".pickle", ".joblib", ".pt", ".pth", ".bin"}
 
 
@@ -41,6 +51,47 @@ def _sha256(path: Path) -> str:
         for chunk in iter(lambda: fh.read(1 << 20), b""):
             h.update(chunk)
     return h.hexdigest()
+
+
+def _card_digest(card: dict) -> str:
+    """SHA-256 of the card's canonical JSON without its own digest."""
+    body = {k: v for k, v in card.items() if k != "card_sha256"}
+    return hashlib.sha256(json.dumps(body, sort_keys=True, separators=(",", ":"),
+                                     default=_json_default).encode()).hexdigest()
+
+
+def _umask() -> int:
+    m = os.umask(0)
+    os.umask(m)
+    return m
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Atomically swap two directories (Linux renameat2 RENAME_EXCHANGE); False if unsupported."""
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+        fn = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    AT_FDCWD, RENAME_EXCHANGE = -100, 2
+    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    rc = fn(AT_FDCWD, os.fsencode(str(a)), AT_FDCWD, os.fsencode(str(b)), RENAME_EXCHANGE)
+    return rc == 0
+
+
+def recover(model_dir: str | Path) -> None:
+    """If a non-atomic promotion was killed between its two renames, put the old model back."""
+    d = Path(model_dir)
+    if d.exists() or not d.parent.is_dir():
+        return
+    stranded = sorted(d.parent.glob(f".{d.name}.old-*"))
+    for old in stranded:
+        if (old / CARD).is_file():
+            os.replace(old, d)
+            return
 
 
 def _save_arrays(path: Path, arrays: dict) -> None:
@@ -82,7 +133,11 @@ def save_model(model, out_dir: str | Path, metrics: dict | None = None, extra: d
         dom = model.domain_
         _save_arrays(tmp / "domain.safetensors", {"lower": dom.lower, "upper": dom.upper, "x_train_scaled": dom.x_train_scaled,
                                                    "max_distance": np.array([dom.max_distance])})
-        for f in list(estimators.values()) + [{"file": "domain.safetensors"}]:
+        extra_files = []
+        if getattr(model, "critical_speeds_", None):
+            (tmp / CRITICAL_SPEEDS).write_text(json.dumps(model.critical_speeds_, indent=1), encoding="utf-8")
+            extra_files.append({"file": CRITICAL_SPEEDS})
+        for f in list(estimators.values()) + [{"file": "domain.safetensors"}] + extra_files:
             files[f["file"]] = _sha256(tmp / f["file"])
         card = {
             "schema": MODEL_SCHEMA, "schema_version": MODEL_SCHEMA_VERSION, "kind": model.kind,
@@ -97,13 +152,23 @@ def save_model(model, out_dir: str | Path, metrics: dict | None = None, extra: d
             "created": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
         }
         card.update(extra or {})
+        card["card_sha256"] = _card_digest(card)
         (tmp / CARD).write_text(json.dumps(card, indent=2, default=_json_default), encoding="utf-8")
-        os.chmod(tmp, 0o755)
+        mask = _umask()
+        for f in tmp.iterdir():  # safetensors writes 0600 whatever the umask
+            os.chmod(f, 0o666 & ~mask)
+        os.chmod(tmp, 0o777 & ~mask)
+        for f in tmp.iterdir():
+            with open(f, "rb") as fh:
+                os.fsync(fh.fileno())
         if out.exists():
-            old = out.parent / f".{out.name}.old-{os.getpid()}"
-            os.replace(out, old)
-            os.replace(tmp, out)
-            shutil.rmtree(old, ignore_errors=True)
+            if _exchange(tmp, out):  # out now holds the new model, tmp the old one
+                shutil.rmtree(tmp, ignore_errors=True)
+            else:  # pragma: no cover - non-Linux fallback; recover() repairs a kill in between
+                old = out.parent / f".{out.name}.old-{os.getpid()}"
+                os.replace(out, old)
+                os.replace(tmp, out)
+                shutil.rmtree(old, ignore_errors=True)
         else:
             os.replace(tmp, out)
     except BaseException:
@@ -121,8 +186,9 @@ def _json_default(o):
 
 
 def read_model_card(model_dir: str | Path) -> dict:
-    """The model card of a model directory, schema-checked."""
+    """The model card of a model directory, schema- and integrity-checked."""
     d = Path(model_dir)
+    recover(d)
     if not d.is_dir():
         raise ModelFileError(f"model directory not found: {d}")
     path = d / CARD
@@ -137,7 +203,31 @@ def read_model_card(model_dir: str | Path) -> dict:
     if card.get("schema_version") != MODEL_SCHEMA_VERSION:
         raise ModelFileError(f"{path}: schema version {card.get('schema_version')} is not supported "
                              f"(this fitadvisor reads version {MODEL_SCHEMA_VERSION})")
+    if card.get("card_sha256") != _card_digest(card):
+        raise ModelFileError(f"{path} was edited after it was written (its content does not match card_sha256); "
+                             "refusing to load — retrain or restore the model")
+    for key in ("files", "estimators", "training", "params", "kind", "targets"):
+        if key not in card:
+            raise ModelFileError(f"{path} lacks the {key!r} entry; refusing to load")
     return card
+
+
+def _check_files(d: Path, card: dict) -> None:
+    """Names are plain files inside ``d``; the card lists exactly the files present."""
+    files = card["files"]
+    if not isinstance(files, dict):
+        raise ModelFileError(f"{d}: the card's 'files' entry is not a table of hashes")
+    named = {info.get("file") for info in card["estimators"].values()} | {"domain.safetensors"}
+    for name in set(files) | named:
+        if not isinstance(name, str) or Path(name).name != name or name in ("", ".", ".."):
+            raise ModelFileError(f"{d}: file name {name!r} in the card is not a plain file name inside the directory")
+    missing = named - set(files)
+    if missing:
+        raise ModelFileError(f"{d}: the card has no hash for {', '.join(sorted(missing))}; refusing to load")
+    present = {p.name for p in d.iterdir() if p.name != CARD}
+    stray = present - set(files)
+    if stray:
+        raise ModelFileError(f"{d} holds files the card does not list ({', '.join(sorted(stray))}); refusing to load")
 
 
 def load_model(model_dir: str | Path):
@@ -150,6 +240,7 @@ def load_model(model_dir: str | Path):
     if pickled:
         raise ModelFileError(f"{d} contains pickle-family files ({', '.join(pickled)}); fitadvisor never loads "
                              "pickles — remove them or retrain")
+    _check_files(d, card)
     for name, digest in card["files"].items():
         f = d / name
         if not f.is_file():
@@ -183,6 +274,8 @@ def load_model(model_dir: str | Path):
         raise
     except Exception as exc:
         raise ModelFileError(f"{d}: cannot rebuild the model ({type(exc).__name__}: {exc})") from None
+    if CRITICAL_SPEEDS in card["files"]:
+        model.critical_speeds_ = json.loads((d / CRITICAL_SPEEDS).read_text(encoding="utf-8"))
     model.n_train_ = card["training"]["rows"]
     model.train_hash_ = card["training"]["dataset_hash"]
     model.selection_ = card.get("selection")

@@ -1,0 +1,236 @@
+"""Modal analysis, Campbell diagram, continuation sweeps, per-channel spectra, bearing
+frequencies: each test compares with an answer computed another way."""
+import math
+
+import numpy as np
+import pytest
+
+from highfi import ModelParams, ParameterError
+from highfi import _kernels as kern
+from highfi.assembly import assemble, operating_point
+from highfi.geometry import bearing_frequencies
+from highfi.metrics import compute_metrics
+from highfi.modes import (_floating_state, _masses, campbell, jacobian, modal_analysis, resolve_regime, state_matrix)
+
+
+def _rotor_y(r):
+    return next(m for m in r.modes if m.name == "rotor y")
+
+
+def test_floating_rotor_mode_is_the_support_spring_on_the_moving_masses(params):
+    """Floating ring: the rotor-y mode is k_sy on the rotor, the ring and the balls' radial
+    share (Z·m_b/2); stiff contacts (≈ 1e8 N/m vs 1.2e7) make it ≤ 2 % stiffer-coupled."""
+    r = modal_analysis(params, temperature_K=600.0, speed_rpm=10000.0, regime="floating")
+    b = params.bearing
+    m = params.dynamics.rotor_mass_kg + b.outer_ring_mass_kg(params.ring_material) \
+        + b.ball_count * b.ball_mass_kg(params.ball_material) / 2
+    f_hand = math.sqrt(params.dynamics.support_stiffness_y_N_m / m) / (2 * math.pi)
+    assert _rotor_y(r).frequency_Hz == pytest.approx(f_hand, rel=0.02)
+
+
+def test_support_stiffness_scaling_is_square_root(params):
+    """f ∝ √k: four times the support stiffness doubles the floating rotor-y frequency."""
+    stiff = params.replace(**{"dynamics.support_stiffness_y_N_m": 4 * params.dynamics.support_stiffness_y_N_m})
+    f1 = _rotor_y(modal_analysis(params, temperature_K=600.0, speed_rpm=10000.0, regime="floating")).frequency_Hz
+    f4 = _rotor_y(modal_analysis(stiff, temperature_K=600.0, speed_rpm=10000.0, regime="floating")).frequency_Hz
+    assert f4 / f1 == pytest.approx(2.0, rel=0.02)
+
+
+def test_kernel_linearisation_matches_the_numpy_twin(params):
+    """Eigenvalues of the kernel's finite-difference Jacobian = those of the independent
+    numpy twin's (highfi.twin) at the same floating equilibrium."""
+    from highfi.twin import accelerations
+
+    asm = assemble(params, operating_point(params, 600.0, 15000.0))
+    p, q = _floating_state(asm)
+    dq, dv = jacobian(p, q, np.zeros_like(q), asm.ball_d, asm.psi0)
+    n, h, hv = q.size, 1e-10, 1e-6
+    tq, tv = np.empty((n, n)), np.empty((n, n))
+    z = np.zeros(n)
+    for j in range(n):
+        e = np.zeros(n)
+        e[j] = h
+        tq[:, j] = (accelerations(0.0, q + e, z, p, asm.ball_d, asm.psi0)
+                    - accelerations(0.0, q - e, z, p, asm.ball_d, asm.psi0)) / (2 * h)
+        e[j] = hv
+        tv[:, j] = (accelerations(0.0, q, e, p, asm.ball_d, asm.psi0)
+                    - accelerations(0.0, q, -e, p, asm.ball_d, asm.psi0)) / (2 * hv)
+    lam_k = np.linalg.eigvals(state_matrix(dq, dv))
+    lam_t = np.linalg.eigvals(state_matrix(tq, tv))
+    low_k = np.sort(np.abs(lam_k.imag[(lam_k.imag > 0) & (np.abs(lam_k) < 2 * np.pi * 5000)]))
+    low_t = np.sort(np.abs(lam_t.imag[(lam_t.imag > 0) & (np.abs(lam_t) < 2 * np.pi * 5000)]))
+    assert low_k.size >= 3 and np.allclose(low_k, low_t, rtol=1e-3)
+
+
+def test_floating_mode_matches_free_vibration_simulation(params):
+    """The floating rotor-y frequency is the peak of a free-vibration run's spectrum (2 %)."""
+    asm = assemble(params, operating_point(params, 600.0, 10000.0))
+    p, q = _floating_state(asm)
+    v = np.zeros_like(q)
+    v[kern.Q_YI] = 0.01  # kick the rotor sideways
+    dt, n = 2e-6, 200_000
+    rec = np.zeros((n // 5, kern.N_REC))
+    status, _ = kern.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, 0.0, dt, n, 0, 5, rec, np.zeros(kern.N_ACC))
+    assert status == kern.STATUS_OK
+    y = rec[:, 8] - rec[:, 8].mean()  # y_i
+    spec = np.abs(np.fft.rfft(y * np.hanning(y.size), 16 * y.size))
+    f = np.fft.rfftfreq(16 * y.size, 5 * dt)
+    band = (f > 100) & (f < 450)
+    f_sim = f[band][np.argmax(spec[band])]
+    f_lin = _rotor_y(modal_analysis(params, temperature_K=600.0, speed_rpm=10000.0, regime="floating")).frequency_Hz
+    assert f_sim == pytest.approx(f_lin, rel=0.02)
+
+
+def test_regimes_and_bonded_is_stiffer(params):
+    assert resolve_regime(params, -1e-6, 20000.0) == "bonded"
+    assert resolve_regime(params, 3e-6, 20000.0) == "resting"      # 100 K play: held by the bore
+    assert resolve_regime(params, 0.38e-3, 20000.0) == "floating"  # 600 K
+    assert resolve_regime(params, 0.38e-3, 5000.0) == "resting"    # the unbalance cannot lift the ring
+    fl = _rotor_y(modal_analysis(params, temperature_K=600.0, speed_rpm=20000.0, regime="floating")).frequency_Hz
+    bo = modal_analysis(params, temperature_K=100.0, speed_rpm=20000.0, initial_clearance_mm=-0.01)
+    assert bo.regime == "bonded"
+    assert min(m.frequency_Hz for m in bo.modes if m.name.startswith(("rotor y", "rotor z"))) > 1.5 * fl
+    with pytest.raises(ParameterError, match="bonded"):
+        modal_analysis(params, temperature_K=600.0, speed_rpm=20000.0, regime="bonded")
+
+
+def test_campbell_critical_speeds_and_contract(params):
+    cb = campbell(params, temperatures_K=[100.0, 600.0], speeds_rpm=list(range(10000, 40001, 2000)))
+    at600 = cb.critical_speeds_rpm(600.0)
+    assert len(at600) == 2 and at600[0] == pytest.approx(18900, rel=0.02) and at600[1] == pytest.approx(29900, rel=0.02)
+    for c in cb.critical_speeds:  # each crossing sits on the 1× line
+        assert c.frequency_Hz == pytest.approx(c.speed_rpm / 60, rel=0.02)
+    d = cb.to_dict()
+    assert {"critical_speeds_rpm", "campbell", "modes"} <= set(d)
+    assert {"speed_rpm", "mode", "frequency_Hz", "damping_ratio"} <= set(d["campbell"][0])
+    # at 100 K the ring is held by the bore: no undamped crossing in range
+    assert all(c.amplification_factor < 2.5 for c in cb.critical_speeds if c.temperature_K == 100.0)
+    for bad in ([10000, 20000], [30000, 20000, 10000]):
+        with pytest.raises(ParameterError):
+            campbell(params, temperatures_K=[600.0], speeds_rpm=bad)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["modes", "--temperature-K", "600", "--speed-rpm", "40000:10000:1000"], "speed-rpm"),
+    (["modes", "--temperature-K", "600", "--speed-rpm", "10000,20000"], "at least 3"),
+    (["modes", "--temperature-K", "1600", "--speed-rpm", "10000:40000:5000"], "temperature_K"),
+    (["modes", "--temperature-K", "600", "--speed-rpm", "10000:40000:5000", "--regime", "wobbly"], "regime"),
+    (["sweep", "--speed-rpm", "10000,20000", "--temperature-K", "600", "--direction", "up"], "at least 3"),
+    (["sweep", "--speed-rpm", "10000:30000:10000", "--temperature-K", "600", "--direction", "sideways"], "direction"),
+    (["export-ross", "--temperature-K", "600", "--speed-rpm", "20000", "--out", "x.toml", "--node", "-1"], "node"),
+])
+def test_cli_bad_input_one_line_exit_2(args, needle, capsys):
+    from advisor.cli import main
+
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1
+
+
+def test_cli_modes_json_contract(capsys):
+    import json
+
+    from advisor.cli import main
+
+    assert main(["modes", "--temperature-K", "600", "--speed-rpm", "10000:40000:3000", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert all(isinstance(x, float) for x in d["critical_speeds_rpm"]) and len(d["critical_speeds_rpm"]) == 2
+    assert d["modes"] and {"name", "frequency_Hz", "damping_ratio"} <= set(d["modes"][0])
+
+
+def test_ross_export_loads_in_ross(tmp_path, params):
+    from highfi.ross_export import bearing_coefficients, write_ross_bearing
+
+    coef = bearing_coefficients(params, temperature_K=100.0, speed_rpm=20000.0, initial_clearance_mm=-0.01)
+    assert coef.regime == "bonded" and min(coef.kxx) > 1e7 and min(coef.kyy) > 1e7
+    path = write_ross_bearing(coef, tmp_path / "b.toml")
+    ross = pytest.importorskip("ross")
+    b = ross.BearingElement.load(str(path))
+    assert np.allclose(np.asarray(b.kxx, float), coef.kxx)
+
+
+# --------------------------------------------------------------------- continuation
+def test_run_up_and_run_down_differ_in_the_hysteresis_loop_and_repeat(params):
+    """At 600 K the loose ring's resonance hardens (the bore stiffens it, Duffing-like):
+    run-up stays on the high branch past 28000 rpm, run-down on the low one (measured:
+    320 vs 108 mm/s at 28000 rpm, 447 vs 127 at 32000), and below 26000 rpm the branches
+    meet. Same seed → the same branches."""
+    from highfi.sweep import continuation_sweep
+
+    speeds = [20000.0, 24000.0, 26000.0, 28000.0, 32000.0]
+    a = continuation_sweep(params, [600.0], speeds, "both", progress=False)
+    up = {r["speed_rpm"]: r["rms_velocity_mm_s"] for r in a.rows if r["direction"] == "up"}
+    down = {r["speed_rpm"]: r["rms_velocity_mm_s"] for r in a.rows if r["direction"] == "down"}
+    assert up[28000.0] > 2 * down[28000.0] and up[32000.0] > 2 * down[32000.0]
+    assert up[20000.0] == pytest.approx(down[20000.0], rel=0.2)
+    assert any(j["direction"] == "down" and j["kind"] == "jump up" for j in a.jumps())
+    b = continuation_sweep(params, [600.0], speeds, "both", progress=False, workers=1)
+    assert [r["rms_velocity_mm_s"] for r in a.rows] == [r["rms_velocity_mm_s"] for r in b.rows]
+
+
+def test_continuation_carries_the_state():
+    """A run started from another run's final state at the same speed is already steady:
+    its RMS equals the next window of one long run (no new start-up transient)."""
+    from highfi import simulate
+
+    first = simulate(temperature_K=300.0, speed_rpm=15000.0, duration_s=0.05)
+    cont = simulate(temperature_K=300.0, speed_rpm=15000.0, duration_s=0.05, settle_s=0.0,
+                    initial_state=first.final_state)
+    long = simulate(temperature_K=300.0, speed_rpm=15000.0, duration_s=0.1, settle_s=first.settle_s)
+    second_half = np.hypot(long.series["vy_o_m_s"], long.series["vz_o_m_s"])[len(long.series["t_s"]) // 2:]
+    assert cont.metrics.rms_velocity_mm_s == pytest.approx(np.sqrt(np.mean(second_half ** 2)) * 1e3, rel=0.02)
+
+
+# --------------------------------------------------------------------- spectra, metrics
+def _metrics(vy, vz, y=None, z=None, fr=300.0, dt=1e-5):
+    t = np.arange(vy.size) * dt
+    y = np.zeros_like(vy) if y is None else y
+    z = np.zeros_like(vz) if z is None else z
+    return compute_metrics(t, y, z, vy, vz, fr, 1e-4, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+def test_per_channel_harmonics_recovered():
+    fr, dt = 300.0, 1e-5
+    t = np.arange(20000) * dt
+    w = 2 * np.pi * fr
+    vy = 0.003 * np.cos(w * t) + 0.001 * np.sin(2 * w * t)
+    vz = 0.004 * np.sin(w * t)
+    m = _metrics(vy, vz, fr=fr, dt=dt)
+    assert m.harmonics_mm_s[0] == pytest.approx(5.0, rel=0.01)        # sqrt(3² + 4²)
+    assert m.harmonics_mm_s[1] == pytest.approx(1.0, rel=0.01)
+    assert m.harmonics_y_mm_s[0] == pytest.approx(3.0, rel=0.01) and m.harmonics_z_mm_s[0] == pytest.approx(4.0, rel=0.01)
+
+
+def test_fft_of_magnitude_rectifies_a_circular_orbit():
+    """|v| of a centred circular 1× orbit is constant: FFT(|v|) shows no 1×, the channels do."""
+    fr, dt = 300.0, 1e-5
+    t = np.arange(20000) * dt
+    w = 2 * np.pi * fr
+    m = _metrics(0.002 * np.cos(w * t), 0.002 * np.sin(w * t), fr=fr, dt=dt)
+    assert m.harmonics_mm_s[0] == pytest.approx(2.0 * math.sqrt(2), rel=0.01)
+    assert m.harmonics_abs_v_mm_s[0] < 0.01
+
+
+def test_rms_means_root_mean_square():
+    t = np.arange(20000) * 1e-5
+    w = 2 * np.pi * 300
+    a = _metrics(0.004 * np.sin(w * t), np.zeros_like(t))
+    assert a.rms_velocity_mm_s == pytest.approx(4.0 / math.sqrt(2), rel=1e-3)
+    assert a.peak_velocity_mm_s == pytest.approx(4.0, rel=1e-3)
+    c = _metrics(0.004 * np.cos(w * t), 0.004 * np.sin(w * t))
+    assert c.rms_velocity_mm_s == pytest.approx(4.0, rel=1e-6) and c.peak_velocity_mm_s == pytest.approx(4.0, rel=1e-6)
+    # sub-window scatter: the amplitude steps 1, 2, 3, 4 mm/s over the four quarters
+    step = np.repeat([1.0, 2.0, 3.0, 4.0], t.size // 4) * 1e-3
+    s = _metrics(step * np.cos(w * t), step * np.sin(w * t))
+    assert s.rms_velocity_scatter_mm_s == pytest.approx(np.std([1, 2, 3, 4], ddof=1), rel=1e-3)
+
+
+def test_bearing_frequencies_of_7009C_by_hand():
+    b = ModelParams().bearing
+    f = bearing_frequencies(b, 18000.0)
+    g = 9.5 * math.cos(math.radians(15)) / 60.0       # 0.152935
+    assert f.ftf_Hz == pytest.approx(150.0 * (1 - g), rel=1e-9)           # 127.06 Hz
+    assert f.bpfo_Hz == pytest.approx(17 * 150.0 * (1 - g), rel=1e-9)     # 2160.0 Hz
+    assert f.bpfi_Hz == pytest.approx(17 * 150.0 * (1 + g), rel=1e-9)     # 2940.0 Hz
+    assert f.bsf_Hz == pytest.approx(60 / (2 * 9.5) * 300.0 * (1 - g * g), rel=1e-9)  # 925.2 Hz
+    assert f.ftf_Hz == pytest.approx(127.06, abs=0.01) and f.bpfo_Hz == pytest.approx(2160.0, abs=0.1)
