@@ -437,36 +437,46 @@ def _merge(zones: list[tuple[float, float]]) -> list[list[float]]:
 
 def temperature_bands(prob: Problem, fit_index: int, t_req: np.ndarray) -> list[dict]:
     """Windows per temperature band for one fit: from T_min, each band is extended while
-    its temperatures share a window of at least MIN_BAND_WINDOW_BINS bins; for each band
-    the widest window and the speed ranges to avoid (API 684 zones of its critical speeds,
-    and where the vibration criterion fails), in rpm."""
+    its temperatures share a window of at least MIN_BAND_WINDOW_BINS bins (consecutive
+    temperatures with no such window at all form one band too); for each band the widest
+    window and the speed ranges to avoid (API 684 zones of its critical speeds, and where
+    the vibration criterion fails), in rpm rounded to 10 rpm."""
     temps = np.flatnonzero(t_req)
+
+    def window(k0, k1):
+        mask = np.zeros_like(t_req)
+        mask[temps[k0:k1 + 1]] = True
+        okb = prob.bin_ok(prob.fine_ok(mask))[fit_index]
+        runs = [r for r in _runs(okb) if r[1] - r[0] + 1 >= MIN_BAND_WINDOW_BINS]
+        return mask, (max(runs, key=lambda r: r[1] - r[0]) if runs else None)
+
     bands = []
     k = 0
     while k < len(temps):
-        start = k
-        best = None
-        while k < len(temps):
-            mask = np.zeros_like(t_req)
-            mask[temps[start:k + 1]] = True
-            okb = prob.bin_ok(prob.fine_ok(mask))[fit_index]
-            runs = [r for r in _runs(okb) if r[1] - r[0] + 1 >= MIN_BAND_WINDOW_BINS]
-            if not runs and k > start:
+        end = k
+        mask, run = window(k, k)
+        while end + 1 < len(temps):
+            m2, r2 = window(k, end + 1)
+            alone = window(end + 1, end + 1)[1]
+            if (run is None) != (r2 is None) or (run is None and alone is not None):
                 break
-            best = (mask, max(runs, key=lambda r: r[1] - r[0]) if runs else None)
-            k += 1
-        mask, run = best
+            end, mask, run = end + 1, m2, r2
+        k = end + 1
         idx = prob.sample_index(prob.candidates[fit_index])
-        zones = [exclusion_zone_rpm(cs, prob.margin_pct) for i in idx for kk in np.flatnonzero(mask)
-                 for cs in prob.crit[i][kk] if exclusion_zone_rpm(cs, prob.margin_pct)[1] > exclusion_zone_rpm(cs, prob.margin_pct)[0]]
+        zones = [z for i in idx for kk in np.flatnonzero(mask) for cs in prob.crit[i][kk]
+                 for z in [exclusion_zone_rpm(cs, prob.margin_pct)] if z[1] > z[0]]
         vib_bad = ~prob.bin_ok(prob.fine_ok(mask, use_margin=False))[fit_index]
         loud = [(float(prob.bins[i]) - prob.step / 2, float(prob.bins[j]) + prob.step / 2) for i, j in _runs(vib_bad)]
         lo_rpm, hi_rpm = float(prob.bins[0]), float(prob.bins[-1])
+
+        def clip(zs):
+            return [[round(max(a, lo_rpm), -1), round(min(b, hi_rpm), -1)] for a, b in _merge(zs)
+                    if b > lo_rpm and a < hi_rpm]
+
         bands.append({
             "T_low_K": float(prob.temps_all[mask][0]), "T_high_K": float(prob.temps_all[mask][-1]),
             "speed_window_rpm": _window_rpm(prob, run) if run else None,
-            "avoid_rpm": [[max(a, lo_rpm), min(b, hi_rpm)] for a, b in _merge(zones) if b > lo_rpm and a < hi_rpm],
-            "too_loud_rpm": [[max(a, lo_rpm), min(b, hi_rpm)] for a, b in _merge(loud)],
+            "avoid_rpm": clip(zones), "too_loud_rpm": clip(loud),
         })
     return bands
 
@@ -595,7 +605,7 @@ def _fit_keys(prob: Problem, cand: FitCandidate, req, t_min, t_max) -> dict:
     lo, hi = cand.initial_band_mm
 
     def band(T):
-        return {"low": float(clearance_at_mm(p, lo, T)), "high": float(clearance_at_mm(p, hi, T))}
+        return {"low": round(float(clearance_at_mm(p, lo, T)), 6), "high": round(float(clearance_at_mm(p, hi, T)), 6)}
 
     rows = []
     for label, T in (("T_min", t_min), ("assembly", req.assembly_temperature_K), ("T_max", t_max)):
@@ -604,7 +614,8 @@ def _fit_keys(prob: Problem, cand: FitCandidate, req, t_min, t_max) -> dict:
                      "ring_compressive_stress_MPa": tight["ring_compressive_stress_MPa"],
                      "pedestal_von_mises_MPa": tight["pedestal_von_mises_MPa"],
                      "internal_clearance_loss_um": tight["internal_clearance_loss_um"]})
-    return {"initial_clearance_mm": round(cand.nominal_initial_mm, 6), "initial_clearance_band_mm": [lo, hi],
+    return {"initial_clearance_mm": round(cand.nominal_initial_mm, 6), "initial_clearance_band_mm": [round(lo, 6),
+                                                                                              round(hi, 6)],
             "iso_fit": cand.fit.to_dict(),
             "assembly_clearance_mm": round(cand.fit.nominal_mm, 6),
             "clearance_band_mm": {"assembly": band(req.assembly_temperature_K), "T_min": band(t_min), "T_max": band(t_max)},

@@ -17,7 +17,23 @@ import time
 import numpy as np
 import pandas as pd
 
-TARGETS = {"import_s": float("inf"), "load_s": 0.5, "single_query_s": 1e-3, "batch_1e5_s": 0.2, "default_advice_s": 2.0}
+TARGETS = {"import_s": float("inf"), "load_s": 0.5, "single_query_s": 1e-3, "batch_1e5_s": 0.2, "default_advice_s": 2.0,
+           "cli_help_s": 0.5, "cli_query_s": 1.5, "cli_advise_s": 6.0}
+
+
+def cli_seconds(args: list[str], repeats: int = 3) -> float:
+    """Median wall time of ``fitadvisor ARGS`` in a fresh process (cold start)."""
+    import os
+    import tempfile
+
+    exe = os.path.join(os.path.dirname(sys.executable), "fitadvisor")
+    walls = []
+    with tempfile.TemporaryDirectory() as d:
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            subprocess.run([exe, *args], capture_output=True, check=True, cwd=d)
+            walls.append(time.perf_counter() - t0)
+    return statistics.median(walls)
 
 
 def nn_batch_seconds() -> tuple[float, float]:
@@ -29,7 +45,7 @@ def nn_batch_seconds() -> tuple[float, float]:
     m = fit_surrogate(reference_dataset_path(), "nn")
     rng = np.random.default_rng(0)
     q = pd.DataFrame({"temperature_K": rng.uniform(100, 600, 100_000), "speed_rpm": rng.uniform(9000, 40000, 100_000),
-                      "initial_clearance_mm": rng.uniform(-0.02, 0.05, 100_000)})
+                      "initial_clearance_mm": rng.uniform(-0.25, 0.25, 100_000)})
     m.predict_frame(q.iloc[:100], warn=False)
     t0 = time.perf_counter()
     m.predict_frame(q, warn=False)
@@ -65,7 +81,7 @@ def main() -> int:
     single = statistics.median(t)
     rng = np.random.default_rng(0)
     q = pd.DataFrame({"temperature_K": rng.uniform(100, 600, 100_000), "speed_rpm": rng.uniform(9000, 40000, 100_000),
-                      "initial_clearance_mm": rng.uniform(-0.02, 0.05, 100_000)})
+                      "initial_clearance_mm": rng.uniform(-0.25, 0.25, 100_000)})
     t0 = time.perf_counter()
     m.predict_frame(q, warn=False)
     batch = time.perf_counter() - t0
@@ -76,7 +92,12 @@ def main() -> int:
     t0 = time.perf_counter()
     simulate(temperature_K=450, speed_rpm=27000, initial_clearance_mm=0.005)
     hf = time.perf_counter() - t0
-    rows = {"import_s": statistics.median(imports), "load_s": statistics.median(loads), "single_query_s": single, "batch_1e5_s": batch, "default_advice_s": adv}
+    rows = {"import_s": statistics.median(imports), "load_s": statistics.median(loads), "single_query_s": single,
+            "batch_1e5_s": batch, "default_advice_s": adv,
+            "cli_help_s": cli_seconds(["--help"]),
+            "cli_query_s": cli_seconds(["query", "--temperature-K", "450", "--speed-rpm", "27000",
+                                        "--initial-clearance-mm", "0.005", "--json"]),
+            "cli_advise_s": cli_seconds(["advise", "--json"], repeats=1)}
     print(f"reference surrogate: {m.kind}, {m.n_train_} training runs")
     print(f"{'measure':<20}{'value':>12}{'target':>10}{'':>6}")
     ok = True

@@ -6,19 +6,37 @@ Main entry points::
     from highfi import ModelParams, simulate, clearance_table
     clearance_table([100, 300, 600]).to_records()
     simulate(temperature_K=450, speed_rpm=27000, initial_clearance_mm=0.005).metrics
+
+Names are imported on first use (PEP 562): ``import highfi.cliutil`` (the command line's
+start) pays neither for numba nor for scipy.
+
+References
+----------
+.. [1] "Effect of Thermal-Related Fit Clearance between Outer Ring and Pedestal on the
+   Vibration of Full Ceramic Ball Bearing", Shock and Vibration 2019, 8357807,
+   doi:10.1155/2019/8357807.
 """
-from .params import (BearingGeometry, Dynamics, Loads, Material, ModelParams, ParameterError, Pedestal,
-                     Thermal, load_params, save_params)
-from .simulation import SimulationError, SimulationResult, simulate, settle_time_s
-from .thermal import clearance_table, fit_clearance_m, lame_fit
-from .metrics import HARMONIC_ORDERS, Metrics
-from .version import code_version, package_version
+from importlib import import_module
 
-__version__ = package_version()
+_WHERE = {
+    "BearingGeometry": "params", "Dynamics": "params", "Loads": "params", "Material": "params",
+    "ModelParams": "params", "ParameterError": "params", "Pedestal": "params", "Thermal": "params",
+    "load_params": "params", "save_params": "params",
+    "SimulationError": "simulation", "SimulationResult": "simulation", "simulate": "simulation",
+    "settle_time_s": "simulation",
+    "clearance_table": "thermal", "fit_clearance_m": "thermal", "lame_fit": "thermal",
+    "HARMONIC_ORDERS": "metrics", "Metrics": "metrics",
+    "modal_analysis": "modes", "campbell": "modes",
+    "code_version": "version", "package_version": "version",
+}
+__all__ = sorted(_WHERE) + ["__version__"]
 
-__all__ = [
-    "BearingGeometry", "Dynamics", "Loads", "Material", "ModelParams", "ParameterError", "Pedestal", "Thermal",
-    "load_params", "save_params", "SimulationError", "SimulationResult", "simulate", "settle_time_s",
-    "clearance_table", "fit_clearance_m", "lame_fit", "HARMONIC_ORDERS", "Metrics", "code_version",
-    "package_version", "__version__",
-]
+
+def __getattr__(name):
+    if name == "__version__":
+        from .version import package_version
+
+        return package_version()
+    if name in _WHERE:
+        return getattr(import_module(f".{_WHERE[name]}", __name__), name)
+    raise AttributeError(f"module 'highfi' has no attribute {name!r}")

@@ -7,7 +7,8 @@ from typing import List, Optional
 
 import typer
 
-from .cliutil import UserError, command_app, emit_json as _emit_json, fmt as _fmt, load_params_option as _params, print_table
+from .cliutil import (UserError, check_output_dir, check_output_path, command_app, emit_json as _emit_json, fmt as _fmt,
+                      load_params_option as _params, print_table)
 
 app = command_app()
 
@@ -27,6 +28,8 @@ def clearance(
     """Thermal fit clearance δ(T) between outer ring and pedestal (article eqs. 11–20)."""
     from highfi.thermal import clearance_table
 
+    if plot is not None:
+        check_output_path(plot, "--plot", (".png",))
     params = _params(config)
     table = clearance_table(temperature_K, params, initial_clearance_mm,
                             None if ring_temperature_K is None else [ring_temperature_K] * len(temperature_K))
@@ -64,6 +67,8 @@ def simulate(
     """Run the high-fidelity model at one operating point and print its metrics."""
     from highfi.simulation import simulate as run
 
+    if out is not None:
+        check_output_dir(out, "--out")
     params = _params(config)
     res = run(params, temperature_K=temperature_K, speed_rpm=speed_rpm, initial_clearance_mm=initial_clearance_mm,
               friction=friction, duration_s=duration_s, seed=seed)
@@ -106,6 +111,8 @@ def sweep(
     and hysteresis show."""
     from highfi.sweep import continuation_sweep, parse_range
 
+    if out is not None:
+        check_output_dir(out, "--out")
     params = _params(config)
     speeds = parse_range(speed_rpm, 3 if direction in ("up", "down", "both") else 1, "--speed-rpm")
     res = continuation_sweep(params, temperature_K, speeds, direction, initial_clearance_mm, friction or [None],
@@ -140,6 +147,8 @@ def modes(
     from highfi.modes import campbell
     from highfi.sweep import parse_range
 
+    if plot is not None:
+        check_output_path(plot, "--plot", (".png",))
     params = _params(config)
     speeds = parse_range(speed_rpm, 3, "--speed-rpm")
     if any(o <= 0 for o in order):
@@ -179,6 +188,7 @@ def export_ross(
     """Export the linearised bearing + fit as a ROSS bearing element (stiffness, damping vs speed)."""
     from highfi.ross_export import bearing_coefficients, write_ross_bearing
 
+    check_output_path(out, "--out", (".toml",))
     params = _params(config)
     coef = bearing_coefficients(params, temperature_K=temperature_K, speed_rpm=speed_rpm,
                                 initial_clearance_mm=initial_clearance_mm, regime=regime)

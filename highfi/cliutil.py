@@ -103,3 +103,14 @@ def check_output_path(path: Path, option: str, suffixes: tuple[str, ...] | None 
     if not_same_as is not None and p.exists() and Path(not_same_as).exists() and p.resolve() == Path(not_same_as).resolve():
         raise UserError(f"{option} {p} is the input file: refusing to overwrite it")
     return p
+
+
+def check_output_dir(path: Path, option: str) -> Path:
+    """An output folder: it may exist (as a folder) or be creatable (no file in the way)."""
+    p = Path(path)
+    for q in [p, *p.parents]:
+        if q.exists():
+            if not q.is_dir():
+                raise UserError(f"{option} {p}: {q} is a file, not a folder")
+            break
+    return p

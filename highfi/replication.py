@@ -454,13 +454,14 @@ def sensitivity(params: ModelParams, cache: Path, workers, progress) -> list[dic
 
 
 def replicate(out_dir: str | Path, quick: bool = False, workers: int | None = None, progress: bool = True,
-              params: ModelParams | None = None) -> dict:
+              params: ModelParams | None = None, extras: bool = True) -> dict:
     """Run the replication into ``out_dir``; returns {"findings": [...], "critical_speeds_rpm": ...}.
 
     Speed studies on a uniform 1000 rpm grid (quick: 5000), runs from rest scored;
     run-up/run-down branches at 300 and 600 K (full only) shown with their jumps; modal
     critical speeds from the Campbell diagram; a sensitivity study to U and the support
-    stiffness (full only).
+    stiffness (full only). ``extras=False`` skips the branches and the sensitivity study
+    (the scored findings are the same).
     """
     params = params or ModelParams()
     out = Path(out_dir)
@@ -474,7 +475,7 @@ def replicate(out_dir: str | Path, quick: bool = False, workers: int | None = No
     numbers = figures(results, plan, params, out)
     _campbell_figures(cb, out)
     branches = sens = None
-    if not quick:
+    if not quick and extras:
         branches = _cached_branches(params, out / "cache", (300.0, 600.0), workers, progress)
         _branch_figure(branches, modal, out)
         extra["jumps"] = branches.jumps()

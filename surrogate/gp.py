@@ -30,12 +30,15 @@ class GPRegressor(RegressorMixin, BaseEstimator):
     """
 
     def __init__(self, nu: float = 2.5, n_restarts_optimizer: int = 2, max_hyper_samples: int = 600,
-                 noise_neighbours: int = 10, random_state: int = 0):
+                 noise_neighbours: int = 10, random_state: int = 0, kernel_theta=None):
         self.nu = nu
         self.n_restarts_optimizer = n_restarts_optimizer
         self.max_hyper_samples = max_hyper_samples
         self.noise_neighbours = noise_neighbours
         self.random_state = random_state
+        #: log hyper-parameters to start from and keep (warm start: no optimisation), e.g. a
+        #: previous model's ``kernel_.theta``; None searches them.
+        self.kernel_theta = kernel_theta
 
     def _kernel(self, d: int):
         return (ConstantKernel(1.0, (1e-3, 1e3)) * Matern(np.ones(d), (1e-2, 1e2), nu=self.nu)
@@ -55,12 +58,19 @@ class GPRegressor(RegressorMixin, BaseEstimator):
         if nv.shape != (n,) or not np.all(np.isfinite(nv)) or np.any(nv < 0):
             raise ValueError("sample_noise_var must be n finite non-negative values")
         alpha = nv + 1e-8
-        rng = np.random.default_rng(self.random_state)
-        sub = rng.choice(n, size=min(n, self.max_hyper_samples), replace=False)
-        hyper = GaussianProcessRegressor(self._kernel(d), alpha=alpha[sub], n_restarts_optimizer=self.n_restarts_optimizer,
-                                         random_state=self.random_state, normalize_y=False)
-        hyper.fit(Xs[sub], ys[sub])
-        self.kernel_ = hyper.kernel_
+        if self.kernel_theta is not None:
+            theta = np.asarray(self.kernel_theta, float)
+            if theta.shape != self._kernel(d).theta.shape:
+                raise ValueError(f"kernel_theta has {theta.size} values; this kernel has {self._kernel(d).theta.size}")
+            self.kernel_ = self._kernel(d).clone_with_theta(theta)
+        else:
+            rng = np.random.default_rng(self.random_state)
+            sub = rng.choice(n, size=min(n, self.max_hyper_samples), replace=False)
+            hyper = GaussianProcessRegressor(self._kernel(d), alpha=alpha[sub],
+                                             n_restarts_optimizer=self.n_restarts_optimizer,
+                                             random_state=self.random_state, normalize_y=False)
+            hyper.fit(Xs[sub], ys[sub])
+            self.kernel_ = hyper.kernel_
         self._condition(Xs, ys, alpha)
         self.train_noise_var_ = nv
         return self
@@ -159,13 +169,14 @@ class GPRegressor(RegressorMixin, BaseEstimator):
         arrays = {"x_mean": self.x_mean_, "x_scale": self.x_scale_, "X_train_scaled": self.X_train_scaled_,
                   "y_train_scaled": self.y_train_scaled_, "alpha_train": self.alpha_train_,
                   "train_noise_var": self.train_noise_var_, "theta": self.kernel_.theta}
-        meta = {"params": self.get_params(), "y_mean": self.y_mean_, "y_scale": self.y_scale_,
+        params = {k: (None if k == "kernel_theta" else v) for k, v in self.get_params().items()}
+        meta = {"params": params, "y_mean": self.y_mean_, "y_scale": self.y_scale_,
                 "kernel": repr(self.kernel_), "n_features_in": int(self.n_features_in_)}
         return arrays, meta
 
     @classmethod
     def from_state(cls, arrays: dict, meta: dict) -> "GPRegressor":
-        est = cls(**meta["params"])
+        est = cls(**{k: v for k, v in meta["params"].items() if k != "kernel_theta"})
         d = int(meta["n_features_in"])
         est.x_mean_, est.x_scale_ = arrays["x_mean"], arrays["x_scale"]
         est.y_mean_, est.y_scale_ = float(meta["y_mean"]), float(meta["y_scale"])

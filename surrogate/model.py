@@ -131,9 +131,13 @@ class VibrationSurrogate:
             src[c] = v
         return physics_features(src, self.params, extra)
 
-    def fit(self, data: pd.DataFrame, progress=None, design_bounds: dict | None = None) -> "VibrationSurrogate":
+    def fit(self, data: pd.DataFrame, progress=None, design_bounds: dict | None = None,
+            warm_start: "VibrationSurrogate | None" = None) -> "VibrationSurrogate":
         """Fit on dataset rows (successful runs only are used). ``design_bounds`` (the
-        campaign design's box, from the dataset metadata) sets the domain's bounds."""
+        campaign design's box, from the dataset metadata) sets the domain's bounds.
+        ``warm_start`` (a GP surrogate of the same targets): keep its kernel
+        hyper-parameters and only condition on the new data (the retraining pipeline's
+        ``ci`` budget: seconds instead of minutes)."""
         ok = store.successful(data)
         if len(ok) < 10:
             raise ParameterError(f"need at least 10 successful runs to fit a surrogate, got {len(ok)}")
@@ -151,7 +155,11 @@ class VibrationSurrogate:
         noise = (scatter / (rms + VELOCITY_FLOOR_MM_S)) ** 2 / SCATTER_SUBWINDOWS
         t0 = time.perf_counter()
         for k, target in enumerate(self.targets):
-            est = make_estimator(self.kind, self.random_state + k, **self.estimator_params)
+            kw = dict(self.estimator_params)
+            if warm_start is not None and self.kind == "gp" and getattr(warm_start, "kind", None) == "gp" \
+                    and target in getattr(warm_start, "estimators_", {}):
+                kw["kernel_theta"] = tuple(float(x) for x in warm_start.estimators_[target].kernel_.theta)
+            est = make_estimator(self.kind, self.random_state + k, **kw)
             y = to_latent(target, ok[target].to_numpy(float))
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # sklearn's ConvergenceWarning on bounds
@@ -263,7 +271,8 @@ def cross_validate(data: pd.DataFrame, kind: str, folds: int = 3, random_state: 
 
 
 def fit_surrogate(dataset, kind: str = "gp", targets: Sequence[str] = (MAIN_TARGET,), params: ModelParams | None = None,
-                  random_state: int = 0, estimator_params: dict | None = None, progress=None) -> VibrationSurrogate:
+                  random_state: int = 0, estimator_params: dict | None = None, progress=None,
+                  warm_start: VibrationSurrogate | None = None) -> VibrationSurrogate:
     """Fit a surrogate on a dataset (path or frame). ``kind="auto"`` cross-validates GP and
     ensemble on the main target and keeps the one with the lower log-RMSE among those whose
     95 % coverage lies in [0.85, 0.99]; the choice and its reason go in ``selection_``."""
@@ -286,6 +295,7 @@ def fit_surrogate(dataset, kind: str = "gp", targets: Sequence[str] = (MAIN_TARG
                                "[0.85, 0.99]" if best in good and good is not scores else "lowest CV log-RMSE"}
     elif kind not in ("gp", "nn"):
         raise ParameterError(f"unknown surrogate kind {kind!r}; allowed: gp, nn, auto")
-    model = VibrationSurrogate(kind, targets, params, random_state, estimator_params).fit(data, progress, bounds)
+    model = VibrationSurrogate(kind, targets, params, random_state, estimator_params).fit(data, progress, bounds,
+                                                                                        warm_start)
     model.selection_ = selection
     return model

@@ -5,8 +5,10 @@
    model's physics code it is regenerated from scratch (rows of two code versions are never
    mixed). The source file is never modified.
 2. The fixed hold-out set (another design, never trained on) gets the same treatment.
-3. A candidate surrogate is trained (``ci``: the main target with the current model's kind;
-   ``full``: every target, kind chosen by cross-validation).
+3. A candidate surrogate is trained (``ci``: the current model's targets with its kind,
+   warm-started from its GP hyper-parameters; ``full``: every target, a fresh search, kind
+   chosen by cross-validation). A candidate never has fewer
+   targets than the model it would replace (a gate).
 4. Candidate and current model are scored on the same hold-out set. Gates: held-out R² ≥
    0.95, 95 % coverage in [0.90, 0.98], and no regression: the candidate's log-RMSE at most
    ``REGRESSION_TOLERANCE`` above the current model's.
@@ -98,12 +100,20 @@ def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_ou
     current = load_model(model_out) if (model_out / CARD).is_file() else load_reference()
     current_where = str(model_out) if (model_out / CARD).is_file() else "shipped reference"
     kind = current.kind if budget == "ci" else "auto"
-    targets = [MAIN_TARGET] if budget == "ci" else ALL_TARGETS
+    targets = list(current.targets) if budget == "ci" else ALL_TARGETS
+    if MAIN_TARGET not in targets:
+        targets = [MAIN_TARGET, *targets]
     log(f"training candidate: kind {kind}, {len(targets)} target(s), {len(data)} rows")
-    cand = fit_surrogate(data_path, kind, targets)
+    # ci: the current model's GP hyper-parameters, conditioned on the data (seconds);
+    # full: a fresh hyper-parameter search and the kind chosen by cross-validation
+    cand = fit_surrogate(data_path, kind, targets, warm_start=current if budget == "ci" else None)
     cand_scores = evaluate(cand, hold)
     cur_scores = evaluate(current, hold)
     ok, fails = gates(cand_scores, cur_scores, budget)
+    dropped = [t for t in current.targets if t not in cand.targets]
+    if dropped:
+        ok = False
+        fails.append(f"the candidate lacks target(s) {', '.join(dropped)} of the current model")
     metrics = {
         "budget": budget, "time": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
         "code_version": code_version(), "dataset": str(data_path), "dataset_rows": int(len(data)),

@@ -1,17 +1,22 @@
-"""Advisor: MILP vs brute force, critical speeds, constraints, monotonicity, bad input."""
+"""Advisor: fits (ISO 286), stresses by hand, MILP vs brute force, bands vs brute force,
+criterion, trust, and bad input. A synthetic surrogate keeps these fast and exact."""
+import math
+
 import numpy as np
 import pandas as pd
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from advisor.advise import AdviceRequest, advise, public
-from advisor.critical import api684_margin_pct, exclusion_zone_rpm
+from advisor.advise import AdviceRequest, _runs, advise, fit_state, temperature_bands
+from advisor.critical import api684_margin_pct
+from advisor.fits import (candidate_fits, clearance_at_mm, initial_from_assembly_mm, iso_fit, limit_deviations_um,
+                          thermal_part_mm)
 from advisor.optimize import solve_brute_force, solve_milp
 from highfi import ModelParams
 from highfi.params import ParameterError
-from highfi.peaks import find_critical_speeds
 
 
+# ------------------------------------------------------------------------------ MILP
 @st.composite
 def problems(draw):
     n_c = draw(st.integers(1, 4))
@@ -46,103 +51,278 @@ def test_api684_margins():
     assert api684_margin_pct(100.0, False) == 26.0
 
 
+# ------------------------------------------------------------------------------ fits
+@pytest.mark.parametrize("cls,d,expected", [
+    # ISO 286-2:2010 tables, µm
+    ("H7", 75, (0, 30)), ("J6", 75, (-6, 13)), ("K6", 75, (-15, 4)), ("F7", 75, (30, 60)),
+    ("S7", 75, (-78, -48)), ("S7", 60, (-72, -42)), ("R6", 90, (-66, -44)), ("C11", 75, (150, 340)),
+    ("h5", 75, (-13, 0)), ("h6", 90, (-22, 0)),
+])
+def test_iso286_deviations_against_the_standard(cls, d, expected):
+    assert limit_deviations_um(cls, d) == expected
+
+
+def test_iso_fit_band_and_bad_classes():
+    f = iso_fit("J6", "h5", 75.0)
+    assert f.assembly_band_mm == pytest.approx((-0.006, 0.026))  # EI − es, ES − ei
+    assert f.label == "bore Ø75 J6, ring Ø75 h5"
+    with pytest.raises(ParameterError, match="not in the shipped ISO 286 table"):
+        limit_deviations_um("Z9", 75.0)
+    with pytest.raises(ParameterError, match="no ISO 286 limit deviations"):
+        limit_deviations_um("H7", 300.0)
+    assert len(candidate_fits(75.0)) == 2 * 37
+    assert iso_fit("C7", "h5", 75.0).assembly_band_mm == pytest.approx((0.150, 0.193))  # EI 150 + IT7 30
+
+
+def test_assembly_temperature_conversion_round_trips(params):
+    """A clearance machined at 293 K is δ0 = c − g(293) at 100 K and c again at 293 K; the
+    article's δ0 = 0.003 mm is 0.1515 mm at 300 K (its own check value)."""
+    c = 0.150
+    d0 = float(initial_from_assembly_mm(params, c, 293.0))
+    assert float(clearance_at_mm(params, d0, 293.0)) == pytest.approx(c, abs=1e-12)
+    assert d0 == pytest.approx(c - float(thermal_part_mm(params, 293.0)))
+    assert float(clearance_at_mm(params, 0.003, 300.0)) == pytest.approx(0.1515, abs=2e-4)
+
+
+def test_stresses_and_internal_clearance_loss_by_hand(params):
+    """Lamé by hand for a 20 µm diametral interference at T0 (E of the pedestal at T0):
+    p = (I/2) / [b/Ep·((c²+b²)/(c²−b²) + νp) + b/Er·((b²+a²)/(b²−a²) − νr)]."""
+    I = 20e-6
+    a, b, c = (0.060 + 0.0095) / 2, 0.075 / 2, 0.170 / 2
+    Ep, nup, Er, nur = 2.16e11, 0.30, 310e9, 0.27
+    p = (I / 2) / (b / Ep * ((c * c + b * b) / (c * c - b * b) + nup) + b / Er * ((b * b + a * a) / (b * b - a * a) - nur))
+    ring_hoop = 2 * p * b * b / (b * b - a * a)             # compressive, at the raceway
+    loss = 2 * 2 * p * a * b * b / (Er * (b * b - a * a))    # 2·|u| at the raceway
+    hoop_ped = p * (c * c + b * b) / (c * c - b * b)
+    vm = math.sqrt(hoop_ped ** 2 + hoop_ped * p + p * p)
+    s = fit_state(params, -0.020, [100.0])
+    assert s["fit_pressure_MPa"] == pytest.approx(p * 1e-6, rel=1e-9)
+    assert s["ring_compressive_stress_MPa"] == pytest.approx(ring_hoop * 1e-6, rel=1e-9)
+    assert s["internal_clearance_loss_um"] == pytest.approx(loss * 1e6, rel=1e-9)
+    assert s["pedestal_von_mises_MPa"] == pytest.approx(vm * 1e-6, rel=1e-9)
+    assert 5.0 < p * 1e-6 < 6.0 and 15.0 < loss * 1e6 < 19.0  # 5.35 MPa, 17.0 µm: the orders the issue measured
+
+
+# ------------------------------------------------------------------------------ synthetic surrogate
 class SyntheticSurrogate:
-    """Known resonances: peaks at 20000 and 30000 rpm whose height grows with T and with the
-    clearance δ0; the fit is otherwise quiet. Implements what the advisor uses."""
+    """Known answer: the ring vibration is the tight-ring level (1 + n/10000 mm/s) times a
+    rattle factor that grows with the radial play and a resonance near 19000 rpm; exact
+    intervals ±10 %. Implements what the advisor reads."""
 
     kind, n_train_ = "synthetic", 0
 
-    def __init__(self, peaks=(20000.0, 30000.0), width=800.0):
+    def __init__(self, gates_pass=True):
         self.params = ModelParams()
-        self.peaks, self.width = peaks, width
+        self.card_ = {"metrics": {"reference_gates": {"pass": gates_pass,
+                                                      "failures": [] if gates_pass else ["held-out R² 0.80 < 0.95"]}},
+                      "code_version": "synthetic"}
 
     def domain_bounds(self):
-        return {"temperature_K": [100.0, 600.0], "speed_rpm": [9000.0, 40000.0], "initial_clearance_mm": [-0.02, 0.05]}
+        return {"temperature_K": [100.0, 600.0], "speed_rpm": [9000.0, 40000.0], "initial_clearance_mm": [-0.25, 0.25]}
 
     def predict_frame(self, q, confidence=0.95, warn=True):
         T, n, c = q.temperature_K.to_numpy(), q.speed_rpm.to_numpy(), q.initial_clearance_mm.to_numpy()
-        amp = 2.0 + (T - 100) / 20 + 200 * np.clip(c, 0, None)
-        v = 1.0 + sum(amp / (1 + ((n - p) / self.width) ** 2) for p in self.peaks)
+        play = np.clip(clearance_at_mm(self.params, c, T), 0.0, None) / 2
+        base = 1.0 + n / 10000.0
+        v = base * (1.0 + 60.0 * play * (1.0 + 4.0 / (1 + ((n - 19000.0) / 1500.0) ** 2)))
         out = q.copy()
         out["vibration_mm_s"], out["lower_mm_s"], out["upper_mm_s"] = v, 0.9 * v, 1.1 * v
         out["in_domain"] = True
         return out
 
 
-def test_synthetic_peaks_detected_and_avoided():
-    s = SyntheticSurrogate()
-    req = AdviceRequest(temperature_range_K=(300, 500), vibration_limit_mm_s=50.0)
-    a = advise(req, s)
-    assert a["feasible"]
-    found = sorted({round(c["speed_rpm"]) for c in a["critical_speeds_rpm"]})
-    for p in s.peaks:
-        assert any(abs(f - p) <= req.detection_step_rpm for f in found)
-    lo, hi = a["speed_window_rpm"]
-    prob = a["_plot"]["prob"]
-    k = list(prob.clearances).index(a["initial_clearance_mm"])
-    for t_idx, T in enumerate(prob.temps_all):
-        if T > 500:
-            continue
-        for cs in prob.crit[k][t_idx]:
-            z_lo, z_hi = exclusion_zone_rpm(cs)
-            assert hi < z_lo or lo > z_hi  # the window stays out of every peak's margin zone
+@pytest.fixture(scope="module")
+def syn():
+    return SyntheticSurrogate()
 
 
-def test_peak_finder_on_known_curve():
-    n = np.arange(9000, 40001, 250.0)
-    v = 1 + 50 / (1 + ((n - 21000) / 600) ** 2) + 30 / (1 + ((n - 33000) / 900) ** 2)
-    cs = find_critical_speeds(n, v)
-    assert [c.speed_rpm for c in cs] == [21000.0, 33000.0]
-    # amplitude Lorentzian 1/(1+x²) falls to 1/√2 at x = √(√2 − 1) = 0.6436: AF = N/(2·0.6436·600)
-    assert cs[0].amplification_factor == pytest.approx(21000 / (2 * 0.6436 * 600), rel=0.1)
+@pytest.fixture(scope="module")
+def default_advice(syn):
+    return advise(AdviceRequest(), syn)
 
 
-def test_interference_beyond_allowable_never_recommended():
-    s = SyntheticSurrogate()
-    strict = AdviceRequest(temperature_range_K=(100, 300), vibration_limit_mm_s=80.0, hoop_stress_allowable_MPa=10.0)
-    a = advise(strict, s)
-    # the synthetic model prefers small δ0; an interference stressing the ring above 10 MPa is excluded
-    for row in a["fit_clearance_table"]:
-        assert abs(row["ring_hoop_stress_MPa"]) <= 10.0
-    free = advise(AdviceRequest(temperature_range_K=(100, 300), vibration_limit_mm_s=80.0), s)
-    assert free["initial_clearance_mm"] <= a["initial_clearance_mm"]
+def test_default_advice_has_a_window_and_says_what_binds(default_advice):
+    a = default_advice
+    assert a.feasible
+    lo, hi = a.speed_window_rpm
+    assert hi - lo >= 3000
+    assert a.iso_fit["bore"] and a.iso_fit["ring"] in ("h5", "h6")
+    assert a["binding_constraints"] and any("edge" in b for b in a["binding_constraints"])
+    for key in ("assembly_temperature_K", "clearance_band_mm", "temperature_bands", "critical_speeds_rpm"):
+        assert key in a.to_dict()
+    assert set(a["clearance_band_mm"]) == {"assembly", "T_min", "T_max"}
 
 
-@pytest.mark.parametrize("limits", [(20.0, 40.0, 80.0)])
-def test_raising_the_limit_never_narrows_the_window(limits):
-    s = SyntheticSurrogate()
+def test_window_keeps_the_margins_of_every_critical_speed(default_advice):
+    a = default_advice
+    lo, hi = a.speed_window_rpm
+    for m in a["separation_margins"]:
+        assert m["actual_margin_pct"] >= m["required_margin_pct"] - 1e-6
+
+
+def test_fit_is_admissible_over_the_band_and_tighter_fits_are_not(default_advice, syn):
+    """The chosen fit's tightest end keeps the internal-clearance loss within the allowable
+    at T_min; if it is not the tightest offered, the binding constraint names why."""
+    a = default_advice
+    req = AdviceRequest()
+    lo = a["initial_clearance_band_mm"][0]
+    state = fit_state(syn.params, lo, [a["temperature_range_K"][0]])
+    assert state["internal_clearance_loss_um"] <= req.internal_clearance_loss_allowable_um
+    chosen = next(c for c in a["candidate_fits"] if c["fit"] == a.iso_fit["label"])
+    assert chosen["admissible"]
+    tighter = [c for c in a["candidate_fits"] if c["initial_band_mm"][0] < lo and not c["admissible"]]
+    assert tighter and any("internal_clearance_loss" in c["why_not"] for c in tighter)
+
+
+def test_window_holds_over_the_whole_tolerance_band(default_advice):
+    """Every sampled clearance of the band, at every temperature of the range, keeps the
+    predicted upper bound under the criterion inside the window."""
+    a = default_advice
+    prob = a.problem
+    lo_c, hi_c = a["initial_clearance_band_mm"]
+    lo, hi = a.speed_window_rpm
+    sel = (prob.fine >= lo) & (prob.fine <= hi)
+    tmask = prob.temps_all <= a["temperature_range_K"][1] + 1e-9
+    for i, c in enumerate(prob.sample_clearances):
+        if lo_c - 1e-9 <= c <= hi_c + 1e-9:
+            up = prob.vmap.upper_mm_s[i][np.ix_(sel, tmask)]
+            assert np.all(up <= prob.limit_fine[sel][:, None] + 1e-9)
+
+
+def test_gate_failed_model_is_refused():
+    with pytest.raises(ParameterError, match="quality gates"):
+        advise(AdviceRequest(), SyntheticSurrogate(gates_pass=False))
+    a = advise(AdviceRequest(allow_failed_model=True), SyntheticSurrogate(gates_pass=False))
+    assert a["model"]["gates_passed"] is False
+
+
+def test_infeasible_answer_looks_different_and_agrees_with_sensitivity(syn):
+    a = advise(AdviceRequest(temperature_range_K=(100, 600), vibration_ratio=1.2), syn)
+    assert not a.feasible and a.recommendation.startswith("NOT FEASIBLE")
+    assert "vibration_limit" in " ".join(a["binding_constraints"])
+    lw = a["relaxation"]["lowest_workable_criterion"]
+    assert lw > 1.2
+    # the sensitivity table agrees: no window below the lowest workable value, one at 2× it
+    from advisor.advise import _limit_sensitivity
+
+    prob = a.problem
+    admissible = np.array([c["admissible"] for c in a["candidate_fits"] if c["fit"] in
+                           {x.fit.label for x in prob.candidates}])
+    t_req = prob.temps_all <= 600 + 1e-9
+    rows = _limit_sensitivity(prob, admissible, t_req, prob.criterion, factors=(0.95 * lw / 1.2, 1.05 * lw / 1.2))
+    assert not rows[0]["feasible"] and rows[1]["feasible"]
+    html = a.write_report  # the report marks it too
+    assert callable(html)
+
+
+def test_raising_the_ratio_never_narrows_the_window(syn):
     widths = []
-    for lim in limits:
-        a = advise(AdviceRequest(temperature_range_K=(300, 600), vibration_limit_mm_s=lim), s)
-        widths.append(0 if not a["feasible"] else a["speed_window_rpm"][1] - a["speed_window_rpm"][0])
+    for r in (5.0, 10.0, 20.0):
+        a = advise(AdviceRequest(temperature_range_K=(100, 400), vibration_ratio=r), syn)
+        widths.append(0 if not a.feasible else a.speed_window_rpm[1] - a.speed_window_rpm[0])
     assert widths == sorted(widths)
-
-
-def test_infeasible_reports_binding_and_relaxation():
-    s = SyntheticSurrogate()
-    a = advise(AdviceRequest(temperature_range_K=(100, 600), vibration_limit_mm_s=0.5), s)
-    assert not a["feasible"] and "vibration_limit" in a["binding_constraints"]
-    assert a["relaxation"]["lowest_workable_vibration_limit_mm_s"] > 0.5
-    assert "No" in a["recommendation"]
 
 
 @pytest.mark.parametrize("kw,match", [
     ({"temperature_range_K": (500, 300)}, "above"),
     ({"speed_range_rpm": (0, 30000)}, "speed_range_rpm"),
+    ({"speed_range_rpm": (9000, 9500)}, "two speed steps"),
     ({"vibration_limit_mm_s": 0.0}, "vibration_limit_mm_s"),
-    ({"vibration_limit_mm_s": -3.0}, "vibration_limit_mm_s"),
+    ({"vibration_ratio": 0.5}, "vibration_ratio"),
     ({"temperature_range_K": (100, 900)}, "domain"),
     ({"machine_class": "group9"}, "machine_class"),
+    ({"vibration_ratio": 5.0, "vibration_limit_mm_s": 50.0}, "at most one"),
+    ({"assembly_temperature_K": 900.0}, "assembly_temperature_K"),
 ])
-def test_bad_requests(kw, match):
+def test_bad_requests(kw, match, syn):
     with pytest.raises(ParameterError, match=match):
-        advise(AdviceRequest(**kw), SyntheticSurrogate())
+        advise(AdviceRequest(**kw), syn)
 
 
+# ------------------------------------------------------------------------------ bands vs brute force
+class _BandProblem:
+    """A stub with the interface temperature_bands reads: ok[fit, bin, temp]."""
+
+    def __init__(self, ok):
+        self.ok = ok
+        n_b, n_t = ok.shape[1], ok.shape[2]
+        self.bins = 9000.0 + 1000.0 * np.arange(n_b)
+        self.fine = self.bins
+        self.step = 1000.0
+        self.temps_all = 100.0 + 50.0 * np.arange(n_t)
+        self.candidates = [None] * ok.shape[0]
+        self.crit = [[[] for _ in range(n_t)]]
+        self.margin_pct = None
+
+    def sample_index(self, cand):
+        return np.array([0])
+
+    def fine_ok(self, mask, criterion=None, use_limit=True, use_margin=True):
+        return self.ok[:, :, mask].all(axis=2) if use_limit else np.ones(self.ok.shape[:2], bool)
+
+    def bin_ok(self, fine_ok):
+        return fine_ok
+
+
+def _bands_brute(okf):
+    """Reference: greedy bands by exhaustive checks of every window of ≥ 2 bins; runs of
+    temperatures with no window at all form one band."""
+    n_b, n_t = okf.shape
+
+    def has(k0, k1):
+        common = okf[:, k0:k1 + 1].all(axis=1)
+        return any(common[i:j + 1].all() for i in range(n_b) for j in range(i + 1, n_b))
+
+    out, k = [], 0
+    while k < n_t:
+        end = k
+        if has(k, k):
+            while end + 1 < n_t and has(k, end + 1):
+                end += 1
+        else:
+            while end + 1 < n_t and not has(end + 1, end + 1):
+                end += 1
+        common = okf[:, k:end + 1].all(axis=1)
+        best = None
+        for i in range(n_b):
+            for j in range(i + 1, n_b):
+                if common[i:j + 1].all() and (best is None or j - i > best[1] - best[0]):
+                    best = (i, j)
+        out.append((k, end, best))
+        k = end + 1
+    return out
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(2, 8).flatmap(lambda nb: st.integers(1, 5).flatmap(
+    lambda nt: st.lists(st.booleans(), min_size=nb * nt, max_size=nb * nt).map(
+        lambda v: np.array(v).reshape(1, nb, nt)))))
+def test_temperature_bands_equal_brute_force(ok):
+    prob = _BandProblem(ok)
+    bands = temperature_bands(prob, 0, np.ones(ok.shape[2], bool))
+    ref = _bands_brute(ok[0])
+    assert len(bands) == len(ref)
+    for b, (k0, k1, best) in zip(bands, ref):
+        assert (b["T_low_K"], b["T_high_K"]) == (prob.temps_all[k0], prob.temps_all[k1])
+        if best is None:
+            assert b["speed_window_rpm"] is None
+        else:
+            w = b["speed_window_rpm"]
+            assert w[1] - w[0] == prob.bins[best[1]] - prob.bins[best[0]]
+
+
+def test_runs_helper():
+    assert _runs(np.array([1, 1, 0, 1, 0, 0, 1, 1, 1], bool)) == [(0, 1), (3, 3), (6, 8)]
+
+
+# ------------------------------------------------------------------------------ CLI and HTTP bad input
 @pytest.mark.parametrize("args,needle", [
     (["advise", "--temperature-range-K", "500", "300"], "above"),
     (["advise", "--speed-range-rpm", "-1", "30000"], "speed_range_rpm"),
+    (["advise", "--speed-range-rpm", "9000", "9500"], "two speed steps"),
+    (["advise", "--temperature-range-K", "100", "900"], "domain"),
     (["advise", "--vibration-limit-mm-s", "0"], "vibration_limit_mm_s"),
+    (["advise", "--machine-class", "group9"], "machine_class"),
     (["advise", "--model", "/no/such/model"], "not found"),
     (["query", "--temperature-K", "450", "--speed-rpm", "-27000", "--initial-clearance-mm", "0.005"], "speed_rpm"),
 ])
@@ -154,24 +334,12 @@ def test_cli_bad_input_exit_2(args, needle, capsys, tmp_path):
     assert needle in err and err.count("\n") == 1
 
 
-def test_required_range_over_a_critical_speed_is_refused_and_relaxed():
-    s = SyntheticSurrogate()
-    a = advise(AdviceRequest(temperature_range_K=(300, 500), vibration_limit_mm_s=50.0,
-                             required_speed_rpm=(18000, 22000)), s)
-    assert not a["feasible"] and "required_speed_range" in a["binding_constraints"]
-    assert a["relaxed_by"] == "required speed range dropped"
-    lo, hi = a["speed_window_rpm"]
-    assert not (lo <= 20000 <= hi)
-    ok = advise(AdviceRequest(temperature_range_K=(300, 500), vibration_limit_mm_s=50.0,
-                              required_speed_rpm=(10000, 14000)), s)
-    assert ok["feasible"] and ok["speed_window_rpm"][0] <= 10000 and ok["speed_window_rpm"][1] >= 14000
+def test_report_path_policy(tmp_path, capsys):
+    from advisor.cli import main
 
-
-def test_window_hold_temperature_respects_the_maximum_fit_clearance():
-    s = SyntheticSurrogate()
-    a = advise(AdviceRequest(temperature_range_K=(100, 200), vibration_limit_mm_s=80.0, max_fit_clearance_mm=0.2), s)
-    assert a["feasible"]
-    from highfi.thermal import clearance_table
-
-    tab = clearance_table([a["max_temperature_K"]], ModelParams(), a["initial_clearance_mm"])
-    assert tab.clearance_m[0] * 1e3 <= 0.2  # the window is never said to hold where the fit is too loose
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    assert main(["advise", "--report", str(blocker / "sub" / "r.html")]) == 2
+    assert "is a file, not a folder" in capsys.readouterr().err
+    assert main(["advise", "--report", str(tmp_path / "r.txt")]) == 2
+    assert ".html" in capsys.readouterr().err

@@ -135,6 +135,9 @@ def test_same_seed_same_result_other_seed_other_balls():
     c = simulate(temperature_K=450.0, speed_rpm=27000, duration_s=0.03, seed=8)
     assert a.metrics == b.metrics
     assert not np.array_equal(a.ball_diameters_m, c.ball_diameters_m)
+    # the other ball set reaches the dynamics: another trajectory, not only other numbers drawn
+    assert c.metrics.rms_velocity_mm_s != a.metrics.rms_velocity_mm_s
+    assert not np.array_equal(a.series["y_o_m"], c.series["y_o_m"])
 
 
 @pytest.mark.parametrize("kw,match", [

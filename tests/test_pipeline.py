@@ -29,9 +29,10 @@ def test_gates_logic():
 
 def test_degraded_model_is_not_promoted(tmp_path):
     df, meta = read_dataset(reference_dataset_path())
-    tenth = df.sort_values("design_index").iloc[:160]
+    n = len(df) // 10
+    tenth = df.sort_values("design_index").iloc[:n]
     small = tmp_path / "tenth.parquet"
-    write_dataset(small, tenth, {**meta, "n_runs": 160})
+    write_dataset(small, tenth, {**meta, "n_runs": n})
     current = tmp_path / "current"
     import shutil
 
@@ -42,14 +43,14 @@ def test_degraded_model_is_not_promoted(tmp_path):
     assert any("regression" in f for f in m["failures"])
     assert _tree_hash(current) == before
     saved = json.loads((tmp_path / "work" / "metrics.json").read_text())
-    assert saved["promoted"] is False and saved["dataset_rows"] == 160
+    assert saved["promoted"] is False and saved["dataset_rows"] == n
     assert (tmp_path / "work" / "summary.md").read_text().count("NOT promoted") == 1
-    assert read_dataset(small)[0].shape[0] == 160  # the source dataset was not modified
+    assert read_dataset(small)[0].shape[0] == n  # the source dataset was not modified
 
 
 def test_cli_pipeline_exit_code(tmp_path, monkeypatch):
-    from advisor import pipeline as pl
     from advisor.cli import main
+    from surrogate import pipeline as pl
 
     monkeypatch.setattr(pl, "run_pipeline", lambda *a, **k: {"gates_passed": False})
     assert main(["pipeline", "--work-dir", str(tmp_path)]) == 1

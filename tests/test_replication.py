@@ -38,8 +38,8 @@ def test_spectrum_peaks_at_harmonics_with_1x_or_2x_largest(quick, temperature_K)
     assert int(np.argmax(h)) in (0, 1)
 
 
-@pytest.mark.xfail(strict=True, reason="at 100 K the ring is nearly clamped and its weak response is topped by a "
-                                       "contact resonance near 1660 Hz with f_r sidebands, not by k·f_r lines")
+@pytest.mark.xfail(strict=True, reason="at 100 K the nearly clamped ring's per-channel spectrum shows contact-"
+                                       "resonance lines at 3.5× and 4.5× f_r among the three largest")
 def test_spectrum_peaks_at_harmonics_at_100K(quick):
     ok, top = spectral_peaks_at_harmonics(quick[2][Spec(100.0, 18000.0)], 18000.0)
     assert ok, top
@@ -77,29 +77,29 @@ def test_outputs_written_and_rerun_uses_cache(quick, monkeypatch):
 
 
 # ---------------------------------------------------------------------------------------
-# The full replication (65 runs, ~15 s on 2 cores): every finding the defaults do not
-# reproduce stays here as a strict xfail, so that a later fix of the model shows up.
+# The full replication (≈ 250 runs on the uniform 1000 rpm grid, ~1 min on 2 cores; the
+# committed docs/replication adds run-up/run-down branches and the sensitivity study):
+# every finding the defaults do not reproduce stays a strict xfail with its measured
+# reason, so that a later fix of the model shows up.
 @pytest.fixture(scope="module")
 def full(tmp_path_factory):
-    res = replicate(tmp_path_factory.mktemp("replication_full"), quick=False, progress=False)
+    res = replicate(tmp_path_factory.mktemp("replication_full"), quick=False, progress=False, extras=False)
     return {f["id"]: f for f in res["findings"]}
 
 
-@pytest.mark.parametrize("fid", ["1", "4a", "4b", "5a", "5b", "6a", "8"])
+@pytest.mark.parametrize("fid", ["1", "2b", "3a", "3b", "4a", "4b", "5a", "5b", "6a", "6b", "8"])
 def test_full_replication_reproduced(full, fid):
     assert full[fid]["passed"], full[fid]["evidence"]
 
 
 NOT_REPRODUCED = {
-    "2a": "at 100 K a contact resonance near 1660 Hz tops the weak k·f_r lines",
-    "2b": "at 200 K the ring starts bouncing in a 76 µm clearance and 3× leads; |v| of a nearly centred orbit "
-          "carries mostly even harmonics",
-    "3a": "the harmonic content jumps at 200 K (first impact regime), then dips at 300 K before growing",
-    "3b": "same cause as 3a: the growth is not slow-then-fast",
-    "4c-300K": "at 300 K the ring floats: only free-ring modes exist and contact can only add stiffness "
-               "(docs/calibration.md)",
-    "4c-600K": "the free-ring modes show as an onset near 19000 rpm and a peak at 27000–29000 rpm",
-    "6b": "the friction gap is non-monotonic in T (16 %, 22 %, 18 %)",
+    "2a": "at 100 K the nearly clamped ring's spectrum shows contact-resonance lines at 3.5× and 4.5× f_r "
+          "(1060, 1360 Hz) among the three largest, beside 1×",
+    "4c-600K": "the modal critical speeds are 18900 and 29900 rpm, but at 20000 rpm the bore-limited response "
+               "is a plateau (prominence ≈ 10 %), not a peak; only 29000 rpm passes the peak rule",
+    "4c-300K": "the modal critical speeds are the same (18900/29900 rpm) and the track covers the clearance near "
+               "29000–30000 rpm, but the 300 K response rises monotonically with speed (U·Ω²): no dips, no "
+               "maxima at 15000/25000 rpm",
 }
 
 

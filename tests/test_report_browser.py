@@ -28,8 +28,7 @@ def report(tmp_path_factory):
 
     d = tmp_path_factory.mktemp("report")
     path = d / "report.html"
-    assert main(["advise", "--temperature-range-K", "100", "300", "--vibration-limit-mm-s", "40",
-                 "--report", str(path)]) == 0
+    assert main(["advise", "--temperature-range-K", "100", "300", "--report", str(path)]) == 0
     return path
 
 

@@ -42,22 +42,24 @@ def test_predict_point_and_batch(client):
 def test_clearance_and_advise(client):
     r = client.post("/clearance", json={"temperature_K": [100, 300, 600]})
     assert r.status_code == 200 and r.json()[1]["clearance_mm"] == pytest.approx(0.1514, abs=2e-4)
-    r = client.post("/advise", json={"temperature_range_K": [100, 300], "vibration_limit_mm_s": 40})
+    r = client.post("/advise", json={"temperature_range_K": [100, 300]})
     assert r.status_code == 200
     a = r.json()
     for key in ("initial_clearance_mm", "speed_window_rpm", "max_temperature_K", "critical_speeds_rpm",
-                "predicted_max_vibration_mm_s", "feasible", "binding_constraints"):
+                "predicted_max_vibration_mm_s", "feasible", "binding_constraints", "assembly_temperature_K",
+                "iso_fit", "clearance_band_mm", "temperature_bands"):
         assert key in a
 
 
 def test_advise_matches_cli_json(client, capsys, tmp_path):
     from advisor.cli import main
 
-    assert main(["advise", "--temperature-range-K", "100", "250", "--vibration-limit-mm-s", "30", "--json",
+    assert main(["advise", "--temperature-range-K", "100", "250", "--vibration-ratio", "8", "--json",
                  "--report", str(tmp_path / "r.html")]) == 0
     cli = json.loads(capsys.readouterr().out)
-    http = client.post("/advise", json={"temperature_range_K": [100, 250], "vibration_limit_mm_s": 30}).json()
-    for key in ("initial_clearance_mm", "speed_window_rpm", "max_temperature_K", "feasible", "recommendation"):
+    http = client.post("/advise", json={"temperature_range_K": [100, 250], "vibration_ratio": 8}).json()
+    for key in ("initial_clearance_mm", "speed_window_rpm", "max_temperature_K", "feasible", "recommendation",
+                "iso_fit", "temperature_bands"):
         assert cli[key] == http[key]
 
 
@@ -79,15 +81,54 @@ def test_nan_rejected(client):
     assert r.status_code == 422
 
 
-def test_advise_bad_input(client):
-    assert client.post("/advise", json={"temperature_range_K": [500, 300]}).status_code == 422
-    r = client.post("/advise", json={"vibration_limit_mm_s": 0})
-    assert r.status_code == 422 and "vibration_limit_mm_s" in r.text
+def _is_error_body(d):
+    return isinstance(d, dict) and set(d) == {"detail"} and all(
+        isinstance(e, dict) and {"field", "message"} <= set(e) <= {"field", "message", "allowed"} for e in d["detail"])
+
+
+@pytest.mark.parametrize("body", [
+    {"temperature_range_K": [500, 300]}, {"vibration_limit_mm_s": 0}, {"speed_range_rpm": [20000, 20500]},
+    {"speed_range_rpm": [9000, 9500]}, {"temperature_range_K": [100, 900]}, {"machine_class": "group9"},
+    {"vibration_ratio": 5, "vibration_limit_mm_s": 50},
+])
+def test_advise_bad_input_422_with_the_error_body(client, body):
+    r = client.post("/advise", json=body)
+    assert r.status_code == 422, r.text
+    assert _is_error_body(r.json())
+
+
+@pytest.mark.parametrize("value", [True, "27_000", "27000"])
+def test_numbers_are_strict(client, value):
+    r = client.post("/predict", json={**POINT, "speed_rpm": value})
+    assert r.status_code == 422 and _is_error_body(r.json())
+
+
+def test_point_error_does_not_list_the_batch_schema(client):
+    r = client.post("/predict", json={**POINT, "speed_rpm": -5})
+    assert r.status_code == 422
+    assert "points" not in r.text and [e["field"] for e in r.json()["detail"]] == ["speed_rpm"]
+    r = client.post("/predict", json={"points": [{**POINT, "temperature_K": 5000}]})
+    assert r.status_code == 422 and "points" in r.json()["detail"][0]["field"]
+
+
+def test_errors_published_in_the_schema(client):
+    spec = client.get("/openapi.json").json()
+    for path in ("/predict", "/clearance", "/advise"):
+        responses = spec["paths"][path]["post"]["responses"]
+        for code in ("413", "422"):
+            assert responses[code]["content"]["application/json"]["schema"]["$ref"].endswith("/ErrorBody")
+    assert "429" in spec["paths"]["/advise"]["post"]["responses"]
+
+
+def test_docs_need_no_external_host(client):
+    html = client.get("/docs").text
+    assert "swagger" in html.lower()
+    assert "cdn." not in html and "unpkg" not in html and "https://" not in html
 
 
 def test_oversized_batch_and_body_413(client):
     r = client.post("/predict", json={"points": [POINT] * (MAX_BATCH + 1)})
-    assert r.status_code == 413
+    assert r.status_code == 413 and _is_error_body(r.json())
     r = client.post("/predict", content=b"x" * (MAX_BODY_BYTES + 10), headers={"content-type": "application/json"})
     assert r.status_code == 413
 
@@ -122,6 +163,50 @@ def test_real_uvicorn_on_loopback():
         th.join(timeout=10)
 
 
+def test_advise_queue_is_bounded_and_health_stays_fast():
+    """More /advise requests than ADVISE_CONCURRENCY + ADVISE_QUEUE: the extra ones get 429
+    with Retry-After at once; /health answers while they run."""
+    import httpx
+    import uvicorn
+
+    from advisor.service import ADVISE_CONCURRENCY, ADVISE_QUEUE
+
+    port = _free_port()
+    server = uvicorn.Server(uvicorn.Config(create_app(), host="127.0.0.1", port=port, log_level="warning"))
+    th = threading.Thread(target=server.run, daemon=True)
+    th.start()
+    results = []
+    try:
+        for _ in range(100):
+            if server.started:
+                break
+            time.sleep(0.05)
+        base = f"http://127.0.0.1:{port}"
+        n = ADVISE_CONCURRENCY + ADVISE_QUEUE + 2
+
+        def call():
+            r = httpx.post(base + "/advise", json={"temperature_range_K": [100, 300]}, timeout=120)
+            results.append((r.status_code, r.headers.get("retry-after"), r.json()))
+
+        workers = [threading.Thread(target=call) for _ in range(n)]
+        for w in workers:
+            w.start()
+        time.sleep(0.3)
+        t0 = time.perf_counter()
+        assert httpx.get(base + "/health", timeout=5).status_code == 200
+        health_s = time.perf_counter() - t0
+        for w in workers:
+            w.join(timeout=180)
+    finally:
+        server.should_exit = True
+        th.join(timeout=10)
+    codes = sorted(c for c, _, _ in results)
+    assert codes.count(429) >= 1 and codes.count(200) >= 1 and all(c in (200, 429) for c in codes)
+    assert all(ra for c, ra, _ in results if c == 429)
+    assert all(_is_error_body(b) for c, _, b in results if c == 429)
+    assert health_s < 1.0
+
+
 json_values = st.recursive(st.none() | st.booleans() | st.floats(allow_nan=False, allow_infinity=False) | st.integers() | st.text(max_size=8),
                            lambda c: st.lists(c, max_size=4) | st.dictionaries(st.text(max_size=12), c, max_size=4),
                            max_leaves=12)
@@ -141,3 +226,17 @@ def test_fuzz_never_500(client, path, body):
         body = {k: v for k, v in body.items() if k != "points"}
     r = client.post(path, json=body)
     assert r.status_code < 500, (path, body, r.text)
+    if r.status_code >= 400:
+        assert _is_error_body(r.json()), r.text
+
+
+schemathesis = pytest.importorskip("schemathesis")
+schema = schemathesis.openapi.from_asgi("/openapi.json", create_app())
+
+
+@schema.exclude(path="/advise").parametrize()
+@settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck))
+def test_schemathesis_every_response_conforms(case):
+    """Property-based tests generated from the service's own OpenAPI schema, every check:
+    no 5xx, status codes, content types, headers and bodies as published, bad data refused."""
+    case.call_and_validate()

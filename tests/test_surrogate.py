@@ -198,6 +198,13 @@ def test_varied_optional_input_becomes_a_feature(tmp_path):
         out = m.predict_frame(q)
         default = m.predict(450.0, 30000.0, 0.003)  # friction from the parameter set (0.2)
     assert np.isfinite(out.vibration_mm_s).all() and np.isfinite(default["vibration_mm_s"])
+    # friction is an input: 0 and 0.4 predict differently, and a query without it uses the
+    # parameter set's 0.2 — the same number as asking for 0.2 explicitly
+    assert out.vibration_mm_s.iloc[0] != pytest.approx(out.vibration_mm_s.iloc[1], rel=1e-6)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        at02 = m.predict_frame(q.assign(friction=0.2).iloc[:1])
+    assert at02.vibration_mm_s.iloc[0] == pytest.approx(default["vibration_mm_s"], rel=1e-12)
     save_model(m, tmp_path / "m")
     assert load_model(tmp_path / "m").extra_inputs_ == ["friction"]
     with warnings.catch_warnings():
