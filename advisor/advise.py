@@ -93,7 +93,9 @@ class AdviceRequest:
     assembly_temperature_K: float = ADVICE_DEFAULTS["assembly_temperature_K"]
     ring_classes: tuple[str, ...] = RING_CLASSES
     speed_step_rpm: float = 1000.0
-    detection_step_rpm: float = 500.0
+    #: Speed step of the vibration map (rpm); the critical speeds come from the modes, so
+    #: the map needs no finer grid than the window's bins.
+    detection_step_rpm: float = 1000.0
     temperature_step_K: float = 25.0
     #: Step of the temperatures above T_max checked for "the window holds up to" (K).
     hold_search_step_K: float = 50.0
@@ -318,9 +320,8 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
     params = model.params
     rv = validate(req, model.domain_bounds())
     (t_lo, t_hi), (n_lo, n_hi) = rv.temperature_range_K, rv.speed_range_rpm
-    temps_all = np.unique(np.concatenate([_grid(t_lo, t_hi, req.temperature_step_K),
-                                          _grid(t_hi, rv.domain_max_temperature_K, req.hold_search_step_K)]))
-    t_req = temps_all <= t_hi + 1e-9
+    temps_all = _grid(t_lo, t_hi, req.temperature_step_K)
+    t_req = np.ones(len(temps_all), bool)
     bins = _grid(n_lo, n_hi, req.speed_step_rpm)
     fine = _grid(n_lo, n_hi, req.detection_step_rpm, extra=tuple(bins))
     criterion = resolve_criterion(model, fine, req.vibration_limit_mm_s, req.vibration_ratio, req.machine_class,
@@ -376,8 +377,11 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
         binding, relaxation, design, t_design = _diagnose(prob, admissible, adm_info, t_req, required, req)
     bands = temperature_bands(prob, design.clearance_index if design.feasible else _best_partial(prob, admissible, t_req),
                               t_req) if admissible.any() else []
+    def holds_up_to(cand, window, t_max):
+        return _holds_up_to(model, prob, crossings, cand, window, t_max, req, rv)
+
     out = _describe(prob, design, t_design, listing, admissible, adm_info, rejected, req, rv, bands, binding,
-                    relaxation, sol.feasible, trust, model)
+                    relaxation, sol.feasible, trust, model, holds_up_to)
     out["limit_sensitivity"] = _limit_sensitivity(prob, admissible, t_req, criterion)
     out["solve_seconds"] = round(time.perf_counter() - t0, 3)
     advice = Advice.from_dict(out, _map=prob)
@@ -503,20 +507,48 @@ def _edge_reason(prob: Problem, fit: int, t_mask, b: int, side: str) -> str:
     return " + ".join(reasons) or "speed bin half-width"
 
 
-def _fit_binding(prob, fit: int, admissible, adm_info, candidates) -> str | None:
-    """What stops a tighter fit (smaller nominal clearance) than the chosen one."""
-    nominal = candidates[fit].nominal_initial_mm
-    tighter = [(i, c) for i, c in enumerate(candidates) if c.nominal_initial_mm < nominal - 1e-9]
+def _fit_binding(cand: FitCandidate, listing) -> str | None:
+    """What stops a tighter fit than the chosen one: the next candidate whose band reaches
+    lower (tighter at the cold end), and why it is not admissible."""
+    lo = cand.initial_band_mm[0]
+    tighter = [(c, a, info) for c, a, info in listing if c.initial_band_mm[0] < lo - 1e-9]
     if not tighter:
         return "tightest fit offered (ISO classes shipped)"
-    i, c = max(tighter, key=lambda ic: ic[1].nominal_initial_mm)
-    if not admissible[i]:
-        return f"fit: {', '.join(adm_info[i][1])} of the next tighter fit ({c.fit.label})"
+    c, a, info = max(tighter, key=lambda x: x[0].initial_band_mm[0])
+    if not a:
+        return f"fit: {', '.join(info[1])} of the next tighter fit ({c.fit.label})"
     return None
 
 
+def _holds_up_to(model, prob: Problem, crossings, cand: FitCandidate, window, t_max: float, req, rv) -> float:
+    """The highest temperature up to which the window still holds for every clearance of
+    the fit's band (and the fit stays admissible), searched above ``t_max`` in steps of
+    ``hold_search_step_K``: a small map of the fit's own clearances at those temperatures."""
+    above = [T for T in _grid(t_max, rv.domain_max_temperature_K, req.hold_search_step_K) if T > t_max + 1e-9]
+    if not above:
+        return float(t_max)
+    samples = np.asarray(cand.samples_mm)
+    temps = np.asarray(above)
+    vm = vibration_map(model, samples, prob.fine, temps, req.confidence)
+    crit = [[critical_speeds_at(prob.params, crossings, float(clearance_at_mm(prob.params, c0, T)), prob.fine,
+                                vm.median_mm_s[i, :, k]) for k, T in enumerate(temps)] for i, c0 in enumerate(samples)]
+    small = Problem(prob.params, [FitCandidate(cand.fit, cand.initial_band_mm, tuple(samples))], samples, prob.fine,
+                    prob.bins, temps, vm, prob.criterion, crit, prob.margin_pct, prob.step)
+    i, j = window
+    held = float(t_max)
+    for k, T in enumerate(temps):
+        mask = np.zeros(len(temps), bool)
+        mask[k] = True
+        if not admissibility(prob.params, cand, np.concatenate([prob.temps_all, temps[:k + 1]]), req)[0]:
+            break
+        if not small.bin_ok(small.fine_ok(mask))[0, i:j + 1].all():
+            break
+        held = float(T)
+    return held
+
+
 def _describe(prob: Problem, design: Solution, t_mask, listing, admissible, adm_info, rejected, req, rv, bands,
-              binding, relaxation, feasible_full, trust, model) -> dict:
+              binding, relaxation, feasible_full, trust, model, holds_up_to) -> dict:
     t_lo, t_hi = rv.temperature_range_K
     candidates = prob.candidates
     base = {
@@ -551,13 +583,7 @@ def _describe(prob: Problem, design: Solution, t_mask, listing, admissible, adm_
     med = prob.vmap.median_mm_s[idx][:, sel][:, :, t_mask]
     up = prob.vmap.upper_mm_s[idx][:, sel][:, :, t_mask]
     # highest temperature the window holds (fit admissible, window usable) from T_min up
-    t_hold = None
-    for k, T in enumerate(prob.temps_all):
-        mask = prob.temps_all <= T + 1e-9
-        fit_ok = admissibility(prob.params, cand, prob.temps_all[mask], req)[0]
-        if not (fit_ok and prob.bin_ok(prob.fine_ok(mask))[f, i:j + 1].all()):
-            break
-        t_hold = float(T)
+    t_hold = holds_up_to(cand, (i, j), float(prob.temps_all[t_mask][-1]))
     crit_rows, margins = [], []
     seen = set()
     for k in np.flatnonzero(t_mask):
@@ -576,7 +602,7 @@ def _describe(prob: Problem, design: Solution, t_mask, listing, admissible, adm_
                                 "required_margin_pct": round(need, 1), "actual_margin_pct": round(actual, 1)})
     if feasible_full:
         binding = []
-        fb = _fit_binding(prob, f, admissible, adm_info, candidates)
+        fb = _fit_binding(cand, listing)
         if fb:
             binding.append(fb)
         binding.append("window low edge: " + _edge_reason(prob, f, t_mask, i - 1, "low"))

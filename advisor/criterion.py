@@ -4,12 +4,17 @@ RMS velocity of the bearing's outer ring (article eq. (21)).
 Three ways to state it:
 
 * ``relative`` (default): at most ``ratio`` times the ring velocity of the same bearing
-  with a tight ring — a light interference (−5 µm) at the cold end of the model's domain,
-  the article's clamped state — at the same speed. The reference grows with speed as the
-  unbalance force does, so the criterion judges what the *fit* adds (rattle, impacts,
-  resonance), not what the rotor's balance grade does anyway. Default ratio 10 (+20 dB):
-  *assumed*, the rule of thumb of vibration monitoring for a change that needs action
-  (+6 dB is the usual alert); a designer chooses with ``--vibration-ratio``.
+  with a tight ring at the same speed. The tight reference is the article's own fit at its
+  cold end, δ = 0.003 mm at 100 K: a ring held by the bore (δ/2 far below the rotor's mass
+  eccentricity, so it cannot float; `highfi.modes` calls it *resting*), which the article
+  presents as the quiet state ("vibration varies little with speed"). Not the bonded
+  interference fit: there the model's ring only moves by its elastic deflection on the
+  1e9 N/m bore (0.1–6 mm/s), a denominator that says nothing about rattle. The reference
+  grows with speed as the unbalance force does, so the criterion judges what the *fit*
+  adds (rattle, impacts, resonance), not what the balance grade does anyway. Default
+  ratio 10 (+20 dB): *assumed*, the rule of thumb of vibration monitoring for a change
+  that needs action (+6 dB is the usual alert); a designer chooses with
+  ``--vibration-ratio``.
 * ``absolute``: a number in mm/s (``--vibration-limit-mm-s``) for the ring itself.
 * ``iso``: an ISO 10816-3 / 20816-3 zone boundary (``--machine-class``). The standard
   judges a machine *casing*; the ring's own velocity is far larger, so this is a
@@ -34,8 +39,8 @@ from highfi.params import ParameterError, check_range
 
 #: Default ratio of the relative criterion (+20 dB). *Assumed* (module docs).
 DEFAULT_VIBRATION_RATIO = 10.0
-#: The tight-ring reference state: δ0 (mm at T0) of a light interference, at T0.
-REFERENCE_CLEARANCE_MM = -0.005
+#: The tight-ring reference state: the article's δ0 = 0.003 mm at T0 = 100 K (module docs).
+REFERENCE_CLEARANCE_MM = 0.003
 ZONES = ("A/B", "B/C", "C/D")
 
 

@@ -83,52 +83,110 @@ class GPRegressor(RegressorMixin, BaseEstimator):
         self.X_train_scaled_ = Xs
         self.y_train_scaled_ = ys
         self.alpha_train_ = alpha
-        # fast prediction: K⁻¹ once, kernel rows by one GEMM (see _predict_fast)
-        self._kinv = cho_solve((self.gpr_.L_, True), np.eye(len(Xs)))
+        # fast prediction: kernel rows by one GEMM (see _predict_fast); the Nyström basis
+        # of the large-batch variance is computed on first need
+        self._nys = None  # the Nyström basis of the variance belongs to this conditioning
         ls = np.atleast_1d(self.kernel_.k1.k2.length_scale).astype(float)
         self._xl = Xs / ls
         self._xl_sq = np.sum(self._xl ** 2, axis=1)
         self._ls = ls
 
     def _kernel_rows(self, Xs):
-        """k(X*, X_train) of the Matérn part (the white noise has no cross-covariance)."""
+        """k(X*, X_train) of the Matérn part (the white noise has no cross-covariance),
+        computed in place on one buffer (the batch × n_train arrays are the cost)."""
         xl = Xs / self._ls
-        d2 = np.sum(xl ** 2, axis=1)[:, None] + self._xl_sq[None, :] - 2.0 * xl @ self._xl.T
-        r = np.sqrt(np.clip(d2, 0.0, None))
+        r = xl @ self._xl.T
+        r *= -2.0
+        r += np.sum(xl ** 2, axis=1)[:, None]
+        r += self._xl_sq[None, :]
+        np.clip(r, 0.0, None, out=r)
+        np.sqrt(r, out=r)
         c = float(self.kernel_.k1.k1.constant_value)
         nu = self.kernel_.k1.k2.nu
         if nu == 2.5:
-            s5 = np.sqrt(5.0) * r
-            return c * (1.0 + s5 + s5 * s5 / 3.0) * np.exp(-s5)
+            r *= np.sqrt(5.0)                       # s = √5·r
+            e = np.exp(-r)
+            poly = r * r
+            poly *= 1.0 / 3.0
+            poly += r
+            poly += 1.0                             # 1 + s + s²/3
+            poly *= e
+            poly *= c
+            return poly
         if nu == 1.5:
-            s3 = np.sqrt(3.0) * r
-            return c * (1.0 + s3) * np.exp(-s3)
+            r *= np.sqrt(3.0)
+            e = np.exp(-r)
+            r += 1.0
+            r *= e
+            r *= c
+            return r
         if nu == 0.5:
-            return c * np.exp(-r)
+            np.exp(-r, out=r)
+            r *= c
+            return r
         return c * self.kernel_.k1.k2(Xs, self.X_train_scaled_)
 
-    #: Batches up to this size take the triangular-solve path for the variance.
-    SMALL_BATCH = 64
+    #: Batches up to NYSTROM_MIN_BATCH take the exact triangular-solve path for the variance.
+    #: Query rows per block of kernel rows (block × n_train doubles stay cache-sized).
+    CHUNK = 1024
+    #: Batches above this size take the Nyström path for the variance (below: exact).
+    NYSTROM_MIN_BATCH = 2048
+    #: Inducing points of the Nyström variance (farthest-point subset of the training
+    #: inputs in length-scale units). Measured on the shipped hold-out set (3000 training
+    #: runs): 800 → latent sd within 2.4 % (max) / 0.03 % (median) of the exact one;
+    #: 400 → 11 % / 0.4 %; 200 → 36 % / 3.6 %.
+    NYSTROM_INDUCING = 800
+
+    def _nystrom(self):
+        """(indices Z, B) with var(x*) ≈ k** − k*Zᵀ·B·k*Z, B = KZZ⁻¹·KZX·(K+Σ)⁻¹·KXZ·KZZ⁻¹:
+        the exact GP variance with k* replaced by its projection on the inducing kernel
+        functions (Nyström). Cost per point O(m²) instead of O(n²); computed once."""
+        nys = self.__dict__.get("_nys")
+        if nys is not None:
+            return nys
+        from scipy.linalg import cho_factor, cho_solve
+
+        with _CONDITION_LOCK:
+            if self.__dict__.get("_nys") is None:
+                xl = self._xl
+                m = min(self.NYSTROM_INDUCING, len(xl))
+                idx = [0]
+                d = np.sum((xl - xl[0]) ** 2, axis=1)
+                for _ in range(m - 1):
+                    j = int(np.argmax(d))
+                    idx.append(j)
+                    d = np.minimum(d, np.sum((xl - xl[j]) ** 2, axis=1))
+                idx = np.asarray(idx)
+                kzx = self._kernel_rows(self.X_train_scaled_[idx])          # m × n
+                kzz = kzx[:, idx] + 1e-8 * np.eye(m)
+                W = cho_solve(cho_factor(kzz), kzx)                           # m × n
+                self._nys = (idx, W @ cho_solve((self.gpr_.L_, True), W.T))    # W·(K+Σ)⁻¹·Wᵀ
+        return self._nys
 
     def _predict_fast(self, Xs, return_std: bool):
-        """Mean K*·α and variance k** − rowsum((K*·K⁻¹) ∘ K*): the same numbers as
-        sklearn's predict, an order of magnitude faster on large batches. Small batches
-        (what-if queries) compute the variance as k** − ‖L⁻¹k*‖², a triangular solve that
-        reads half the memory of a product with K⁻¹."""
+        """Mean K*·α (exact) and variance. Batches up to NYSTROM_MIN_BATCH: the exact
+        variance k** − ‖L⁻¹k*‖² (a triangular solve, O(n²) per point: the numbers of
+        sklearn's predict). Larger batches: the Nyström variance (:meth:`_nystrom`), O(m²)
+        per point, its accuracy measured at NYSTROM_INDUCING."""
         from scipy.linalg import solve_triangular
 
         out_mu = np.empty(len(Xs))
         out_sd = np.empty(len(Xs)) if return_std else None
         prior = float(self.kernel_.k1.k1.constant_value) + self.white_noise_var_
-        for start in range(0, len(Xs), 4096):
-            ks = self._kernel_rows(Xs[start:start + 4096])
+        nystrom = return_std and len(Xs) > self.NYSTROM_MIN_BATCH and len(self.X_train_scaled_) > self.NYSTROM_INDUCING
+        if nystrom:
+            idx, B = self._nystrom()
+        exact = return_std and not nystrom
+        for start in range(0, len(Xs), self.CHUNK):
+            ks = self._kernel_rows(Xs[start:start + self.CHUNK])
             out_mu[start:start + len(ks)] = ks @ self.gpr_.alpha_
+            if exact:
+                v = solve_triangular(self.gpr_.L_, ks.T, lower=True, check_finite=False)
+                var = prior - np.sum(v ** 2, axis=0)
+            elif nystrom:
+                kz = ks[:, idx]
+                var = prior - np.einsum("ij,ij->i", kz @ B, kz)
             if return_std:
-                if len(ks) <= self.SMALL_BATCH:
-                    v = solve_triangular(self.gpr_.L_, ks.T, lower=True, check_finite=False)
-                    var = prior - np.sum(v ** 2, axis=0)
-                else:
-                    var = prior - np.einsum("ij,ij->i", ks @ self._kinv, ks)
                 out_sd[start:start + len(ks)] = np.sqrt(np.clip(var, 1e-12, None))
         return out_mu, out_sd
 
