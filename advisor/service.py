@@ -25,7 +25,7 @@ import time
 from pathlib import Path
 from typing import Annotated, Optional, Union
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
 from highfi.domain import ADVICE_DEFAULTS, MODEL_LIMITS
 from highfi.jsonsafe import clean
@@ -43,22 +43,36 @@ ADVISE_RETRY_AFTER_S = 5
 PREDICT_THREADS = 2
 
 
+def _json_number(v):
+    """Strict numbers: a JSON number (int or float), never ``true`` or ``"27_000"``."""
+    if isinstance(v, (bool, str)) or v is None:
+        raise ValueError("must be a JSON number")
+    return v
+
+
+_Num = BeforeValidator(_json_number)
+
+
 def _num(name: str, **kw):
     r = MODEL_LIMITS[name]
     bounds = {"ge" if r.low_inclusive else "gt": r.low, "le": r.high}
     bounds.update(kw)
-    return Annotated[float, Field(strict=True, allow_inf_nan=False, description=f"{r.description} ({r.unit})",
-                                  **bounds)]
+    return Annotated[float, Field(allow_inf_nan=False, description=f"{r.description} ({r.unit})", **bounds), _Num]
+
+
+def _bounded(**kw):
+    # Field before the validator: pydantic then publishes the bounds as minimum/maximum
+    return Annotated[float, Field(allow_inf_nan=False, **kw), _Num]
 
 
 Temperature = _num("temperature_K")
 Speed = _num("speed_rpm")
 Clearance = _num("initial_clearance_mm")
-Confidence = Annotated[float, Field(strict=True, gt=0.5, lt=1.0, allow_inf_nan=False)]
+Confidence = _bounded(gt=0.5, lt=1.0)
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
+    model_config = ConfigDict(extra="forbid")
 
 
 class Point(_Strict):
@@ -86,13 +100,12 @@ class AdviseRequest(_Strict):
     temperature_range_K: tuple[Temperature, Temperature] = ADVICE_DEFAULTS["temperature_range_K"]
     speed_range_rpm: tuple[Speed, Speed] = ADVICE_DEFAULTS["speed_range_rpm"]
     required_speed_rpm: Optional[tuple[Speed, Speed]] = None
-    vibration_ratio: Optional[Annotated[float, Field(strict=True, ge=1.0, le=1000.0, allow_inf_nan=False)]] = None
-    vibration_limit_mm_s: Optional[Annotated[float, Field(strict=True, gt=0.0, le=1e4, allow_inf_nan=False)]] = None
+    vibration_ratio: Optional[_bounded(ge=1.0, le=1000.0)] = None
+    vibration_limit_mm_s: Optional[_bounded(gt=0.0, le=1e4)] = None
     machine_class: Optional[str] = None
-    assembly_temperature_K: Annotated[float, Field(strict=True, ge=200.0, le=400.0, allow_inf_nan=False)] = \
-        ADVICE_DEFAULTS["assembly_temperature_K"]
-    confidence: Annotated[float, Field(strict=True, ge=0.5, le=0.999, allow_inf_nan=False)] = 0.95
-    margin_pct: Optional[Annotated[float, Field(strict=True, ge=0.0, le=50.0, allow_inf_nan=False)]] = None
+    assembly_temperature_K: _bounded(ge=200.0, le=400.0) = ADVICE_DEFAULTS["assembly_temperature_K"]
+    confidence: _bounded(ge=0.5, le=0.999) = 0.95
+    margin_pct: Optional[_bounded(ge=0.0, le=50.0)] = None
 
     @model_validator(mode="after")
     def _ordered(self):
@@ -192,6 +205,13 @@ def create_app(model_dir: str | Path | None = None):
 
         return JSONResponse(clean({"detail": out}), status_code=422)
 
+    from starlette.exceptions import HTTPException as StarletteHTTPException
+
+    @app.exception_handler(StarletteHTTPException)
+    async def http_error(request: Request, exc: StarletteHTTPException):
+        # FastAPI's own 400 (unparsable body), 404, 405 … in the one error shape
+        return _error(exc.status_code, str(exc.detail), headers=getattr(exc, "headers", None))
+
     @app.exception_handler(ParameterError)
     async def parameter_error(request: Request, exc: ParameterError):
         return _error(422, str(exc))
@@ -214,14 +234,14 @@ def create_app(model_dir: str | Path | None = None):
         res = model._predict_arrays(q, body.confidence)
         preds = [{**{k: float(q[k][i]) for k in q}, **{k: (bool(v[i]) if k == "in_domain" else float(v[i]))
                                                       for k, v in res.items()}} for i in range(len(body.points))]
-        return {"predictions": preds, "confidence": body.confidence}
+        return clean({"predictions": preds, "confidence": body.confidence})  # overflow far outside the domain → null
 
     def _predict_point(body: PointRequest) -> dict:
         import warnings
 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            return model.predict(body.temperature_K, body.speed_rpm, body.initial_clearance_mm, body.confidence)
+            return clean(model.predict(body.temperature_K, body.speed_rpm, body.initial_clearance_mm, body.confidence))
 
     @app.post("/predict", responses=_responses(400, 413, 422))
     async def predict(body: Union[Batch, PointRequest]):
@@ -244,7 +264,7 @@ def create_app(model_dir: str | Path | None = None):
             return []
         ring = None if body.ring_temperature_K is None else [body.ring_temperature_K] * len(temps)
         return await anyio.to_thread.run_sync(
-            lambda: clearance_table(temps, model.params, body.initial_clearance_mm, ring).to_records(),
+            lambda: clean(clearance_table(temps, model.params, body.initial_clearance_mm, ring).to_records()),
             limiter=predict_limiter)
 
     def _advise(body: AdviseRequest) -> dict:

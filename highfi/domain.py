@@ -52,7 +52,8 @@ class Range:
 MODEL_LIMITS: dict[str, Range] = {r.name: r for r in (
     Range("temperature_K", 20.0, 1000.0, "K", "temperature of ring and pedestal (kelvin, not °C)"),
     Range("speed_rpm", 0.0, 100_000.0, "rpm", "shaft speed", low_inclusive=False),
-    Range("initial_clearance_mm", -1.0, 1.0, "mm", "diametral fit clearance δ0 at T0; negative = interference"),
+    Range("initial_clearance_mm", -1.0, 1.0, "mm", "diametral fit clearance δ0 at T0 in millimetres, not µm; "
+          "negative = interference"),
     Range("friction", 0.0, 1.0, "", "ring–bore friction coefficient"),
     Range("axial_load_N", 1.0, 1e5, "N", "axial preload on the inner ring"),
     Range("radial_load_N", 0.0, 1e5, "N", "radial load on the inner ring"),

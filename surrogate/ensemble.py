@@ -13,6 +13,13 @@ from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 
+def _double(nets):
+    """float64 copies of trained nets, for inference."""
+    import copy
+
+    return [copy.deepcopy(net).double().eval() for net in nets]
+
+
 def _mlp(d_in: int, hidden: int, layers: int):
     import torch.nn as nn
 
@@ -74,14 +81,18 @@ class MLPEnsemble(RegressorMixin, BaseEstimator):
                 sched.step()
             net.eval()
             self.members_.append(net)
+        self.members64_ = _double(self.members_)
         return self
 
     def _member_outputs(self, X):
+        """Member outputs in float64 (``members64_``, double copies of the trained nets):
+        float32 matrix products depend on the batch size, so a point's prediction would
+        depend on the batch it comes in (scikit-learn's subset-invariance check)."""
         import torch
 
-        Xs = torch.tensor((X - self.x_mean_) / self.x_scale_, dtype=torch.float32)
+        Xs = torch.tensor((X - self.x_mean_) / self.x_scale_, dtype=torch.float64)
         with torch.no_grad():
-            outs = torch.stack([net(Xs) for net in self.members_])  # (M, n, 2)
+            outs = torch.stack([net(Xs) for net in self.members64_])  # (M, n, 2)
         mu = outs[..., 0].double().numpy()
         var = outs[..., 1].clamp(-12, 6).exp().double().numpy()
         return mu, var
@@ -121,4 +132,5 @@ class MLPEnsemble(RegressorMixin, BaseEstimator):
             net.load_state_dict({k[len(prefix):]: v for k, v in state["tensors"].items() if k.startswith(prefix)})
             net.eval()
             est.members_.append(net)
+        est.members64_ = _double(est.members_)
         return est
