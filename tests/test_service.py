@@ -1,4 +1,5 @@
 """HTTP service: endpoints, bad input, limits, a real uvicorn on loopback, fuzzing."""
+import contextlib
 import json
 import socket
 import threading
@@ -139,8 +140,9 @@ def _free_port():
         return s.getsockname()[1]
 
 
-def test_real_uvicorn_on_loopback():
-    import httpx
+@contextlib.contextmanager
+def _served():
+    """A real uvicorn server with the app on a free loopback port; yields its base URL."""
     import uvicorn
 
     port = _free_port()
@@ -152,36 +154,32 @@ def test_real_uvicorn_on_loopback():
             if server.started:
                 break
             time.sleep(0.05)
-        base = f"http://127.0.0.1:{port}"
+        yield f"http://127.0.0.1:{port}"
+    finally:
+        server.should_exit = True
+        th.join(timeout=10)
+
+
+def test_real_uvicorn_on_loopback():
+    import httpx
+
+    with _served() as base:
         assert httpx.get(base + "/health", timeout=5).status_code == 200
         assert httpx.post(base + "/predict", json=POINT, timeout=5).status_code == 200
         assert httpx.post(base + "/clearance", json={"temperature_K": 300}, timeout=5).status_code == 200
         assert httpx.get(base + "/docs", timeout=5).status_code == 200
         assert httpx.post(base + "/predict", json={**POINT, "speed_rpm": 0}, timeout=5).status_code == 422
-    finally:
-        server.should_exit = True
-        th.join(timeout=10)
 
 
 def test_advise_queue_is_bounded_and_health_stays_fast():
     """More /advise requests than ADVISE_CONCURRENCY + ADVISE_QUEUE: the extra ones get 429
     with Retry-After at once; /health answers while they run."""
     import httpx
-    import uvicorn
 
     from advisor.service import ADVISE_CONCURRENCY, ADVISE_QUEUE
 
-    port = _free_port()
-    server = uvicorn.Server(uvicorn.Config(create_app(), host="127.0.0.1", port=port, log_level="warning"))
-    th = threading.Thread(target=server.run, daemon=True)
-    th.start()
     results = []
-    try:
-        for _ in range(100):
-            if server.started:
-                break
-            time.sleep(0.05)
-        base = f"http://127.0.0.1:{port}"
+    with _served() as base:
         n = ADVISE_CONCURRENCY + ADVISE_QUEUE + 2
 
         def call():
@@ -197,9 +195,6 @@ def test_advise_queue_is_bounded_and_health_stays_fast():
         health_s = time.perf_counter() - t0
         for w in workers:
             w.join(timeout=180)
-    finally:
-        server.should_exit = True
-        th.join(timeout=10)
     codes = sorted(c for c, _, _ in results)
     assert codes.count(429) >= 1 and codes.count(200) >= 1 and all(c in (200, 429) for c in codes)
     assert all(ra for c, ra, _ in results if c == 429)
