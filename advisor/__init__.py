@@ -1,0 +1,1 @@
+"""The advisor: ISO fits, vibration criterion, critical speeds, the optimisation of the fit and the speed windows, the Advice result and its report, the HTTP service and the assembled command line."""

@@ -53,7 +53,7 @@ ARTICLE_INITIAL_CLEARANCE_MM = 0.003
 #: pressure is in compression, so the compressive strength applies, not the flexural one.
 #: *Assumed*: 2500 MPa, the low end of vendor compressive strengths of sintered Si3N4
 #: (2500–3500 MPa), over a safety factor of 4 for a brittle, Weibull-scattered ceramic.
-#: No standard gives an allowable for a ceramic ring (MODEL.md §6).
+#: No standard gives an allowable for a ceramic ring (vendor tables give strengths only).
 DEFAULT_RING_COMPRESSIVE_ALLOWABLE_MPA = 2500.0 / 4.0
 #: Allowable von Mises stress at the pedestal bore (MPa). *Assumed*: a structural steel's
 #: yield strength, 355 MPa (S355, EN 10025-2), over a safety factor of 1.5.

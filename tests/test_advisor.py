@@ -343,3 +343,22 @@ def test_report_path_policy(tmp_path, capsys):
     assert "is a file, not a folder" in capsys.readouterr().err
     assert main(["advise", "--report", str(tmp_path / "r.txt")]) == 2
     assert ".html" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------------------ the main job, checked
+def test_default_main_job_has_a_window_that_the_high_fidelity_model_confirms():
+    """The shipped surrogate's default advice: a window of several thousand rpm; rerun in
+    the high-fidelity model at its corners (both ends of the fit's band, T_min and T_max)
+    and its worst point, the ring vibration stays under the criterion, and the surrogate's
+    95 % interval holds the rerun at all but at most one of the corners."""
+    from surrogate import load_reference
+
+    a = advise(AdviceRequest(), load_reference(), verify=True)
+    assert a.feasible
+    lo, hi = a.speed_window_rpm
+    assert hi - lo >= 3000
+    pts = a["verification"]["points"]
+    assert len(pts) >= 8 and all(p["status"] == "ok" for p in pts)
+    assert all(p["within_limit"] for p in pts), pts
+    corners = [p for p in pts if p["role"] == "window corner"]
+    assert sum(p["inside_interval"] for p in corners) >= len(corners) - 1, corners
