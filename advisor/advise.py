@@ -42,7 +42,7 @@ from highfi.params import ParameterError, check_range
 from highfi.thermal import clearance_table
 
 from .advice import Advice
-from .critical import (CriticalSpeed, api684_margin_pct, critical_speeds_at, exclusion_zone_rpm, regime_crossings,
+from .critical import (api684_margin_pct, critical_speeds_at, exclusion_zone_rpm, regime_crossings,
                        vibration_map)
 from .criterion import Criterion, resolve_criterion
 from .fits import IsoFit, RING_CLASSES, candidate_fits, clearance_at_mm, initial_from_assembly_mm

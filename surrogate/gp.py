@@ -76,8 +76,6 @@ class GPRegressor(RegressorMixin, BaseEstimator):
         return self
 
     def _condition(self, Xs, ys, alpha) -> None:
-        from scipy.linalg import cho_solve
-
         self.gpr_ = GaussianProcessRegressor(self.kernel_, alpha=alpha, optimizer=None, normalize_y=False)
         self.gpr_.fit(Xs, ys)
         self.X_train_scaled_ = Xs

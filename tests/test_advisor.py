@@ -3,7 +3,6 @@ criterion, trust, and bad input. A synthetic surrogate keeps these fast and exac
 import math
 
 import numpy as np
-import pandas as pd
 import pytest
 from hypothesis import given, settings, strategies as st
 

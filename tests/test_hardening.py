@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.special import ellipe, ellipk
 
-from highfi import ModelParams, ParameterError
+from highfi import ModelParams
 from highfi import _kernels as kern
 from highfi.assembly import assemble, operating_point
 from highfi.geometry import curvature_sum_1_m, effective_modulus_Pa, hertz_constant

@@ -10,7 +10,7 @@ from highfi import _kernels as kern
 from highfi.assembly import assemble, operating_point
 from highfi.geometry import bearing_frequencies
 from highfi.metrics import compute_metrics
-from highfi.modes import (_floating_state, _masses, campbell, jacobian, modal_analysis, resolve_regime, state_matrix)
+from highfi.modes import _floating_state, campbell, jacobian, modal_analysis, resolve_regime, state_matrix
 
 
 def _rotor_y(r):
