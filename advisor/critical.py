@@ -25,9 +25,7 @@ References
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 import pandas as pd
@@ -95,20 +93,12 @@ def crossings_from_dict(d: dict) -> RegimeCrossings:
                               for regime in ("floating", "resting", "bonded")})
 
 
-@lru_cache(maxsize=8)
-def _crossings_cached(params_json: str, lo: float, hi: float) -> RegimeCrossings:
-    from highfi.modes import campbell_speeds_rpm, regime_crossings_cached
-    from highfi.params import ModelParams
-
-    params = ModelParams.from_dict(json.loads(params_json))
-    return crossings_from_dict(regime_crossings_cached(params, campbell_speeds_rpm((lo, hi))))
-
-
 def regime_crossings(params, speed_range_rpm: tuple[float, float], stored: dict | None = None) -> RegimeCrossings:
     """The crossings of every regime over ``speed_range_rpm`` (±10 %): from ``stored`` (a
     surrogate's ``critical_speeds_``, made at training for its own parameters) when it
-    covers the range, else computed and cached per parameter set."""
-    from highfi.modes import campbell_speeds_rpm
+    covers the range, else computed (memoised per parameter set by
+    :func:`highfi.modes.regime_crossings_cached`)."""
+    from highfi.modes import campbell_speeds_rpm, regime_crossings_cached
 
     grid = campbell_speeds_rpm(speed_range_rpm)
     lo, hi = float(grid[0]), float(grid[-1])
@@ -117,7 +107,7 @@ def regime_crossings(params, speed_range_rpm: tuple[float, float], stored: dict 
         c = crossings_from_dict(stored)
         keep = lambda cs: tuple(x for x in cs if lo <= x.speed_rpm <= hi)  # noqa: E731
         return RegimeCrossings(keep(c.floating), keep(c.resting), keep(c.bonded))
-    return _crossings_cached(json.dumps(params.to_dict(), sort_keys=True), *map(float, speed_range_rpm))
+    return crossings_from_dict(regime_crossings_cached(params, grid))
 
 
 def regime_of(params, clearance_mm: float, speed_rpm: float) -> str:
