@@ -400,7 +400,8 @@ def model_trust(model) -> dict:
 
 
 def _best_partial(prob: Problem, admissible, t_req) -> int:
-    """The admissible fit whose single window holds to the highest temperature."""
+    """The admissible fit whose single window holds to the highest temperature (when none
+    has a window at all: the tightest admissible fit, the least clearance to rattle in)."""
     best, best_k = None, -1
     for f in np.flatnonzero(admissible):
         k_ok = -1
@@ -412,7 +413,10 @@ def _best_partial(prob: Problem, admissible, t_req) -> int:
                 break
         if k_ok > best_k:
             best, best_k = int(f), k_ok
-    return int(np.flatnonzero(admissible)[0]) if best is None else best
+    if best is None:
+        adm = np.flatnonzero(admissible)
+        return int(adm[np.argmin([prob.candidates[i].initial_band_mm[1] for i in adm])])
+    return best
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -504,7 +508,7 @@ def _edge_reason(prob: Problem, fit: int, t_mask, b: int, side: str) -> str:
             reasons.append("critical_speed_margin")
     if not vib:
         reasons.append("vibration_limit")
-    return " + ".join(reasons) or "speed bin half-width"
+    return " + ".join(reasons) or "none: with a required range the window maximises the smaller margin around it"
 
 
 def _fit_binding(cand: FitCandidate, listing) -> str | None:

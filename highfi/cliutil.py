@@ -46,6 +46,8 @@ def fmt(x, digits=4) -> str:
     """``digits`` significant figures; numbers from 1 to 1e6 in fixed notation (no exponent)."""
     if not isinstance(x, float):
         return str(x)
+    if abs(x) < 1e-9:  # round-off of a difference that is zero (e.g. a growth at T0)
+        return "0"
     if 1.0 <= abs(x) < 1e6:
         return f"{x:.{max(digits - int(math.log10(abs(x))) - 1, 0)}f}"
     return f"{x:.{digits}g}"

@@ -158,8 +158,10 @@ def continuation_sweep(params: ModelParams, temperatures_K: Sequence[float], spe
 
 
 #: A jump: the RMS changes by more than this factor between neighbouring speeds of a branch
-#: (a resonance flank at 1000 rpm steps rises by ≤ 1.5×: measured on the 600 K sweeps).
+#: (a resonance flank at 1000 rpm steps rises by ≤ 1.5×: measured on the 600 K sweeps) ...
 JUMP_RATIO = 1.6
+#: ... on a grid fine enough to tell a jump from a flank: at most this speed step (rpm).
+JUMP_MAX_STEP_RPM = 2000.0
 
 
 @dataclass(frozen=True)
@@ -181,13 +183,15 @@ class SweepResult:
         return {k: sorted(v, key=lambda r: r["speed_rpm"]) for k, v in out.items()}
 
     def jumps(self, metric: str = "rms_velocity_mm_s", ratio: float = JUMP_RATIO) -> list[dict]:
-        """Jumps: neighbouring speeds of one branch whose ``metric`` differs by more than
-        ``ratio``×, in the branch's own direction of travel."""
+        """Jumps: neighbouring speeds of one branch, at most JUMP_MAX_STEP_RPM apart, whose
+        ``metric`` differs by more than ``ratio``×, in the branch's own direction of travel."""
         out = []
         for (T, f, d), rows in self.branches().items():
             seq = rows if d != "down" else rows[::-1]
             for a, b in zip(seq, seq[1:]):
                 va, vb = a.get(metric, np.nan), b.get(metric, np.nan)
+                if abs(b["speed_rpm"] - a["speed_rpm"]) > JUMP_MAX_STEP_RPM + 1e-9:
+                    continue
                 if np.isfinite(va) and np.isfinite(vb) and min(va, vb) > 0 and max(va, vb) / min(va, vb) > ratio:
                     out.append({"temperature_K": T, "friction": f, "direction": d, "from_rpm": a["speed_rpm"], "to_rpm": b["speed_rpm"],
                                 "from_mm_s": float(va), "to_mm_s": float(vb), "kind": "jump up" if vb > va else "jump down"})

@@ -206,8 +206,9 @@ def query(
     typer.echo(f"{d['vibration_mm_s']:.3g} mm/s RMS outer-ring velocity "
                f"({confidence:.0%} interval {d['lower_mm_s']:.3g}–{d['upper_mm_s']:.3g} mm/s){flag}")
     if all_targets:
+        shown = {"vibration_mm_s", "lower_mm_s", "upper_mm_s", "in_domain", "confidence", *sur.query_inputs()}
         for k, v in d.items():
-            if k not in ("vibration_mm_s", "lower_mm_s", "upper_mm_s", "in_domain") and isinstance(v, (int, float)):
+            if k not in shown and isinstance(v, (int, float)):
                 typer.echo(f"  {k:>28}: {v:.4g}")
 
 
