@@ -61,7 +61,7 @@ def _table(rows: list[dict], cols: list[str] | None = None) -> str:
     if not rows:
         return "<p><em>none</em></p>"
     cols = cols or list(rows[0])
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
+    head = "".join(f"<th>{html.escape(c.replace('_', ' '))}</th>" for c in cols)  # wraps in narrow columns
     body = "".join("<tr>" + "".join(f"<td>{html.escape(_fmt(r.get(c)))}</td>" for c in cols) + "</tr>" for r in rows)
     return f"<table><tr>{head}</tr>{body}</table>"
 
@@ -73,7 +73,7 @@ def render(advice) -> str:
     a = advice.data
     ok = a["feasible"]
     banner = "rec ok" if ok else "rec bad"
-    status = "FEASIBLE" if ok else "NOT FEASIBLE as asked"
+    status = "FEASIBLE. " if ok else ""  # an infeasible sentence starts with NOT FEASIBLE itself
     crit = a["vibration_criterion"]
     ver = a.get("verification")
     figs = {"map": _png(advice.plot_critical_speed_map, (7, 4.5)), "band": _png(advice.plot_clearance_band),
@@ -88,7 +88,7 @@ def render(advice) -> str:
         "padding:.8em;border-left:6px solid}.ok{background:#eef6ee;border-color:#3a3}.bad{background:#fdecea;"
         "border-color:#c33}.warn{background:#fff4e0;padding:.6em}.status{font-weight:bold}</style></head><body>",
         "<h1>Fit and speed-window recommendation</h1>",
-        f"<p class='{banner}'><span class='status'>{status}.</span> {html.escape(a['recommendation'])}</p>",
+        f"<p class='{banner}'><span class='status'>{status}</span>{html.escape(a['recommendation'])}</p>",
     ]
     if not a["model"].get("gates_passed", True):
         parts.append("<p class='warn'><b>Warning:</b> this surrogate failed its quality gates ("
