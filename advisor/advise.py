@@ -346,7 +346,7 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
 
     # 3. vibration map on the sampled clearances of the admissible fits (the rest are only
     # described), critical speeds per sample and temperature
-    use = [c for c, ok in zip(candidates, admissible) if ok] or candidates
+    use = [c for c, ok in zip(candidates, admissible) if ok] or candidates[:1]  # none admissible: no map needed
     samples = np.unique(np.round(np.concatenate([c.samples_mm for c in use]), 6))
     vmap = vibration_map(model, samples, fine, temps_all, req.confidence)
     crossings = regime_crossings(params, (n_lo, n_hi), getattr(model, "critical_speeds_", None))
@@ -374,7 +374,8 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
     design = sol
     t_design = t_req
     if not sol.feasible:
-        binding, relaxation, design, t_design = _diagnose(prob, admissible, adm_info, t_req, required, req)
+        binding, relaxation, design, t_design = _diagnose(prob, admissible, [info for _, _, info in listing], t_req,
+                                                          required, req)
     bands = temperature_bands(prob, design.clearance_index if design.feasible else _best_partial(prob, admissible, t_req),
                               t_req) if admissible.any() else []
     def holds_up_to(cand, window, t_max):
@@ -653,7 +654,8 @@ def _fit_keys(prob: Problem, cand: FitCandidate, req, t_min, t_max) -> dict:
 
 
 def _diagnose(prob: Problem, admissible, adm_info, t_req, required, req):
-    """Why no single window serves the whole range, and the best relaxed design."""
+    """Why no single window serves the whole range, and the best relaxed design
+    (``adm_info``: the admissibility of every candidate fit, for the reasons)."""
     binding = []
     if not admissible.any():
         binding.append("fit_admissibility (" + "; ".join(sorted({w for a in adm_info for w in a[1]})) + ")")
