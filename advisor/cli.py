@@ -43,7 +43,7 @@ def _version_callback(value: bool) -> None:
 
 
 @app.callback()
-def _root(version: bool = typer.Option(False, "--version", help="Print the version and exit.",
+def _root(version: bool = typer.Option(False, "--version", help="Print the version and exit.", metavar="",
                                        callback=_version_callback, is_eager=True)) -> None:
     """Fit clearance and speed-window advisor for full-ceramic ball bearings in steel pedestals."""
 
@@ -72,11 +72,11 @@ def advise(
     model: Optional[Path] = typer.Option(None, "--model", help="Model directory (default: the shipped reference)."),
     config: Optional[Path] = typer.Option(None, "--config", help="Parameter file of the bearing/pedestal; must match "
                                                                  "the surrogate's (train one for another bearing)."),
-    allow_failed_model: bool = typer.Option(False, "--allow-failed-model",
+    allow_failed_model: bool = typer.Option(False, "--allow-failed-model", metavar="",
                                             help="Advise even from a surrogate that failed its quality gates."),
     report: Optional[Path] = typer.Option(None, "--report", help="HTML report path (default: fitadvisor-report.html)."),
-    as_json: bool = typer.Option(False, "--json", help="Print the advice as one JSON object."),
-    verify: bool = typer.Option(False, "--verify", help="Rerun the high-fidelity model at the window's corners."),
+    as_json: bool = typer.Option(False, "--json", help="Print the advice as one JSON object.", metavar=""),
+    verify: bool = typer.Option(False, "--verify", help="Rerun the high-fidelity model at the window's corners.", metavar=""),
 ) -> None:
     """Recommend the ISO fit and the speed window(s) (writes an HTML report)."""
     from advisor.advise import AdviceRequest, advise as run_advise
@@ -158,7 +158,11 @@ def main(argv: list[str] | None = None) -> int:
         typer.echo(exc.ctx.get_help() if exc.ctx else str(exc))
         return 0
     except _cx.UsageError as exc:
-        sys.stderr.write(f"fitadvisor: error: {exc.format_message()}\n")
+        msg = exc.format_message()
+        if "unexpected extra argument" in msg and any(a.lower() in ("true", "false", "yes", "no", "1", "0")
+                                                      for a in args):
+            msg += " — flags such as --json take no value: write --json, not --json true"
+        sys.stderr.write(f"fitadvisor: error: {msg}\n")
         return 2
     except (ParameterError, UserError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
         sys.stderr.write(f"fitadvisor: error: {exc}\n")

@@ -22,7 +22,7 @@ def clearance(
     ring_temperature_K: Optional[float] = typer.Option(None, "--ring-temperature-K",
                                                        help="Outer-ring temperature if it differs from the pedestal's (K)."),
     config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
-    as_json: bool = typer.Option(False, "--json", help="Print a JSON array of records."),
+    as_json: bool = typer.Option(False, "--json", help="Print a JSON array of records.", metavar=""),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write δ(T) (and its parts) to this PNG."),
 ) -> None:
     """Thermal fit clearance δ(T) between outer ring and pedestal (article eqs. 11–20)."""
@@ -62,7 +62,7 @@ def simulate(
     seed: int = typer.Option(0, "--seed", help="Seed of the ball-diameter scatter."),
     config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
     out: Optional[Path] = typer.Option(None, "--out", help="Directory for the time series (Parquet) and figures."),
-    as_json: bool = typer.Option(False, "--json", help="Print the metrics as one JSON object."),
+    as_json: bool = typer.Option(False, "--json", help="Print the metrics as one JSON object.", metavar=""),
 ) -> None:
     """Run the high-fidelity model at one operating point and print its metrics."""
     from highfi.simulation import simulate as run
@@ -103,7 +103,7 @@ def sweep(
     workers: Optional[int] = typer.Option(None, "--workers", help="Worker processes (default: all cores)."),
     config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
     out: Optional[Path] = typer.Option(None, "--out", help="Directory for sweep.csv, sweep.png and waterfall.png."),
-    as_json: bool = typer.Option(False, "--json", help="Print the rows as a JSON array."),
+    as_json: bool = typer.Option(False, "--json", help="Print the rows as a JSON array.", metavar=""),
 ) -> None:
     """Vibration vs speed at several temperatures (article Figs. 6, 13, 16), optionally as run-up/run-down.
 
@@ -141,7 +141,7 @@ def modes(
     config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write the Campbell diagram to this PNG "
                                                              "(and the critical-speed map beside it, *_map.png)."),
-    as_json: bool = typer.Option(False, "--json", help="Print critical_speeds_rpm, campbell and modes as one object."),
+    as_json: bool = typer.Option(False, "--json", help="Print critical_speeds_rpm, campbell and modes as one object.", metavar=""),
 ) -> None:
     """Campbell diagram and critical speeds of the linearised model at one or more temperatures."""
     from highfi.modes import campbell
@@ -183,7 +183,7 @@ def export_ross(
     regime: str = typer.Option("auto", "--regime", help="auto | floating | resting | bonded."),
     n: int = typer.Option(0, "--node", help="ROSS shaft node of the bearing."),
     config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
-    as_json: bool = typer.Option(False, "--json", help="Print the coefficients as JSON."),
+    as_json: bool = typer.Option(False, "--json", help="Print the coefficients as JSON.", metavar=""),
 ) -> None:
     """Export the linearised bearing + fit as a ROSS bearing element (stiffness, damping vs speed)."""
     from highfi.ross_export import bearing_coefficients, write_ross_bearing
@@ -203,9 +203,9 @@ def export_ross(
 @app.command()
 def replicate(
     out: Path = typer.Option(Path("docs/replication"), "--out", help="Output directory (figures, numbers, report)."),
-    quick: bool = typer.Option(False, "--quick", help="Reduced set of runs (seconds; used by the tests)."),
+    quick: bool = typer.Option(False, "--quick", help="Reduced set of runs (seconds; used by the tests).", metavar=""),
     workers: Optional[int] = typer.Option(None, "--workers", help="Worker processes (default: all cores)."),
-    as_json: bool = typer.Option(False, "--json", help="Print the findings as JSON."),
+    as_json: bool = typer.Option(False, "--json", help="Print the findings as JSON.", metavar=""),
 ) -> None:
     """Regenerate the article's studies (Figures 4, 6, 8–16) and check its findings."""
     from highfi.replication import replicate as run_replication

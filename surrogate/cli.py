@@ -30,7 +30,7 @@ def dataset(
     timeout_s: float = typer.Option(120.0, "--timeout-s", help="Per-run timeout (s)."),
     flush_every_s: float = typer.Option(5.0, "--flush-every-s", help="Write the file at least this often (s)."),
     config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
-    as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+    as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON.", metavar=""),
 ) -> None:
     """Run a design of experiments through the high-fidelity model into a resumable Parquet dataset."""
     from surrogate.campaign.run import command_line, run_campaign
@@ -55,7 +55,7 @@ def dataset(
 @app.command()
 def inspect(
     path: Path = typer.Argument(..., help="A dataset (.parquet) or a model directory."),
-    as_json: bool = typer.Option(False, "--json", help="Print as JSON."),
+    as_json: bool = typer.Option(False, "--json", help="Print as JSON.", metavar=""),
 ) -> None:
     """Describe a dataset (rows, failures, coverage, metadata) or a model directory (model card)."""
     if path.is_dir() and (path / "model_card.json").exists():
@@ -105,7 +105,7 @@ def train(
     targets: str = typer.Option("main", "--targets", help="main (RMS velocity only), all, or a comma list."),
     holdout: Optional[Path] = typer.Option(None, "--holdout", help="Held-out dataset (another design) to score on."),
     seed: int = typer.Option(0, "--seed", help="Random state of the fit."),
-    as_json: bool = typer.Option(False, "--json", help="Print the metrics as JSON."),
+    as_json: bool = typer.Option(False, "--json", help="Print the metrics as JSON.", metavar=""),
 ) -> None:
     """Train a surrogate of vibration amplitude on a campaign dataset."""
     from surrogate.campaign.run import command_line
@@ -146,8 +146,8 @@ def query(
     output_file: Optional[Path] = typer.Option(None, "--output", help="Batch: predictions file (.parquet or .csv)."),
     model: Optional[Path] = typer.Option(None, "--model", help="Model directory (default: the shipped reference)."),
     confidence: float = typer.Option(0.95, "--confidence", help="Interval confidence level."),
-    all_targets: bool = typer.Option(False, "--all-targets", help="Also peak velocity, harmonics, contact fraction."),
-    as_json: bool = typer.Option(False, "--json", help="Print one JSON object (or array for a batch)."),
+    all_targets: bool = typer.Option(False, "--all-targets", help="Also peak velocity, harmonics, contact fraction.", metavar=""),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object (or array for a batch).", metavar=""),
 ) -> None:
     """What-if: predicted RMS vibration with its interval at one point or a batch."""
     import warnings

@@ -72,3 +72,15 @@ def test_expand_multi_value_options():
     assert expand_multi_value_options(["clearance", "--temperature-K", "1", "2", "--json"]) == [
         "clearance", "--temperature-K", "1", "--temperature-K", "2", "--json"]
     assert expand_multi_value_options(["x", "--temperature-K", "-5"]) == ["x", "--temperature-K", "-5"]
+
+
+def test_flags_show_no_bool_metavar_and_explain_a_value(capsys):
+    """Boolean options are flags: the help shows no <bool>, and `--json true` says why it fails."""
+    from advisor.cli import main
+
+    assert main(["query", "--help"]) == 0
+    lines = [ln for ln in capsys.readouterr().out.splitlines() if "--json" in ln or "--all-targets" in ln]
+    assert len(lines) == 2 and not any("<bool>" in ln for ln in lines)
+    assert main(["clearance", "--temperature-K", "300", "--json", "true"]) == 2
+    err = capsys.readouterr().err
+    assert "take no value" in err and err.count("\n") == 1
