@@ -51,7 +51,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import _kernels as K
+from . import _kernels as kern
 from .assembly import Assembly, assemble, operating_point
 from .params import ModelParams, ParameterError
 
@@ -73,8 +73,8 @@ EXCITATION_ORDERS = (1.0,)
 #: make no critical speed (they stay on the Campbell diagram).
 LATERAL_MODE_PREFIXES = ("rotor y", "rotor z", "ring y", "ring z")
 
-_GROUPS = {"rotor y": (K.Q_YI,), "rotor z": (K.Q_ZI,), "rotor axial": (K.Q_XI,),
-           "ring y": (K.Q_YO,), "ring z": (K.Q_ZO,), "ring axial": (K.Q_XO,)}
+_GROUPS = {"rotor y": (kern.Q_YI,), "rotor z": (kern.Q_ZI,), "rotor axial": (kern.Q_XI,),
+           "ring y": (kern.Q_YO,), "ring z": (kern.Q_ZO,), "ring axial": (kern.Q_XO,)}
 
 
 @dataclass(frozen=True)
@@ -112,7 +112,7 @@ class ModalResult:
 
 
 def _masses(p: np.ndarray, Z: int) -> np.ndarray:
-    return np.concatenate([[p[K.P_MI]] * 3, [p[K.P_MO]] * 3, [p[K.P_MB]] * (2 * Z)])
+    return np.concatenate([[p[kern.P_MI]] * 3, [p[kern.P_MO]] * 3, [p[kern.P_MB]] * (2 * Z)])
 
 
 def jacobian(p: np.ndarray, q: np.ndarray, v: np.ndarray, ball_d: np.ndarray, psi0: np.ndarray):
@@ -125,19 +125,19 @@ def jacobian(p: np.ndarray, q: np.ndarray, v: np.ndarray, ball_d: np.ndarray, ps
     dv = np.empty((n, n))
     a_p = np.empty(n)
     a_m = np.empty(n)
-    diag = np.empty(K.N_DIAG)
+    diag = np.empty(kern.N_DIAG)
     for j in range(n):
         qp_, qm_ = q.copy(), q.copy()
         qp_[j] += FD_STEP_M
         qm_[j] -= FD_STEP_M
-        K.rhs(0.0, qp_, v, a_p, p, ball_d, psi0, diag)
-        K.rhs(0.0, qm_, v, a_m, p, ball_d, psi0, diag)
+        kern.rhs(0.0, qp_, v, a_p, p, ball_d, psi0, diag)
+        kern.rhs(0.0, qm_, v, a_m, p, ball_d, psi0, diag)
         dq[:, j] = (a_p - a_m) / (2 * FD_STEP_M)
         vp_, vm_ = v.copy(), v.copy()
         vp_[j] += FD_STEP_M_S
         vm_[j] -= FD_STEP_M_S
-        K.rhs(0.0, q, vp_, a_p, p, ball_d, psi0, diag)
-        K.rhs(0.0, q, vm_, a_m, p, ball_d, psi0, diag)
+        kern.rhs(0.0, q, vp_, a_p, p, ball_d, psi0, diag)
+        kern.rhs(0.0, q, vm_, a_m, p, ball_d, psi0, diag)
         dv[:, j] = (a_p - a_m) / (2 * FD_STEP_M_S)
     return dq, dv
 
@@ -154,22 +154,22 @@ def _floating_state(asm: Assembly) -> tuple[np.ndarray, np.ndarray]:
     from scipy.optimize import root
 
     p = asm.p.copy()
-    p[K.P_BONDED] = 0.0
-    p[K.P_DELTA] = 1.0  # a 1 m clearance: the ring never touches
-    p[K.P_U] = 0.0
+    p[kern.P_BONDED] = 0.0
+    p[kern.P_DELTA] = 1.0  # a 1 m clearance: the ring never touches
+    p[kern.P_U] = 0.0
     n = asm.equilibrium.q.size
     masses = _masses(p, asm.ball_d.size)
     zero_v = np.zeros(n)
     acc = np.empty(n)
-    diag = np.empty(K.N_DIAG)
+    diag = np.empty(kern.N_DIAG)
     scale = 1e-6
 
     def residual(x):
-        K.rhs(0.0, x * scale, zero_v, acc, p, asm.ball_d, asm.psi0, diag)
+        kern.rhs(0.0, x * scale, zero_v, acc, p, asm.ball_d, asm.psi0, diag)
         return acc * masses
 
     sol = root(residual, asm.equilibrium.q / scale, method="hybr", options={"xtol": 1e-12})
-    if not sol.success or np.max(np.abs(residual(sol.x))) > 1e-6 * max(p[K.P_FA], 1.0):
+    if not sol.success or np.max(np.abs(residual(sol.x))) > 1e-6 * max(p[kern.P_FA], 1.0):
         raise ParameterError(f"no floating-ring equilibrium at {asm.op.speed_rpm:g} rpm: {sol.message}")
     return p, sol.x * scale
 
@@ -179,7 +179,7 @@ def _linear_system(asm: Assembly, regime: str):
         p, q = _floating_state(asm)
     else:
         p = asm.p.copy()
-        p[K.P_U] = 0.0
+        p[kern.P_U] = 0.0
         q = asm.equilibrium.q.copy()
     dq, dv = jacobian(p, q, np.zeros_like(q), asm.ball_d, asm.psi0)
     return p, state_matrix(dq, dv)
@@ -250,10 +250,10 @@ def unbalance_orbit_um(A: np.ndarray, p: np.ndarray, omega: float) -> float:
     U·Ω² on the rotor at speed Ω: the larger semi-axis of the (y_o, z_o) ellipse."""
     n = A.shape[0] // 2
     F = np.zeros(2 * n, complex)
-    F[n + K.Q_YI] = p[K.P_U] * omega ** 2 / p[K.P_MI]
-    F[n + K.Q_ZI] = -1j * p[K.P_U] * omega ** 2 / p[K.P_MI]  # cos(Ωt), sin(Ωt) = Re(e^{iΩt}), Re(−i e^{iΩt})
+    F[n + kern.Q_YI] = p[kern.P_U] * omega ** 2 / p[kern.P_MI]
+    F[n + kern.Q_ZI] = -1j * p[kern.P_U] * omega ** 2 / p[kern.P_MI]  # cos(Ωt), sin(Ωt) = Re(e^{iΩt}), Re(−i e^{iΩt})
     X = np.linalg.solve(1j * omega * np.eye(2 * n) - A, F)
-    y, z = X[K.Q_YO], X[K.Q_ZO]
+    y, z = X[kern.Q_YO], X[kern.Q_ZO]
     # semi-major axis of the ellipse Re([y, z] e^{iΩt})
     M = np.array([[y.real, y.imag], [z.real, z.imag]])
     return float(np.linalg.svd(M, compute_uv=False)[0] * 1e6)
@@ -299,7 +299,7 @@ def modal_analysis(params: ModelParams | None = None, *, temperature_K: float, s
     vals, vecs = np.linalg.eig(A)
     modes = _name_modes(vals, vecs, _masses(p, asm.ball_d.size))
     p_u = p.copy()
-    p_u[K.P_U] = params.dynamics.unbalance_kg_m
+    p_u[kern.P_U] = params.dynamics.unbalance_kg_m
     orbit = unbalance_orbit_um(A, p_u, op.speed_rad_s)
     return ModalResult(float(op.temperature_K), float(op.speed_rpm), float(op.clearance_m * 1e3), reg, tuple(modes),
                        orbit)
