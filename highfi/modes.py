@@ -344,9 +344,16 @@ class CampbellResult:
     first_modes: tuple[ModalResult, ...]
 
     def critical_speeds_rpm(self, temperature_K: float | None = None) -> list[float]:
-        """Crossing speeds (rpm), sorted; all temperatures unless one is given."""
-        return sorted(c.speed_rpm for c in self.critical_speeds
-                      if temperature_K is None or abs(c.temperature_K - temperature_K) < 1e-9)
+        """Crossing speeds (rpm), sorted; at one temperature, or the distinct ones (to 1 rpm)
+        over all temperatures — the floating ring's crossings repeat at every temperature
+        where it floats (the per-temperature rows are ``critical_speeds``)."""
+        if temperature_K is not None:
+            return sorted(c.speed_rpm for c in self.critical_speeds if abs(c.temperature_K - temperature_K) < 1e-9)
+        out: list[float] = []
+        for n in sorted(c.speed_rpm for c in self.critical_speeds):
+            if not out or n - out[-1] > 1.0:
+                out.append(n)
+        return out
 
     def to_frame(self):
         import pandas as pd

@@ -102,6 +102,8 @@ def test_campbell_critical_speeds_and_contract(params):
         assert c.frequency_Hz == pytest.approx(c.speed_rpm / 60, rel=0.02)
     d = cb.to_dict()
     assert {"critical_speeds_rpm", "campbell", "modes"} <= set(d)
+    every = cb.critical_speeds_rpm()  # over all temperatures: each crossing once
+    assert len(every) == len({round(x) for x in every}) and {round(x) for x in at600} <= {round(x) for x in every}
     assert {"speed_rpm", "mode", "frequency_Hz", "damping_ratio"} <= set(d["campbell"][0])
     # at 100 K the ring is held by the bore: no undamped crossing in range
     assert all(c.amplification_factor < 2.5 for c in cb.critical_speeds if c.temperature_K == 100.0)
