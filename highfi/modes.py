@@ -121,24 +121,20 @@ def jacobian(p: np.ndarray, q: np.ndarray, v: np.ndarray, ball_d: np.ndarray, ps
     Uses :func:`highfi._kernels.rhs` itself, so the linear model is the simulated one.
     """
     n = q.size
-    dq = np.empty((n, n))
-    dv = np.empty((n, n))
     a_p = np.empty(n)
     a_m = np.empty(n)
     diag = np.empty(kern.N_DIAG)
-    for j in range(n):
-        qp_, qm_ = q.copy(), q.copy()
-        qp_[j] += FD_STEP_M
-        qm_[j] -= FD_STEP_M
-        kern.rhs(0.0, qp_, v, a_p, p, ball_d, psi0, diag)
-        kern.rhs(0.0, qm_, v, a_m, p, ball_d, psi0, diag)
-        dq[:, j] = (a_p - a_m) / (2 * FD_STEP_M)
-        vp_, vm_ = v.copy(), v.copy()
-        vp_[j] += FD_STEP_M_S
-        vm_[j] -= FD_STEP_M_S
-        kern.rhs(0.0, q, vp_, a_p, p, ball_d, psi0, diag)
-        kern.rhs(0.0, q, vm_, a_m, p, ball_d, psi0, diag)
-        dv[:, j] = (a_p - a_m) / (2 * FD_STEP_M_S)
+
+    def column(j: int, of_velocity: bool, h: float) -> np.ndarray:
+        """∂a/∂x_j by a central difference of step h on position or velocity j."""
+        for sign, out in ((1.0, a_p), (-1.0, a_m)):
+            x = (v if of_velocity else q).copy()
+            x[j] += sign * h
+            kern.rhs(0.0, q if of_velocity else x, x if of_velocity else v, out, p, ball_d, psi0, diag)
+        return (a_p - a_m) / (2 * h)
+
+    dq = np.column_stack([column(j, False, FD_STEP_M) for j in range(n)])
+    dv = np.column_stack([column(j, True, FD_STEP_M_S) for j in range(n)])
     return dq, dv
 
 
