@@ -77,32 +77,38 @@ def advise(
     report: Optional[Path] = typer.Option(None, "--report", help="HTML report path (default: fitadvisor-report.html)."),
     as_json: bool = typer.Option(False, "--json", help="Print the advice as one JSON object.", metavar=""),
     verify: bool = typer.Option(False, "--verify", help="Rerun the high-fidelity model at the window's corners.", metavar=""),
+    refine_runs: Optional[int] = typer.Option(None, "--refine", help="First spend N high-fidelity runs where the advice "
+                                              "is sensitive, retrain (gated) and advise with the refined model "
+                                              "(see 'fitadvisor refine')."),
 ) -> None:
     """Recommend the ISO fit and the speed window(s) (writes an HTML report)."""
     from advisor.advise import AdviceRequest, advise as run_advise
     from highfi.cliutil import check_output_path, load_params_option
 
-    def pair(name, v, default):
-        if v is None or len(v) == 0:
-            return default
-        if len(v) != 2:
-            raise UserError(f"{name} takes two values (low high), got {len(v)}")
-        return (float(v[0]), float(v[1]))
-
     path = check_output_path(report or Path("fitadvisor-report.html"), "--report", (".html", ".htm"))
-    req = AdviceRequest(temperature_range_K=pair("--temperature-range-K", temperature_range_K, (100.0, 300.0)),
-                        speed_range_rpm=pair("--speed-range-rpm", speed_range_rpm, (9000.0, 40000.0)),
-                        required_speed_rpm=pair("--required-speed-rpm", required_speed_rpm, None),
+    req = AdviceRequest(temperature_range_K=_pair("--temperature-range-K", temperature_range_K, (100.0, 300.0)),
+                        speed_range_rpm=_pair("--speed-range-rpm", speed_range_rpm, (9000.0, 40000.0)),
+                        required_speed_rpm=_pair("--required-speed-rpm", required_speed_rpm, None),
                         vibration_limit_mm_s=vibration_limit_mm_s, vibration_ratio=vibration_ratio,
                         machine_class=machine_class, zone_boundary=zone_boundary,
                         assembly_temperature_K=assembly_temperature_K, confidence=confidence, margin_pct=margin_pct,
                         allow_failed_model=allow_failed_model)
     params = load_params_option(config) if config is not None else None
     sur = _load_surrogate(model)
+    refined = None
+    if refine_runs is not None:
+        from advisor.refine import refine as run_refine
+
+        refined = run_refine(refine_runs, req, model_dir=model, log=lambda m: typer.echo(m, err=True))
+        if not refined.promoted:
+            raise UserError("refinement refused, the model is unchanged: " + "; ".join(refined.gate_failures))
+        sur = _load_surrogate(Path(refined.model_out))
     advice = run_advise(req, sur, verify=verify, params=params)
     advice.write_report(path)
     res = advice.to_dict()
     res["report"] = str(path)
+    if refined is not None:
+        res["refinement"] = {k: v for k, v in refined.to_dict().items() if k not in ("before", "after")}
     if as_json:
         _emit_json(res)
         return
@@ -114,7 +120,62 @@ def advise(
         s = ver["summary"]
         typer.echo(f"high-fidelity check: {s['inside_interval']}/{s['points']} reruns inside the surrogate's interval, "
                    f"{s['within_limit']}/{s['points']} within the criterion")
+    if refined is not None:
+        typer.echo(f"refined with {refined.budget} runs (model {refined.model_out}): " + "; ".join(refined.changes))
     typer.echo(f"report: {path}")
+
+
+def _pair(name, v, default):
+    if v is None or len(v) == 0:
+        return default
+    if len(v) != 2:
+        raise UserError(f"{name} takes two values (low high), got {len(v)}")
+    return (float(v[0]), float(v[1]))
+
+
+@app.command()
+def refine(
+    budget: int = typer.Option(..., "--budget", help="High-fidelity runs to spend (≥ 1)."),
+    temperature_range_K: Optional[List[float]] = typer.Option(None, "--temperature-range-K",
+                                                              help="Operating range T_min T_max (K) of the advice."),
+    speed_range_rpm: Optional[List[float]] = typer.Option(None, "--speed-range-rpm", help="Speed range (rpm)."),
+    vibration_ratio: Optional[float] = typer.Option(None, "--vibration-ratio", help="Relative criterion (×)."),
+    vibration_limit_mm_s: Optional[float] = typer.Option(None, "--vibration-limit-mm-s", help="Absolute limit (mm/s)."),
+    model: Optional[Path] = typer.Option(None, "--model", help="Current model (default: the shipped reference)."),
+    dataset: Optional[Path] = typer.Option(None, "--dataset", help="Its training dataset (default: the shipped one)."),
+    holdout: Optional[Path] = typer.Option(None, "--holdout", help="Hold-out dataset of the gates (default: shipped)."),
+    work_dir: Path = typer.Option(Path("refine-work"), "--work-dir", help="Runs, combined dataset, refine.json."),
+    model_out: Optional[Path] = typer.Option(None, "--model-out", help="Where a candidate that passes the gates goes "
+                                             "(default: WORK/model)."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes (default: all cores)."),
+    seed: int = typer.Option(0, "--seed", help="Seed of the candidate pool."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address (optional)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the result as one JSON object.", metavar=""),
+) -> None:
+    """Active learning: runs where the advice is sensitive, gated retraining, new advice."""
+    from advisor.advise import AdviceRequest
+    from advisor.refine import refine as run_refine
+
+    if budget < 1:
+        raise UserError(f"--budget {budget}: give a positive number of high-fidelity runs")
+    req = AdviceRequest(temperature_range_K=_pair("--temperature-range-K", temperature_range_K, (100.0, 300.0)),
+                        speed_range_rpm=_pair("--speed-range-rpm", speed_range_rpm, (9000.0, 40000.0)),
+                        vibration_ratio=vibration_ratio, vibration_limit_mm_s=vibration_limit_mm_s)
+    res = run_refine(budget, req, model_dir=model, dataset=dataset, holdout=holdout, work_dir=work_dir,
+                     model_out=model_out, workers=workers, seed=seed, scheduler=scheduler,
+                     log=lambda m: typer.echo(m, err=True))
+    if as_json:
+        _emit_json(res.to_dict())
+    else:
+        c, r = res.scores["candidate"], res.scores["current"]
+        typer.echo(f"held-out log-RMSE {r['rmse_log']:.4f} → {c['rmse_log']:.4f}, coverage {r['coverage_95']:.3f} → "
+                   f"{c['coverage_95']:.3f}")
+        if res.promoted:
+            typer.echo(f"promoted to {res.model_out}; " + "; ".join(res.changes))
+    if not res.promoted:  # not a usage error: exit 1, like a pipeline whose gates fail
+        sys.stderr.write("fitadvisor: refused: the refined model failed the gates and was not promoted (model and "
+                         "dataset unchanged): " + "; ".join(res.gate_failures) + "\n")
+        raise typer.Exit(1)
 
 
 # ----------------------------------------------------------------------------- service

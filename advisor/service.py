@@ -68,7 +68,9 @@ def _bounded(**kw):
 Temperature = _num("temperature_K")
 Speed = _num("speed_rpm")
 Clearance = _num("initial_clearance_mm")
-Confidence = _bounded(gt=0.5, lt=1.0)
+#: Interval confidence: above 0.999999 the normal quantile (4.9σ) says nothing a GP fitted
+#: on a few thousand runs can back, and at 1 − 1e-16 it is not even representable.
+Confidence = _bounded(gt=0.5, le=0.999999)
 
 
 class _Strict(BaseModel):
@@ -152,7 +154,7 @@ def create_app(model_dir: str | Path | None = None):
     from surrogate.persist import load_model, load_reference
 
     model = load_reference() if model_dir is None else load_model(model_dir)
-    model.predict(450.0, 27000.0, 0.005)  # condition the GP now, not on the first request
+    model.predict(450.0, 27000.0, 0.005)  # warm the posterior grid (spline coefficients) before the first request
     started = time.time()
     predict_limiter = anyio.CapacityLimiter(PREDICT_THREADS)
     advise_limiter = anyio.CapacityLimiter(ADVISE_CONCURRENCY)

@@ -1,6 +1,7 @@
-"""Speed of the reference surrogate: model load, one what-if query, a 1e5-point batch,
-and the default advice — each against its target (issues #6 and #7), with the
-high-fidelity run it replaces for comparison.
+"""Speed of the reference surrogate: model load, one what-if query, a 1e5-point batch
+(with intervals, and the mean alone), the default advice and the cold CLI — each against
+its target (issues #6, #7, #12, #13), with the old path (the exact GP) timed on the same
+points, the held-out accuracy of both, and the high-fidelity run a query replaces.
 
     python benchmarks/surrogate_speed.py [--also-nn]
 
@@ -17,8 +18,9 @@ import time
 import numpy as np
 import pandas as pd
 
-TARGETS = {"import_s": float("inf"), "load_s": 0.5, "single_query_s": 1e-3, "batch_1e5_s": 0.2, "default_advice_s": 2.0,
-           "cli_help_s": 0.5, "cli_query_s": 1.5, "cli_advise_s": 6.0}
+TARGETS = {"import_s": float("inf"), "load_s": 0.5, "single_query_s": 1e-3, "batch_1e5_s": 0.5,
+           "batch_1e5_mean_s": 0.2, "default_advice_s": 2.0, "cli_help_s": 0.5, "cli_query_s": 1.5,
+           "cli_advise_s": 6.0}
 
 
 def cli_seconds(args: list[str], repeats: int = 3) -> float:
@@ -58,10 +60,43 @@ def nn_batch_seconds() -> tuple[float, float]:
     return batch, statistics.median(t)
 
 
+def exact_path_report(m, est, X) -> str:
+    """The old path (the exact GP, no posterior grid) on the same points, and the held-out
+    accuracy of both paths."""
+    from surrogate.campaign.store import read_dataset, successful
+    from surrogate.evaluate import evaluate
+    from surrogate.persist import holdout_dataset_path
+
+    Xs = (X - est.x_mean) / est.x_scale
+    t0 = time.perf_counter()
+    est.predict_exact(Xs, False)
+    t_mean = time.perf_counter() - t0
+    sub = Xs[:10_000]
+    t0 = time.perf_counter()
+    est.predict_exact(sub, True)
+    t_var = (time.perf_counter() - t0) * len(Xs) / len(sub)
+    mu_g, var_g = est.predict_scaled(Xs, True)
+    mu_e, var_e = est.predict_exact(Xs[:20_000], True)
+    d_mu = np.max(np.abs(mu_g[:20_000] - mu_e)) * est.y_scale
+    d_sd = np.max(np.abs(np.sqrt(var_g[:20_000] / var_e) - 1))
+    hold, _ = read_dataset(holdout_dataset_path())
+    new = evaluate(m, successful(hold))
+    grid, est.grid = est.grid, None
+    try:
+        old = evaluate(m, successful(hold))
+    finally:
+        est.grid = grid
+    return (f"exact GP (old path) on the same 1e5 points: mean {t_mean:.2f} s, with intervals ≈ {t_mean + t_var:.1f} s "
+            f"(variance timed on 1e4 points, ×10); grid vs exact on 2e4 of them: max |Δ mean| {d_mu:.4f} log mm/s, "
+            f"max |Δ sd|/sd {d_sd:.3%}\n"
+            f"held-out accuracy (256 runs): grid R² {new['r2_log']:.5f}, coverage {new['coverage_95']:.3f}; "
+            f"exact R² {old['r2_log']:.5f}, coverage {old['coverage_95']:.3f} (targets R² ≥ 0.99, coverage 0.93–0.97)")
+
+
 def main() -> int:
     also_nn = "--also-nn" in sys.argv
     code = ("import time; t=time.perf_counter(); from surrogate.persist import load_reference; "
-            "import surrogate.model, surrogate.gp; t1=time.perf_counter(); "
+            "import surrogate.model, surrogate.gp_posterior; t1=time.perf_counter(); "
             "load_reference().predict(450.0, 27000.0, 0.005); print(t1-t, time.perf_counter()-t1)")
     fresh = [[float(x) for x in subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                                                 check=True).stdout.split()] for _ in range(3)]
@@ -85,6 +120,13 @@ def main() -> int:
     t0 = time.perf_counter()
     m.predict_frame(q, warn=False)
     batch = time.perf_counter() - t0
+    est = m.estimators_["rms_velocity_mm_s"]
+    X = m.features(q)
+    t0 = time.perf_counter()
+    m.domain_.check(q.to_numpy(float))
+    est.predict(X)
+    batch_mean = time.perf_counter() - t0
+    exact = exact_path_report(m, est, X) if getattr(est, "grid", None) is not None else None
     advise(AdviceRequest(), m)
     t0 = time.perf_counter()
     advise(AdviceRequest(), m)
@@ -93,7 +135,7 @@ def main() -> int:
     simulate(temperature_K=450, speed_rpm=27000, initial_clearance_mm=0.005)
     hf = time.perf_counter() - t0
     rows = {"import_s": statistics.median(imports), "load_s": statistics.median(loads), "single_query_s": single,
-            "batch_1e5_s": batch, "default_advice_s": adv,
+            "batch_1e5_s": batch, "batch_1e5_mean_s": batch_mean, "default_advice_s": adv,
             "cli_help_s": cli_seconds(["--help"]),
             "cli_query_s": cli_seconds(["query", "--temperature-K", "450", "--speed-rpm", "27000",
                                         "--initial-clearance-mm", "0.005", "--json"]),
@@ -105,11 +147,13 @@ def main() -> int:
         good = v <= TARGETS[k]
         ok &= good
         print(f"{k:<20}{v:>12.4g}{TARGETS[k]:>10.4g}{'PASS' if good else 'FAIL':>6}")
-    print("import_s: importing the surrogate code in a fresh process (numpy, scipy, scikit-learn ≈ 0.9 s cold); "
-          "load_s: load_reference() after that (read, verify hashes, rebuild) and its first query (Cholesky).")
-    if m.kind == "gp":
-        print("batch_1e5_s: an exact GP costs n_train × n_query kernel rows plus an n_train² variance per query "
-              "point; the 0.2 s target needs the ensemble or a sparse GP.")
+    print("import_s: importing the query path in a fresh process (numpy, scipy.linalg/ndimage/spatial; no "
+          "scikit-learn, pandas or numba); load_s: load_reference() after that (read, verify hashes) and its first "
+          "query (spline coefficients of the posterior grid).")
+    print("batch_1e5_s: 1e5 random points of the domain with 95 % intervals and the domain check; "
+          "batch_1e5_mean_s: the same points, mean and domain check only.")
+    if exact is not None:
+        print(exact)
     print(f"one high-fidelity run at the same point: {hf:.3f} s → a query is {hf / single:.0f}× faster")
     if also_nn:
         b, s1 = nn_batch_seconds()

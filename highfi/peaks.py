@@ -12,7 +12,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import find_peaks
 
 #: Default prominence rule.
 REL_PROMINENCE = 0.2
@@ -30,6 +29,43 @@ class CriticalSpeed:
 
     def to_dict(self) -> dict:
         return {k: float(v) for k, v in self.__dict__.items()}
+
+
+def peak_prominences(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Local maxima of ``a`` (a flat top counts once, at its middle; the ends never) and
+    their topographic prominences — the numbers of ``scipy.signal.find_peaks(a,
+    prominence=0)`` (tests/test_peaks.py checks them against it on random curves).
+
+    Why not scipy: importing ``scipy.signal`` pulls in ``scipy.stats`` and costs ≈ 1.3 s
+    of a cold ``fitadvisor advise`` (6 s budget) for curves of a few dozen points.
+    """
+    a = np.asarray(a, dtype=float)
+    n = len(a)
+    peaks = []
+    i = 1
+    while i < n - 1:                      # scipy's _local_maxima_1d
+        if a[i - 1] < a[i]:
+            j = i
+            while j < n - 1 and a[j + 1] == a[i]:
+                j += 1
+            if j < n - 1 and a[j + 1] < a[i]:
+                peaks.append((i + j) // 2)
+                i = j
+        i += 1
+    prom = np.empty(len(peaks))
+    for k, p in enumerate(peaks):         # scipy's _peak_prominences (no window)
+        left_min = a[p]
+        i = p
+        while i >= 0 and a[i] <= a[p]:
+            left_min = min(left_min, a[i])
+            i -= 1
+        right_min = a[p]
+        i = p
+        while i < n and a[i] <= a[p]:
+            right_min = min(right_min, a[i])
+            i += 1
+        prom[k] = a[p] - max(left_min, right_min)
+    return np.asarray(peaks, dtype=int), prom
 
 
 def _half_power_crossing(speeds, amps, i_peak, level, step):
@@ -59,9 +95,9 @@ def find_critical_speeds(speed_rpm, amplitude_mm_s, rel_prominence: float = REL_
     if good.sum() < 3:
         return []
     a = np.interp(s, s[good], a[good])
-    idx, props = find_peaks(a, prominence=0.0)
+    idx, proms = peak_prominences(a)
     out = []
-    for i, prom in zip(idx, props["prominences"]):
+    for i, prom in zip(idx, proms):
         if prom < max(min_prominence_mm_s, rel_prominence * a[i]):
             continue
         level = a[i] / np.sqrt(2.0)

@@ -49,7 +49,7 @@ def dataset(
         _emit_json(s)
         return
     typer.echo(f"dataset {s['path']}: {s['done']} done, {s['failed']} failed, {s['skipped']} skipped (already there) "
-               f"of {s['total']}; {s['wall_s']} s wall, {s['runs_per_min']} runs/min")
+               f"of {s['total']}; {s['wall_s']} s wall, {s['runs_per_s']} runs/s")
 
 
 @app.command()
@@ -152,8 +152,6 @@ def query(
     """What-if: predicted RMS vibration with its interval at one point or a batch."""
     import warnings
 
-    import pandas as pd
-
     from highfi.cliutil import check_output_path
 
     if output_file is not None:
@@ -164,6 +162,8 @@ def query(
     if input_file is not None:
         if not input_file.is_file():
             raise UserError(f"input file not found: {input_file}")
+        import pandas as pd  # the batch path only: one point never imports pandas
+
         try:
             pts = pd.read_parquet(input_file) if input_file.suffix.lower() == ".parquet" else pd.read_csv(input_file)
         except Exception as exc:

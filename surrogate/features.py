@@ -9,12 +9,16 @@ from __future__ import annotations
 
 import math
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pandas as pd
 
 from highfi.domain import MODEL_LIMITS
 from highfi.params import ModelParams, ParameterError
 from highfi.thermal import fit_clearance_m
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: The inputs a surrogate is queried with.
 INPUTS = ["temperature_K", "speed_rpm", "initial_clearance_mm"]
@@ -26,6 +30,8 @@ FEATURES = ["temperature_K", "speed_krpm", "initial_clearance_mm", "clearance_mm
 def validate_inputs(df: pd.DataFrame, columns=INPUTS) -> pd.DataFrame:
     """Check the query columns exist and hold finite numbers in plausible units: rejects
     NaN, non-positive speeds and temperatures (kelvin), clearances beyond ±1 mm."""
+    import pandas as pd
+
     missing = [c for c in columns if c not in df]
     if missing:
         raise ParameterError(f"missing input column(s) {', '.join(missing)}; need {', '.join(columns)}")

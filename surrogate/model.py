@@ -1,23 +1,29 @@
 """The vibration surrogate: physics features → one regressor per target (GP or torch
 ensemble) in a transformed space, with 95 % intervals for a fresh high-fidelity run and a
 domain check. ``fit_surrogate(dataset, kind)`` is the entry point.
+
+pandas and the dataset store are imported where a frame is handled, so that loading a
+model and answering one point (the CLI's ``query``) costs neither.
 """
 from __future__ import annotations
 
 import time
+from statistics import NormalDist
 from functools import lru_cache
 import warnings
 from dataclasses import dataclass
 from typing import Sequence
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pandas as pd
-from scipy.special import ndtri
 
 from highfi.params import ModelParams, ParameterError
 
-from .campaign import store
 from .features import INPUTS, OPTIONAL_INPUTS, check_point, physics_features, validate_inputs
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 MAIN_TARGET = "rms_velocity_mm_s"
 ALL_TARGETS = [MAIN_TARGET, "peak_velocity_mm_s"] + [f"harmonic_{k}x_mm_s" for k in range(1, 7)] + ["contact_fraction"]
@@ -47,7 +53,11 @@ def from_latent(target: str, z):
 
 @lru_cache(maxsize=32)
 def _z(confidence: float) -> float:
-    return float(ndtri(0.5 + confidence / 2))
+    # the standard normal quantile (stdlib: scipy.special would cost ≈ 0.3 s of import)
+    p = 0.5 + confidence / 2
+    if not 0.5 < p < 1.0:  # e.g. 1 − 1e-16: 0.5 + c/2 rounds to 1 and the interval would be infinite
+        raise ParameterError(f"confidence = {confidence!r} must lie in (0, 1) with a finite two-sided interval")
+    return float(NormalDist().inv_cdf(p))
 
 
 def make_estimator(kind: str, random_state: int = 0, **kw):
@@ -93,7 +103,7 @@ class Domain:
         Xs = (X - self.lower) / span
         if not hasattr(self, "_tree"):
             self._tree = cKDTree(self.x_train_scaled)
-        d, _ = self._tree.query(Xs, k=1)
+        d, _ = self._tree.query(Xs, k=1, workers=-1 if len(Xs) > 4096 else 1)
         return inside & (d <= self.max_distance)
 
 
@@ -138,6 +148,8 @@ class VibrationSurrogate:
         ``warm_start`` (a GP surrogate of the same targets): keep its kernel
         hyper-parameters and only condition on the new data (the retraining pipeline's
         ``ci`` budget: seconds instead of minutes)."""
+        from .campaign import store
+
         ok = store.successful(data)
         if len(ok) < 10:
             raise ParameterError(f"need at least 10 successful runs to fit a surrogate, got {len(ok)}")
@@ -153,22 +165,27 @@ class VibrationSurrogate:
         from highfi.metrics import SCATTER_SUBWINDOWS
 
         noise = (scatter / (rms + VELOCITY_FLOOR_MM_S)) ** 2 / SCATTER_SUBWINDOWS
+        self.domain_ = Domain.from_inputs(inputs[INPUTS].to_numpy(float), design_bounds)
+        box = self._feature_box(X) if self.kind == "gp" else None
         t0 = time.perf_counter()
         for k, target in enumerate(self.targets):
             kw = dict(self.estimator_params)
             if warm_start is not None and self.kind == "gp" and getattr(warm_start, "kind", None) == "gp" \
                     and target in getattr(warm_start, "estimators_", {}):
-                kw["kernel_theta"] = tuple(float(x) for x in warm_start.estimators_[target].kernel_.theta)
+                kw["kernel_theta"] = tuple(float(x) for x in warm_start.estimators_[target].theta)
             est = make_estimator(self.kind, self.random_state + k, **kw)
             y = to_latent(target, ok[target].to_numpy(float))
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # sklearn's ConvergenceWarning on bounds
                 est.fit(X, y, sample_noise_var=noise if target == MAIN_TARGET else None)
+            if box is not None:
+                # the fast path: the posterior on a grid over the active features (intervals
+                # are published for the main target only, so only it tabulates the variance)
+                est.tabulate(*box, with_variance=target == MAIN_TARGET)
             self.estimators_[target] = est
             if progress:
                 progress(target)
         self.fit_seconds_ = time.perf_counter() - t0
-        self.domain_ = Domain.from_inputs(inputs[INPUTS].to_numpy(float), design_bounds)
         # the critical speeds of each contact regime over the speed domain, stored with the
         # model so the advisor need not linearise the bearing again (highfi.modes)
         from highfi.modes import campbell_speeds_rpm, regime_crossings_cached
@@ -178,11 +195,23 @@ class VibrationSurrogate:
         self.train_hash_ = store.dataset_hash(ok)
         return self
 
+    def _feature_box(self, X_train: np.ndarray, nodes_per_input: int = 21) -> tuple[np.ndarray, np.ndarray]:
+        """Feature-space box of the training domain: the features of a mesh over the
+        domain's input box (optional inputs at the parameter set's values) and of the
+        training points — the region a posterior grid must cover."""
+        b = self.domain_bounds()
+        axes = [np.linspace(*b[k], nodes_per_input) for k in INPUTS]
+        mesh = dict(zip(INPUTS, (a.ravel() for a in np.meshgrid(*axes, indexing="ij"))))
+        F = np.vstack([self.features(mesh), X_train])
+        return F.min(axis=0), F.max(axis=0)
+
     def query_frame(self, rows: pd.DataFrame) -> pd.DataFrame:
         """Validated inputs of dataset rows (or queries), with the optional inputs this model uses."""
         q = validate_inputs(rows)
         for c in getattr(self, "extra_inputs_", []):
             if c in rows:
+                import pandas as pd
+
                 q[c] = pd.to_numeric(rows[c], errors="coerce").astype(float).to_numpy()
         return q
 
@@ -258,6 +287,8 @@ def cross_validate(data: pd.DataFrame, kind: str, folds: int = 3, random_state: 
     """K-fold CV of the main target: RMSE in log space and 95 % coverage."""
     from sklearn.model_selection import KFold
 
+    from .campaign import store
+
     ok = store.successful(data).reset_index(drop=True)
     errs, covered = [], []
     for tr, te in KFold(folds, shuffle=True, random_state=random_state).split(ok):
@@ -276,6 +307,8 @@ def fit_surrogate(dataset, kind: str = "gp", targets: Sequence[str] = (MAIN_TARG
     """Fit a surrogate on a dataset (path or frame). ``kind="auto"`` cross-validates GP and
     ensemble on the main target and keeps the one with the lower log-RMSE among those whose
     95 % coverage lies in [0.85, 0.99]; the choice and its reason go in ``selection_``."""
+    from .campaign import store
+
     bounds = None
     if isinstance(dataset, (str, bytes)) or hasattr(dataset, "__fspath__"):
         data, meta = store.read_dataset(dataset)

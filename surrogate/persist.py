@@ -97,7 +97,9 @@ def recover(model_dir: str | Path) -> None:
 def _save_arrays(path: Path, arrays: dict) -> None:
     from safetensors.numpy import save_file
 
-    save_file({k: np.ascontiguousarray(np.asarray(v, dtype=np.float64)) for k, v in arrays.items()}, str(path))
+    # float64 unless an array is float32 on purpose (posterior grids)
+    save_file({k: np.ascontiguousarray(v if isinstance(v, np.ndarray) and v.dtype == np.float32 else
+                                       np.asarray(v, dtype=np.float64)) for k, v in arrays.items()}, str(path))
 
 
 def _load_arrays(path: Path) -> dict:
@@ -256,9 +258,9 @@ def load_model(model_dir: str | Path):
         for target, info in card["estimators"].items():
             path = d / info["file"]
             if card["kind"] == "gp":
-                from .gp import GPRegressor
+                from .gp_posterior import GPPosterior
 
-                model.estimators_[target] = GPRegressor.from_state(_load_arrays(path), info["meta"])
+                model.estimators_[target] = GPPosterior.from_state(_load_arrays(path), info["meta"])
             else:
                 from safetensors.torch import load_file
 

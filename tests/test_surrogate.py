@@ -132,12 +132,18 @@ def test_fast_gp_prediction_equals_sklearn():
     gp = GPRegressor(random_state=0).fit(X, y)
     Xt = rng.uniform(-1.2, 1.2, (300, 2))
     mu, sd = gp.predict(Xt, return_std=True)
+    from sklearn.gaussian_process import GaussianProcessRegressor
+
     Xs = (Xt - gp.x_mean_) / gp.x_scale_
-    mu_ref, sd_ref = gp.gpr_.predict(Xs, return_std=True)
+    act = gp.active_
+    assert act.all()  # both inputs matter: nothing pruned, the full kernel is the reference
+    ref = GaussianProcessRegressor(gp.kernel_, alpha=np.full(len(X), 1e-8), optimizer=None)
+    ref.fit(((X - gp.x_mean_) / gp.x_scale_)[:, act], (y - gp.y_mean_) / gp.y_scale_)
+    mu_ref, sd_ref = ref.predict(Xs[:, act], return_std=True)
     het = gp.local_noise_var(Xs)
     assert np.allclose(mu, mu_ref * gp.y_scale_ + gp.y_mean_, rtol=1e-8, atol=1e-10)
     assert np.allclose(sd, np.sqrt(sd_ref ** 2 + het) * gp.y_scale_, rtol=1e-6)
-    # the small-batch (triangular solve) path agrees too
+    # a small batch gives the same numbers as the large one
     mu1, sd1 = gp.predict(Xt[:5], return_std=True)
     assert np.allclose(mu1, mu[:5], rtol=1e-10) and np.allclose(sd1, sd[:5], rtol=1e-5)
 

@@ -15,7 +15,6 @@ from typing import Mapping
 
 import numpy as np
 import pandas as pd
-from scipy.stats import qmc
 
 from highfi.domain import DESIGN_BOUNDS, MODEL_LIMITS
 from highfi.params import ParameterError
@@ -92,6 +91,8 @@ class Sobol(_Design):
     def unit(self, n: int) -> np.ndarray:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # balance warning for n not a power of 2
+            from scipy.stats import qmc  # scipy.stats costs ≈ 1 s to import: only designs pay it
+
             return qmc.Sobol(len(self.bounds), scramble=True, seed=self.seed).random(n)
 
     def __call__(self, n: int) -> pd.DataFrame:
@@ -111,6 +112,8 @@ class LatinHypercube(_Design):
         blocks = []
         for k in range(math.ceil(n / self.block_size)):
             rng = np.random.default_rng([self.seed, k])
+            from scipy.stats import qmc
+
             blocks.append(qmc.LatinHypercube(len(self.bounds), optimization="random-cd", seed=rng).random(self.block_size))
         return np.concatenate(blocks)[:n] if blocks else np.empty((0, len(self.bounds)))
 
@@ -141,6 +144,40 @@ class FullGrid(_Design):
         return {**super().spec(), "levels": self.levels}
 
 
+@dataclass(frozen=True)
+class PointSet(_Design):
+    """An explicit list of points (e.g. chosen by active learning, :mod:`surrogate.refine`):
+    n runs are its first n points. ``provenance`` records who chose them and how (rule,
+    model, seed), and travels with the dataset's design spec."""
+
+    points: tuple = ()
+    provenance: Mapping = field(default_factory=dict)
+    kind: str = field(default="points", init=False)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        pts = tuple(tuple(float(v) for v in p) for p in self.points)
+        if not pts or any(len(p) != len(self.bounds) for p in pts):
+            raise ParameterError(f"a point set needs at least one point of {len(self.bounds)} values")
+        for p in pts:
+            for v, (name, (lo, hi)) in zip(p, self.bounds.items()):
+                if not lo <= v <= hi:
+                    raise ParameterError(f"point {p}: {name} = {v:g} lies outside [{lo:g}, {hi:g}]")
+        object.__setattr__(self, "points", pts)
+
+    def unit(self, n: int | None = None) -> np.ndarray:
+        lo = np.array([b[0] for b in self.bounds.values()])
+        hi = np.array([b[1] for b in self.bounds.values()])
+        pts = np.array(self.points[:n] if n is not None else self.points)
+        return (pts - lo) / np.where(hi > lo, hi - lo, 1.0)
+
+    def __call__(self, n: int | None = None) -> pd.DataFrame:
+        return pd.DataFrame(np.array(self.points[:n] if n is not None else self.points), columns=self.names)
+
+    def spec(self) -> dict:
+        return {**super().spec(), "points": [list(p) for p in self.points], "provenance": dict(self.provenance)}
+
+
 def _check_n(n) -> int:
     if int(n) != n or n < 1:
         raise ParameterError(f"number of runs must be a positive integer, got {n!r}")
@@ -156,9 +193,13 @@ def make_design(kind: str, bounds=None, seed: int = 0, **kw) -> _Design:
         return Sobol(bounds, seed)
     if kind == "grid":
         return FullGrid(bounds, seed, **kw)
-    raise ParameterError(f"unknown design {kind!r}; allowed: lhs, sobol, grid")
+    if kind == "points":
+        return PointSet(bounds, seed, **kw)
+    raise ParameterError(f"unknown design {kind!r}; allowed: lhs, sobol, grid, points")
 
 
 def design_from_spec(spec: Mapping) -> _Design:
-    kw = {k: v for k, v in spec.items() if k in ("block_size", "levels")}
+    kw = {k: v for k, v in spec.items() if k in ("block_size", "levels", "points", "provenance")}
+    if "points" in kw:
+        kw["points"] = tuple(tuple(p) for p in kw["points"])
     return make_design(spec["kind"], {k: tuple(v) for k, v in spec["bounds"].items()}, spec.get("seed", 0), **kw)

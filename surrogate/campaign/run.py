@@ -40,12 +40,17 @@ class CampaignSummary:
     wall_s: float
 
     @property
+    def runs_per_s(self) -> float:
+        return (self.done + self.failed) / self.wall_s if self.wall_s > 0 else float("nan")
+
+    @property
     def runs_per_min(self) -> float:
-        return 60.0 * (self.done + self.failed) / self.wall_s if self.wall_s > 0 else float("nan")
+        return 60.0 * self.runs_per_s
 
     def to_dict(self) -> dict:
         return {"path": str(self.path), "total": self.total, "done": self.done, "failed": self.failed,
-                "skipped": self.skipped, "wall_s": round(self.wall_s, 2), "runs_per_min": round(self.runs_per_min, 1)}
+                "skipped": self.skipped, "wall_s": round(self.wall_s, 2), "runs_per_min": round(self.runs_per_min, 1),
+                "runs_per_s": round(self.runs_per_s, 2)}
 
 
 _nullcontext = contextlib.nullcontext

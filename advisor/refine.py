@@ -1,0 +1,270 @@
+"""Active learning around the decision: ``fitadvisor refine --budget N``.
+
+The shipped dataset is a space-filling design: it spends as many high-fidelity runs far
+from any decision as where the advice is decided. ``refine`` spends a budget of new runs
+where the current advice is sensitive, then retrains and re-advises:
+
+1. **Acquisition.** A seeded pool of candidate points (temperature × speed × δ0) over the
+   request's temperature and speed ranges and the δ0 bands of the candidate ISO fits —
+   half of it in the decision's neighbourhood: the recommended fit's band, speeds within
+   two bins of the window edges and of the critical speeds. Each point is scored by the
+   *straddle* rule (Bryan et al. 2005), a(x) = z·σ(x) − |μ(x) − log L(n)| in the
+   surrogate's latent (log mm/s) space, with L(n) the vibration limit of the advice's
+   criterion at that speed: high where the interval straddles the limit. The best points
+   are taken greedily with a minimum spacing (diversity within the batch).
+2. **Runs.** The points go through the campaign runner (local processes or Dask) into
+   their own resumable dataset, a :class:`surrogate.campaign.design.PointSet` whose spec
+   records the rule, the model and the seed (provenance).
+3. **Retrain.** Current dataset + new runs → a candidate (warm start from the current
+   GP's hyper-parameters), scored against the current model on the fixed hold-out set
+   with the pipeline's gates (:func:`surrogate.pipeline.gates`); promoted atomically to
+   ``--model-out`` only if every gate passes. Otherwise nothing the user had changes.
+4. **Re-advise** with the candidate and report what changed.
+
+BoTorch was considered for the acquisition: its acquisition functions target optimisation
+(EI/UCB) or global variance, not a level set whose threshold varies with speed; the
+straddle rule is three lines and is what the benchmark (``benchmarks/active_learning.py``)
+measures against space-filling runs of the same budget.
+
+References
+----------
+B. Bryan, J. Schneider, R. Nichol, C. Miller, C. Genovese, L. Wasserman, "Active learning
+for identifying function threshold boundaries", NIPS 2005 (the straddle heuristic).
+"""
+from __future__ import annotations
+
+import datetime as dt
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from highfi.params import ParameterError
+
+#: Candidate points scored per refinement (seeded); half in the decision's neighbourhood.
+POOL_SIZE = 20_000
+#: Smallest distance between two chosen points, in units of the unit box (T, speed, δ0).
+MIN_SPACING = 0.02
+#: z of the straddle score (a 95 % two-sided interval).
+STRADDLE_Z = 1.96
+INPUT_NAMES = ("temperature_K", "speed_rpm", "initial_clearance_mm")
+
+
+def _box(model, advice) -> np.ndarray:
+    """(3, 2) bounds of the acquisition: the request's T and speed ranges, the candidate
+    fits' δ0 bands — clipped to the surrogate's (design) domain."""
+    d = advice.data
+    dom = model.domain_bounds()
+    bands = [c["initial_band_mm"] for c in d.get("candidate_fits", []) if c.get("initial_band_mm")]
+    c_lo = min(b[0] for b in bands) if bands else dom["initial_clearance_mm"][0]
+    c_hi = max(b[1] for b in bands) if bands else dom["initial_clearance_mm"][1]
+    want = [d["temperature_range_K"], d["speed_range_rpm"], (c_lo, c_hi)]
+    box = []
+    for name, (lo, hi) in zip(INPUT_NAMES, want):
+        a, b = dom[name]
+        box.append((max(float(lo), a), min(float(hi), b)))
+    return np.array(box)
+
+
+def candidate_pool(model, advice, seed: int, size: int = POOL_SIZE) -> np.ndarray:
+    """Seeded candidate points (rows T, speed, δ0): half over the acquisition box, half in
+    the decision's neighbourhood (recommended band × speeds near window edges and critical
+    speeds), when the advice has one."""
+    rng = np.random.default_rng(seed)
+    box = _box(model, advice)
+    d = advice.data
+    focus_speeds = [float(x) for x in (d.get("speed_window_rpm") or [])]
+    focus_speeds += [float(c["speed_rpm"]) for c in (d.get("critical_speeds_rpm") or [])
+                     if isinstance(c, dict) and "speed_rpm" in c]
+    band = d.get("initial_clearance_band_mm")
+    n_focus = size // 2 if (focus_speeds and band) else 0
+    wide = rng.uniform(box[:, 0], box[:, 1], (size - n_focus, 3))
+    if not n_focus:
+        return wide
+    step = float((d.get("request") or {}).get("speed_step_rpm", 1000.0))
+    centres = rng.choice(np.unique(np.round(focus_speeds)), n_focus)
+    focus = np.column_stack([
+        rng.uniform(box[0, 0], box[0, 1], n_focus),
+        np.clip(centres + rng.uniform(-2 * step, 2 * step, n_focus), box[1, 0], box[1, 1]),
+        rng.uniform(max(band[0], box[2, 0]), min(band[1], box[2, 1]), n_focus),
+    ])
+    return np.vstack([wide, focus])
+
+
+def straddle_scores(model, points: np.ndarray, criterion, confidence_z: float = STRADDLE_Z) -> np.ndarray:
+    """a(x) = z·σ(x) − |μ(x) − log L(n)| (latent units): > 0 where the interval straddles
+    the limit (Bryan et al. 2005)."""
+    from surrogate.model import MAIN_TARGET, to_latent
+
+    q = {name: points[:, i] for i, name in enumerate(INPUT_NAMES)}
+    mu, sd = model.estimators_[MAIN_TARGET].predict(model.features(q), return_std=True)
+    threshold = to_latent(MAIN_TARGET, criterion.limits(points[:, 1]))
+    return confidence_z * sd - np.abs(mu - threshold)
+
+
+def select(points: np.ndarray, scores: np.ndarray, budget: int, box: np.ndarray,
+           min_spacing: float = MIN_SPACING) -> np.ndarray:
+    """The ``budget`` best-scored points, greedily, none closer than ``min_spacing`` (unit
+    box) to one already chosen; indices into ``points``."""
+    unit = (points - box[:, 0]) / np.where(box[:, 1] > box[:, 0], box[:, 1] - box[:, 0], 1.0)
+    chosen: list[int] = []
+    for i in np.argsort(-scores, kind="stable"):
+        if chosen and np.min(np.sum((unit[chosen] - unit[i]) ** 2, axis=1)) < min_spacing ** 2:
+            continue
+        chosen.append(int(i))
+        if len(chosen) == budget:
+            break
+    return np.array(chosen, dtype=int)
+
+
+def acquire(model, advice, criterion, budget: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """(points, scores) of the ``budget`` runs to make next (rows T, speed, δ0)."""
+    pool = candidate_pool(model, advice, seed)
+    scores = straddle_scores(model, pool, criterion)
+    idx = select(pool, scores, budget, _box(model, advice))
+    return pool[idx], scores[idx]
+
+
+@dataclass(frozen=True)
+class RefineResult:
+    """What a refinement did: the runs it chose and made, the gates, and the advice before
+    and after. ``promoted`` says whether the candidate model replaced ``model_out``."""
+
+    budget: int
+    points: list
+    campaign: dict
+    gates_passed: bool
+    gate_failures: list
+    promoted: bool
+    model_out: str
+    dataset: str
+    scores: dict
+    before: dict
+    after: dict | None
+    changes: list = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        return {"budget": self.budget, "points": self.points, "campaign": self.campaign,
+                "gates_passed": self.gates_passed, "gate_failures": self.gate_failures, "promoted": self.promoted,
+                "model_out": self.model_out, "dataset": self.dataset, "scores": self.scores,
+                "before": self.before, "after": self.after, "changes": self.changes}
+
+
+def _summary(advice) -> dict:
+    d = advice.data
+    return {"feasible": bool(d.get("feasible")), "fit": (d.get("iso_fit") or {}).get("label"),
+            "speed_window_rpm": d.get("speed_window_rpm"), "temperature_bands": d.get("temperature_bands"),
+            "predicted_max_vibration_mm_s": d.get("predicted_max_vibration_mm_s"),
+            "recommendation": d.get("recommendation")}
+
+
+def _changes(before: dict, after: dict) -> list[str]:
+    out = []
+    for key, label in (("fit", "fit"), ("speed_window_rpm", "speed window (rpm)"), ("feasible", "feasible"),
+                       ("predicted_max_vibration_mm_s", "predicted max vibration in the window (mm/s)")):
+        a, b = before.get(key), after.get(key)
+        if isinstance(a, float) and isinstance(b, float):
+            if abs(a - b) > 1e-3 * max(abs(a), 1e-9):
+                out.append(f"{label}: {a:.4g} → {b:.4g}")
+        elif a != b:
+            out.append(f"{label}: {a} → {b}")
+    return out or ["the advice did not change"]
+
+
+def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: str | Path | None = None,
+           holdout: str | Path | None = None, work_dir: str | Path = "refine-work",
+           model_out: str | Path | None = None, workers: int | None = None, seed: int = 0,
+           scheduler: str | None = None, dask_local: int | None = None, log=print) -> RefineResult:
+    """Spend ``budget`` high-fidelity runs where the advice is sensitive, retrain through
+    the pipeline's gates, re-advise. The input model and dataset are never modified; the
+    candidate goes to ``model_out`` (default ``WORK/model``) only if it passes the gates."""
+    import pandas as pd
+
+    from highfi.io import atomic_write_text
+    from highfi.version import code_version
+    from surrogate.campaign.design import PointSet
+    from surrogate.campaign.run import run_campaign
+    from surrogate.campaign.store import read_dataset, write_dataset
+    from surrogate.evaluate import evaluate, passes_gates
+    from surrogate.model import fit_surrogate
+    from surrogate.persist import holdout_dataset_path, load_model, load_reference, reference_dataset_path, save_model
+    from surrogate.pipeline import gates
+
+    from .advise import AdviceRequest, advise
+    from .criterion import resolve_criterion
+
+    if isinstance(budget, bool) or int(budget) != budget or budget < 1:
+        raise ParameterError(f"--budget = {budget!r}: give a positive whole number of high-fidelity runs")
+    budget = int(budget)
+    req = req or AdviceRequest()
+    model = load_model(model_dir) if model_dir is not None else load_reference()
+    if model.kind != "gp":
+        raise ParameterError(f"refine needs a GP surrogate (intervals drive the acquisition); this one is {model.kind}")
+    src = Path(dataset) if dataset is not None else reference_dataset_path()
+    if not src.is_file():
+        raise ParameterError(f"dataset not found: {src}")
+    data, meta = read_dataset(src)
+    if meta.get("code_version") != code_version():
+        raise ParameterError(f"{src} was made by physics code {meta.get('code_version')}, this is {code_version()}: "
+                             "its runs and new ones would disagree; regenerate it (fitadvisor pipeline) first")
+    if model.params.to_dict() != meta.get("params"):
+        raise ParameterError(f"{src} was made with other model parameters than the surrogate's: refine needs the "
+                             "dataset the model was trained on")
+    hold_path = Path(holdout) if holdout is not None else holdout_dataset_path()
+    hold, _ = read_dataset(hold_path)
+    work = Path(work_dir)
+    work.mkdir(parents=True, exist_ok=True)
+    model_out = Path(model_out) if model_out is not None else work / "model"
+
+    before = advise(req, model)
+    criterion = resolve_criterion(model, np.asarray(before.data["grid"]["speed_bins_rpm"], float),
+                                  req.vibration_limit_mm_s, req.vibration_ratio, req.machine_class, req.zone_boundary)
+    pts, scores = acquire(model, before, criterion, budget, seed)
+    log(f"refine: {len(pts)} runs chosen (straddle score median {np.median(scores):.3f}, "
+        f"{int(np.sum(scores > 0))} straddle the limit)")
+    bounds = {name: tuple(meta["design"]["bounds"][name]) for name in INPUT_NAMES}
+    provenance = {"rule": "straddle", "z": STRADDLE_Z, "pool": POOL_SIZE, "min_spacing": MIN_SPACING,
+                  "model_card_sha256": (getattr(model, "card_", {}) or {}).get("card_sha256"),
+                  "model_training_hash": model.train_hash_, "seed": seed, "budget": budget,
+                  "request": before.data.get("request")}
+    design = PointSet(bounds, seed, points=tuple(map(tuple, pts)), provenance=provenance)
+    runs_path = work / "refine_runs.parquet"
+    summary = run_campaign(runs_path, design, len(pts), model.params, workers=workers, seed=int(meta.get("seed", 0)),
+                           duration_s=float(meta.get("duration_s", 0.1)), scheduler=scheduler, dask_local=dask_local,
+                           command=f"fitadvisor refine --budget {budget} --seed {seed}")
+    new, _ = read_dataset(runs_path)
+    log(f"refine: {summary.done} runs made, {summary.skipped} already there, {summary.failed} failed "
+        f"({summary.runs_per_s:.1f} runs/s)")
+    combined = pd.concat([data, new[data.columns.intersection(new.columns)]], ignore_index=True)
+    combined = combined.drop_duplicates("run_id", keep="first")
+    cmeta = dict(meta)
+    cmeta["refinements"] = list(meta.get("refinements", [])) + [
+        {"design": design.spec(), "runs": int(len(new)), "source": str(runs_path),
+         "time": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
+         "command": f"fitadvisor refine --budget {budget} --seed {seed}"}]
+    comb_path = work / "dataset.parquet"
+    write_dataset(comb_path, combined, cmeta)
+
+    log(f"refine: retraining on {len(combined)} runs (warm start)")
+    cand = fit_surrogate(comb_path, model.kind, list(model.targets), warm_start=model)
+    cand_scores = evaluate(cand, hold)
+    cur_scores = evaluate(model, hold)
+    ok, fails = gates(cand_scores, cur_scores, "ci")
+    after = None
+    if ok:
+        ref_ok, ref_fails = passes_gates(cand_scores)
+        save_model(cand, model_out, {"dataset": str(comb_path), "dataset_rows": int(len(combined)),
+                                     "holdout": str(hold_path), "held_out": cand_scores,
+                                     "reference_gates": {"pass": ref_ok, "failures": ref_fails}},
+                   {"command": f"fitadvisor refine --budget {budget} --seed {seed}"})
+        after = _summary(advise(req, cand))
+    b = _summary(before)
+    keep = ("r2_log", "rmse_log", "coverage_95")
+    res = RefineResult(budget, [dict(zip(INPUT_NAMES, map(float, p))) | {"straddle_score": float(s)}
+                                for p, s in zip(pts, scores)],
+                       summary.to_dict(), ok, fails, ok, str(model_out), str(comb_path),
+                       {"candidate": {k: cand_scores[k] for k in keep}, "current": {k: cur_scores[k] for k in keep}},
+                       b, after, _changes(b, after) if after else [])
+    atomic_write_text(work / "refine.json", json.dumps(res.to_dict(), indent=2, default=float))
+    return res
