@@ -8,7 +8,7 @@ where the current advice is sensitive, then retrains and re-advises:
    request's temperature and speed ranges and the δ0 bands of the candidate ISO fits —
    half of it in the decision's neighbourhood: the recommended fit's band, speeds within
    two bins of the window edges and of the critical speeds. Each point is scored by the
-   *straddle* rule (Bryan et al. 2005), a(x) = z·σ(x) − |μ(x) − log L(n)| in the
+   *straddle* rule (Bryan et al. 2005), a(x) = z·σ_f(x) − |μ(x) − log L(n)| in the
    surrogate's latent (log mm/s) space, with L(n) the vibration limit of the advice's
    criterion at that speed: high where the interval straddles the limit. The best points
    are taken greedily with a minimum spacing (diversity within the batch).
@@ -93,12 +93,15 @@ def candidate_pool(model, advice, seed: int, size: int = POOL_SIZE) -> np.ndarra
 
 
 def straddle_scores(model, points: np.ndarray, criterion, confidence_z: float = STRADDLE_Z) -> np.ndarray:
-    """a(x) = z·σ(x) − |μ(x) − log L(n)| (latent units): > 0 where the interval straddles
-    the limit (Bryan et al. 2005)."""
+    """a(x) = z·σ_f(x) − |μ(x) − log L(n)| (latent units): > 0 where the interval of the
+    latent function straddles the limit (Bryan et al. 2005). σ_f excludes the run-to-run
+    noise: where the high-fidelity response itself scatters (impacts, jumps between
+    branches), more runs cannot sharpen the answer, and a score with the noise in it spent
+    the budget there (measured: benchmarks/active_learning.py)."""
     from surrogate.model import MAIN_TARGET, to_latent
 
     q = {name: points[:, i] for i, name in enumerate(INPUT_NAMES)}
-    mu, sd = model.estimators_[MAIN_TARGET].predict(model.features(q), return_std=True)
+    mu, sd = model.estimators_[MAIN_TARGET].predict(model.features(q), return_std=True, include_noise=False)
     threshold = to_latent(MAIN_TARGET, criterion.limits(points[:, 1]))
     return confidence_z * sd - np.abs(mu - threshold)
 
@@ -211,6 +214,11 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
     if model.params.to_dict() != meta.get("params"):
         raise ParameterError(f"{src} was made with other model parameters than the surrogate's: refine needs the "
                              "dataset the model was trained on")
+    from surrogate.campaign.store import dataset_hash, successful
+
+    if dataset_hash(successful(data)) != model.train_hash_:
+        raise ParameterError(f"the surrogate was not trained on {src} (dataset hash {dataset_hash(successful(data))}, "
+                             f"model's {model.train_hash_}): give the model's own training dataset with --dataset")
     hold_path = Path(holdout) if holdout is not None else holdout_dataset_path()
     hold, _ = read_dataset(hold_path)
     work = Path(work_dir)
@@ -230,6 +238,11 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
                   "request": before.data.get("request")}
     design = PointSet(bounds, seed, points=tuple(map(tuple, pts)), provenance=provenance)
     runs_path = work / "refine_runs.parquet"
+    if runs_path.exists():
+        _, old = read_dataset(runs_path)
+        if old.get("design") != design.spec():
+            raise ParameterError(f"{work} holds a refinement with other points (another model, request or seed): "
+                                 "use another --work-dir, or remove it")
     summary = run_campaign(runs_path, design, len(pts), model.params, workers=workers, seed=int(meta.get("seed", 0)),
                            duration_s=float(meta.get("duration_s", 0.1)), scheduler=scheduler, dask_local=dask_local,
                            command=f"fitadvisor refine --budget {budget} --seed {seed}")

@@ -18,7 +18,7 @@ high-fidelity runs:
   recommended fit's band ends × T_min, T_max × the window's speed bins and one bin beyond
   each edge): RMS of log(predicted / high-fidelity) RMS velocity. The printed line
   ``advice error: active A, space-filling B`` (log units, lower is better);
-* **contour error** — at 150 points near the vibration-limit contour of the current
+* **contour error** — at 300 points near the vibration-limit contour of the current
   model (|μ − log L| < 0.3, seeded pool): log-RMSE of each candidate and of the current
   model;
 * the largest high-fidelity vibration inside each window against its limit.
@@ -127,7 +127,7 @@ def main() -> int:
     mu = current.estimators_[MAIN_TARGET].predict(current.features(q))
     near = np.flatnonzero(np.abs(mu - to_latent(MAIN_TARGET, crit.limits(pool[:, 1]))) < 0.3)
     rng = np.random.default_rng(args.seed + 7)
-    contour = pool[rng.choice(near, min(150, len(near)), replace=False)]
+    contour = pool[rng.choice(near, min(300, len(near)), replace=False)]
     cont_rows, _ = _run_points(contour, work / "contour.parquet", meta, current.params, args.workers,
                                {"rule": "fresh points near the limit contour (judge)"})
 

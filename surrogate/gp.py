@@ -130,10 +130,12 @@ class GPRegressor(RegressorMixin, BaseEstimator):
     def local_noise_var(self, Xs) -> np.ndarray:
         return self.posterior_.local_noise_var(Xs)
 
-    def predict(self, X, return_std: bool = False):
+    def predict(self, X, return_std: bool = False, include_noise: bool = True):
+        """Mean (and sd of a fresh observation, or of the latent function alone with
+        ``include_noise=False``), see :meth:`GPPosterior.predict`."""
         check_is_fitted(self, "posterior_")
         X = validate_data(self, X, dtype=float, reset=False)
-        return self.posterior_.predict(X, return_std)
+        return self.posterior_.predict(X, return_std, include_noise)
 
     def state(self) -> tuple[dict, dict]:
         """(arrays, json) enough to rebuild identical predictions (:meth:`GPPosterior.from_state`)."""

@@ -217,9 +217,10 @@ class GPPosterior:
         idx = np.asarray(idx).reshape(len(Xs), k)
         return np.clip(self.train_noise_var[idx].mean(axis=1), 0.0, None)
 
-    def predict(self, X, return_std: bool = False):
+    def predict(self, X, return_std: bool = False, include_noise: bool = True):
         """Posterior mean (and sd of a fresh observation: latent + white + local noise) in
-        target units at feature rows ``X``."""
+        target units at feature rows ``X``; ``include_noise=False`` gives the sd of the
+        latent function alone (what more runs can reduce: the acquisition's measure)."""
         X = np.asarray(X, float)
         if X.ndim != 2 or X.shape[1] != self.n_features:
             raise ValueError(f"X must have {self.n_features} feature columns, got shape {X.shape}")
@@ -228,6 +229,8 @@ class GPPosterior:
         mean = mu * self.y_scale + self.y_mean
         if not return_std:
             return mean
+        if not include_noise:
+            return mean, np.sqrt(np.clip(var - self.white, 0.0, None)) * self.y_scale
         return mean, np.sqrt(var + self.local_noise_var(Xs)) * self.y_scale
 
     # -- persistence: arrays + JSON (surrogate.persist) ---------------------------------

@@ -98,6 +98,14 @@ def test_dataset_of_another_physics_version_is_refused(small_setup, tmp_path, ca
     assert _tree_hash(small_setup / "model", other) == before
 
 
+def test_dataset_the_model_was_not_trained_on_is_refused(small_setup, tmp_path, capsys):
+    args = _args(small_setup, tmp_path / "w")
+    args[args.index("--dataset") + 1] = str(reference_dataset_path())   # 3000 rows; the model saw 300
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not trained on" in err[0]
+
+
 def test_failed_gates_refuse_and_leave_model_and_dataset_untouched(small_setup, tmp_path, capsys):
     before = _tree_hash(small_setup / "model", small_setup / "data.parquet")
     work = tmp_path / "w"
@@ -109,6 +117,9 @@ def test_failed_gates_refuse_and_leave_model_and_dataset_untouched(small_setup, 
     runs, meta = read_dataset(work / "refine_runs.parquet")       # the runs were made and kept, with provenance
     assert len(runs) == 2 and meta["design"]["kind"] == "points"
     assert meta["design"]["provenance"]["rule"] == "straddle"
+    # asked again with another seed, the work directory's other points are not mixed in
+    assert main(_args(small_setup, work) + ["--seed", "5"]) == 2
+    assert "other points" in capsys.readouterr().err
 
 
 def test_kill_in_the_middle_leaves_model_and_dataset_untouched(small_setup, tmp_path):

@@ -42,6 +42,10 @@ def test_gp_heteroscedastic_noise_widens_where_noisy():
     gp = GPRegressor(random_state=0).fit(X, y, sample_noise_var=noise_sd ** 2)
     _, sd = gp.predict(np.array([[-0.5], [0.5]]), return_std=True)
     assert sd[1] > 3 * sd[0]
+    # the latent function's own sd leaves the run noise out (what more runs can reduce):
+    # on the noisy side it is a small part of a fresh run's spread
+    _, sd_f = gp.predict(np.array([[-0.5], [0.5]]), return_std=True, include_noise=False)
+    assert np.all(sd_f < sd) and sd_f[1] < 0.3 * sd[1]
 
 
 def test_ensemble_reproducible_by_seed():
