@@ -3,7 +3,8 @@ worth its runs?
 
     python benchmarks/active_learning.py [--budget 200] [--seed 0] [--workers N]
 
-From the shipped reference surrogate and the default advice request:
+From the shipped reference surrogate (or, with ``--base-runs N``, a surrogate of the first
+N runs of its design) and the default advice request:
 
 * **active**: ``budget`` runs chosen by :func:`advisor.refine.acquire` (straddle rule
   around the decision);
@@ -18,10 +19,11 @@ high-fidelity runs:
   recommended fit's band ends × T_min, T_max × the window's speed bins and one bin beyond
   each edge): RMS of log(predicted / high-fidelity) RMS velocity. The printed line
   ``advice error: active A, space-filling B`` (log units, lower is better);
-* **contour error** — at 300 points near the vibration-limit contour of the current
-  model (|μ − log L| < 0.3, seeded pool): log-RMSE of each candidate and of the current
-  model;
-* the largest high-fidelity vibration inside each window against its limit.
+* **contour error** — at 300 points near the vibration-limit contour located with the
+  shipped model (|μ − log L| < 0.3, seeded pool): log-RMSE of each candidate and of the
+  starting model;
+* the largest high-fidelity vibration inside each window against its limit, and whether
+  the advice (fit and window) equals the one the shipped 3000-run model gives.
 
 The reference path is timed in the same run: one retraining of the current model on the
 unchanged dataset.
@@ -90,6 +92,9 @@ def main() -> int:
     ap.add_argument("--budget", type=int, default=200)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=None)
+    ap.add_argument("--base-runs", type=int, default=None,
+                    help="Start from a surrogate trained on the first N runs of the reference design (fresh "
+                         "hyper-parameter search) instead of the shipped 3000-run model.")
     args = ap.parse_args()
 
     from advisor.advise import AdviceRequest, advise
@@ -101,13 +106,24 @@ def main() -> int:
     from surrogate.persist import load_reference, reference_dataset_path
 
     t_start = time.perf_counter()
-    current = load_reference()
+    reference = load_reference()
     data, meta = read_dataset(reference_dataset_path())
     req = AdviceRequest()
+    work = Path(tempfile.mkdtemp(prefix="al-bench-"))
+    if args.base_runs:
+        from surrogate.campaign.store import write_dataset
+        from surrogate.model import fit_surrogate
+
+        data = data.sort_values("design_index").iloc[:args.base_runs]
+        meta = {**meta, "n_runs": int(args.base_runs)}
+        write_dataset(work / "base.parquet", data, meta)
+        current = fit_surrogate(work / "base.parquet", "gp", list(reference.targets[:1]), random_state=args.seed)
+    else:
+        current = reference
     before = advise(req, current)
     crit = resolve_criterion(current, np.asarray(before.data["grid"]["speed_bins_rpm"], float))
-    work = Path(tempfile.mkdtemp(prefix="al-bench-"))
-    print(f"work directory {work}; budget {args.budget}; seed {args.seed}")
+    print(f"work directory {work}; budget {args.budget}; seed {args.seed}; base: "
+          f"{args.base_runs or 'the shipped'} runs")
 
     # the two extra sets of equal size
     active_pts, scores = acquire(current, before, crit, args.budget, args.seed)
@@ -121,11 +137,14 @@ def main() -> int:
                                 {"rule": "next LHS points of the reference design"})
     runs_s = time.perf_counter() - t0
 
-    # fresh high-fidelity points near the current model's limit contour (the judge)
-    pool = candidate_pool(current, before, seed=args.seed + 999)
+    # fresh high-fidelity points near the limit contour (the judge), located with the
+    # shipped 3000-run model (the best estimate of the true contour)
+    ref_before = advise(req, reference) if current is not reference else before
+    pool = candidate_pool(reference, ref_before, seed=args.seed + 999)
     q = {k: pool[:, i] for i, k in enumerate(["temperature_K", "speed_rpm", "initial_clearance_mm"])}
-    mu = current.estimators_[MAIN_TARGET].predict(current.features(q))
-    near = np.flatnonzero(np.abs(mu - to_latent(MAIN_TARGET, crit.limits(pool[:, 1]))) < 0.3)
+    mu = reference.estimators_[MAIN_TARGET].predict(reference.features(q))
+    ref_crit = resolve_criterion(reference, np.asarray(ref_before.data["grid"]["speed_bins_rpm"], float))
+    near = np.flatnonzero(np.abs(mu - to_latent(MAIN_TARGET, ref_crit.limits(pool[:, 1]))) < 0.3)
     rng = np.random.default_rng(args.seed + 7)
     contour = pool[rng.choice(near, min(300, len(near)), replace=False)]
     cont_rows, _ = _run_points(contour, work / "contour.parquet", meta, current.params, args.workers,
@@ -153,7 +172,10 @@ def main() -> int:
             lim = float(np.max(crit.limits(dpts[inside, 1]))) if inside.any() else float("nan")
         else:
             adv_err, hf_max, lim = float("nan"), float("nan"), float("nan")
-        rows.append({"model": name, "window_rpm": adv.data.get("speed_window_rpm"), "fit": adv.data["iso_fit"]["label"]
+        same = (adv.data.get("speed_window_rpm") == ref_before.data.get("speed_window_rpm")
+                and adv.data.get("iso_fit") == ref_before.data.get("iso_fit"))
+        rows.append({"model": name, "same_as_shipped": same,
+                     "window_rpm": adv.data.get("speed_window_rpm"), "fit": adv.data["iso_fit"]["label"]
                      if adv.data.get("iso_fit") else None, "advice_error_log": adv_err,
                      "contour_error_log": _log_rmse(m, cpts, chf), "hf_max_in_window_mm_s": hf_max,
                      "limit_mm_s": lim, "predicted_max_mm_s": adv.data.get("predicted_max_vibration_mm_s")})
@@ -162,11 +184,11 @@ def main() -> int:
           f"({runs_s:.0f} s for the two sets, {(s_act.done + s_sf.done) / runs_s:.1f} runs/s)")
     print(f"retraining: reference path (no new runs) {ref_s:.0f} s, active {act_s:.0f} s, space-filling {sf_s:.0f} s")
     print(f"\n{'model':<15}{'fit':<26}{'window (rpm)':<20}{'advice err':>11}{'contour err':>12}"
-          f"{'HF max in window':>18}{'limit':>8}")
+          f"{'HF max in window':>18}{'limit':>8}{'= shipped advice':>18}")
     for r in rows:
         w = "–".join(f"{x:.0f}" for x in r["window_rpm"]) if r["window_rpm"] else "none"
         print(f"{r['model']:<15}{str(r['fit']):<26}{w:<20}{r['advice_error_log']:>11.4f}{r['contour_error_log']:>12.4f}"
-              f"{r['hf_max_in_window_mm_s']:>18.2f}{r['limit_mm_s']:>8.2f}")
+              f"{r['hf_max_in_window_mm_s']:>18.2f}{r['limit_mm_s']:>8.2f}{'yes' if r['same_as_shipped'] else 'no':>18}")
     a, b = rows[1], rows[2]
     print(f"\nadvice error: active {a['advice_error_log']:.4f}, space-filling {b['advice_error_log']:.4f} "
           "(RMS log(pred/HF) at each advice's decision points; lower is better)")
