@@ -102,8 +102,9 @@ class Advice:
 
         return plot_vibration_map(self, ax)
 
-    def write_report(self, path: str | Path) -> Path:
-        """The self-contained HTML report (figures embedded), written atomically."""
+    def write_report(self, path: str | Path, refinement: dict | None = None) -> Path:
+        """The self-contained HTML report (figures embedded), written atomically;
+        ``refinement`` (a :class:`advisor.refine.RefineResult` dict) adds what it changed."""
         from .report import write_report
 
-        return write_report(self, path)
+        return write_report(self, path, refinement)

@@ -104,7 +104,7 @@ def advise(
             raise UserError("refinement refused, the model is unchanged: " + "; ".join(refined.gate_failures))
         sur = _load_surrogate(Path(refined.model_out))
     advice = run_advise(req, sur, verify=verify, params=params)
-    advice.write_report(path)
+    advice.write_report(path, refined.to_dict() if refined is not None else None)
     res = advice.to_dict()
     res["report"] = str(path)
     if refined is not None:

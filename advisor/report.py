@@ -62,8 +62,23 @@ def _table(rows: list[dict], cols: list[str] | None = None) -> str:
     return f"<table><tr>{head}</tr>{body}</table>"
 
 
-def render(advice) -> str:
-    """The report as one HTML string."""
+def _refinement_section(ref: dict) -> list[str]:
+    """What an active-learning refinement did (``advise --refine``): runs, gates, changes."""
+    c, r = ref["scores"]["candidate"], ref["scores"]["current"]
+    camp = ref["campaign"]
+    return ["<h2>Refinement (active learning)</h2>",
+            f"<p>{ref['budget']} high-fidelity runs chosen where the previous model's interval straddled the "
+            f"vibration limit near the decision ({camp['done']} made, {camp['failed']} failed, {camp['skipped']} "
+            f"already there); retrained and promoted to {html.escape(ref['model_out'])} after the gates.</p>",
+            _table([{"model": "before", "held-out R² (log)": r["r2_log"], "RMSE (log)": r["rmse_log"],
+                     "95 % coverage": r["coverage_95"]},
+                    {"model": "after", "held-out R² (log)": c["r2_log"], "RMSE (log)": c["rmse_log"],
+                     "95 % coverage": c["coverage_95"]}]),
+            _table([{"what changed": x} for x in ref.get("changes") or []])]
+
+
+def render(advice, refinement: dict | None = None) -> str:
+    """The report as one HTML string (with ``refinement``: what ``advise --refine`` did)."""
     from .criterion import vibration_limits
 
     a = advice.data
@@ -149,9 +164,11 @@ def render(advice) -> str:
         "<h2>References</h2><ol>" + "".join(f"<li>{html.escape(r)}</li>" for r in REFERENCES) + "</ol>",
         "</body></html>",
     ]
+    if refinement:
+        parts[-2:-2] = _refinement_section(refinement)
     return "\n".join(parts)
 
 
-def write_report(advice, path: str | Path) -> Path:
+def write_report(advice, path: str | Path, refinement: dict | None = None) -> Path:
     """Write the report of ``advice`` to ``path`` (atomically; the folder must exist or be creatable)."""
-    return atomic_write_text(path, render(advice))
+    return atomic_write_text(path, render(advice, refinement))

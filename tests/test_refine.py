@@ -135,3 +135,23 @@ def test_kill_in_the_middle_leaves_model_and_dataset_untouched(small_setup, tmp_
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert _tree_hash(small_setup / "model", small_setup / "data.parquet") == before
+
+
+def test_report_says_what_the_refinement_changed(tmp_path):
+    from advisor.advise import advise
+    from advisor.refine import RefineResult, _changes, _summary
+
+    a = advise()
+    before = _summary(a)
+    w = before["speed_window_rpm"]
+    after = {**before, "speed_window_rpm": [w[0], w[1] + 1000.0]}
+    res = RefineResult(20, [], {"done": 20, "failed": 0, "skipped": 0}, True, [], True, str(tmp_path / "m"),
+                       str(tmp_path / "d.parquet"),
+                       {"candidate": {"r2_log": 0.998, "rmse_log": 0.1, "coverage_95": 0.96},
+                        "current": {"r2_log": 0.997, "rmse_log": 0.103, "coverage_95": 0.961}},
+                       before, after, _changes(before, after))
+    change = f"speed window (rpm): {w} → {[w[0], w[1] + 1000.0]}"
+    assert res.changes == [change]
+    html = a.write_report(tmp_path / "r.html", res.to_dict()).read_text()
+    assert "Refinement (active learning)" in html and change.split(": ", 1)[1] in html
+    assert "Refinement" not in a.write_report(tmp_path / "plain.html").read_text()
