@@ -10,8 +10,11 @@ where the current advice is sensitive, then retrains and re-advises:
    two bins of the window edges and of the critical speeds. Each point is scored by the
    *straddle* rule (Bryan et al. 2005), a(x) = z·σ_f(x) − |μ(x) − log L(n)| in the
    surrogate's latent (log mm/s) space, with L(n) the vibration limit of the advice's
-   criterion at that speed: high where the interval straddles the limit. The best points
-   are taken greedily with a minimum spacing (diversity within the batch).
+   criterion at that speed: high where the interval straddles the limit. A quarter of the
+   budget (EDGE_SHARE) goes instead to the window's edges (± 1.5 speed bins, recommended
+   band), by the largest latent sd: the edges decide the window even where the limit does
+   not bind (a critical-speed margin). The best points are taken greedily with a minimum
+   spacing (diversity within the batch).
 2. **Runs.** The points go through the campaign runner (local processes or Dask) into
    their own resumable dataset, a :class:`surrogate.campaign.design.PointSet` whose spec
    records the rule, the model and the seed (provenance).
@@ -48,6 +51,10 @@ POOL_SIZE = 20_000
 MIN_SPACING = 0.02
 #: z of the straddle score (a 95 % two-sided interval).
 STRADDLE_Z = 1.96
+#: Share of the budget spent at the window's edges on the largest latent sd (where the
+#: window's extent is decided even when the vibration limit does not bind there, e.g. a
+#: critical-speed margin); the rest goes by the straddle score.
+EDGE_SHARE = 0.25
 INPUT_NAMES = ("temperature_K", "speed_rpm", "initial_clearance_mm")
 
 
@@ -107,26 +114,59 @@ def straddle_scores(model, points: np.ndarray, criterion, confidence_z: float = 
 
 
 def select(points: np.ndarray, scores: np.ndarray, budget: int, box: np.ndarray,
-           min_spacing: float = MIN_SPACING) -> np.ndarray:
+           min_spacing: float = MIN_SPACING, taken: np.ndarray | None = None) -> np.ndarray:
     """The ``budget`` best-scored points, greedily, none closer than ``min_spacing`` (unit
-    box) to one already chosen; indices into ``points``."""
-    unit = (points - box[:, 0]) / np.where(box[:, 1] > box[:, 0], box[:, 1] - box[:, 0], 1.0)
+    box) to one already chosen or to a row of ``taken``; indices into ``points``."""
+    span = np.where(box[:, 1] > box[:, 0], box[:, 1] - box[:, 0], 1.0)
+    unit = (points - box[:, 0]) / span
+    kept = [] if taken is None or not len(taken) else list((np.asarray(taken) - box[:, 0]) / span)
     chosen: list[int] = []
     for i in np.argsort(-scores, kind="stable"):
-        if chosen and np.min(np.sum((unit[chosen] - unit[i]) ** 2, axis=1)) < min_spacing ** 2:
-            continue
-        chosen.append(int(i))
         if len(chosen) == budget:
             break
+        if kept and np.min(np.sum((np.asarray(kept) - unit[i]) ** 2, axis=1)) < min_spacing ** 2:
+            continue
+        chosen.append(int(i))
+        kept.append(unit[i])
     return np.array(chosen, dtype=int)
 
 
+def edge_pool(model, advice, seed: int, size: int = POOL_SIZE // 4) -> np.ndarray:
+    """Candidate points at the window's edges (within 1.5 speed bins), over the
+    temperature range and the recommended band: where the window's extent is decided.
+    Empty without a window."""
+    d = advice.data
+    window, band = d.get("speed_window_rpm"), d.get("initial_clearance_band_mm")
+    if not d.get("feasible") or not window or not band:
+        return np.empty((0, 3))
+    rng = np.random.default_rng([seed, 1])
+    box = _box(model, advice)
+    step = float((d.get("request") or {}).get("speed_step_rpm", 1000.0))
+    edges = rng.choice(np.asarray(window, float), size)
+    return np.column_stack([rng.uniform(box[0, 0], box[0, 1], size),
+                            np.clip(edges + rng.uniform(-1.5 * step, 1.5 * step, size), box[1, 0], box[1, 1]),
+                            rng.uniform(max(band[0], box[2, 0]), min(band[1], box[2, 1]), size)])
+
+
 def acquire(model, advice, criterion, budget: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
-    """(points, scores) of the ``budget`` runs to make next (rows T, speed, δ0)."""
+    """(points, scores) of the ``budget`` runs to make next (rows T, speed, δ0):
+    EDGE_SHARE of them where the latent sd is largest at the window's edges
+    (:func:`edge_pool`), the rest by the straddle score (:func:`straddle_scores`)."""
+    from surrogate.model import MAIN_TARGET
+
+    box = _box(model, advice)
+    edges = edge_pool(model, advice, seed)
+    n_edge = int(round(EDGE_SHARE * budget)) if len(edges) else 0
+    picked, scores = np.empty((0, 3)), np.empty(0)
+    if n_edge:
+        q = {name: edges[:, i] for i, name in enumerate(INPUT_NAMES)}
+        _, sd = model.estimators_[MAIN_TARGET].predict(model.features(q), return_std=True, include_noise=False)
+        idx = select(edges, sd, n_edge, box)
+        picked, scores = edges[idx], straddle_scores(model, edges[idx], criterion)
     pool = candidate_pool(model, advice, seed)
-    scores = straddle_scores(model, pool, criterion)
-    idx = select(pool, scores, budget, _box(model, advice))
-    return pool[idx], scores[idx]
+    s = straddle_scores(model, pool, criterion)
+    idx = select(pool, s, budget - len(picked), box, taken=picked)
+    return np.vstack([picked, pool[idx]]), np.concatenate([scores, s[idx]])
 
 
 @dataclass(frozen=True)
@@ -232,7 +272,7 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
     log(f"refine: {len(pts)} runs chosen (straddle score median {np.median(scores):.3f}, "
         f"{int(np.sum(scores > 0))} straddle the limit)")
     bounds = {name: tuple(meta["design"]["bounds"][name]) for name in INPUT_NAMES}
-    provenance = {"rule": "straddle", "z": STRADDLE_Z, "pool": POOL_SIZE, "min_spacing": MIN_SPACING,
+    provenance = {"rule": "straddle + window edges", "z": STRADDLE_Z, "edge_share": EDGE_SHARE, "pool": POOL_SIZE, "min_spacing": MIN_SPACING,
                   "model_card_sha256": (getattr(model, "card_", {}) or {}).get("card_sha256"),
                   "model_training_hash": model.train_hash_, "seed": seed, "budget": budget,
                   "request": before.data.get("request")}

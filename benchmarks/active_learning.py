@@ -132,7 +132,7 @@ def main() -> int:
     sf_pts = np.column_stack([sf.get("temperature_K"), sf.get("speed_rpm"), sf.get("initial_clearance_mm")])
     t0 = time.perf_counter()
     act_rows, s_act = _run_points(active_pts, work / "active.parquet", meta, current.params, args.workers,
-                                  {"rule": "straddle", "seed": args.seed})
+                                  {"rule": "straddle + window edges", "seed": args.seed})
     sf_rows, s_sf = _run_points(sf_pts, work / "space_filling.parquet", meta, current.params, args.workers,
                                 {"rule": "next LHS points of the reference design"})
     runs_s = time.perf_counter() - t0

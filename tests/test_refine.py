@@ -116,7 +116,7 @@ def test_failed_gates_refuse_and_leave_model_and_dataset_untouched(small_setup, 
     assert _tree_hash(small_setup / "model", small_setup / "data.parquet") == before
     runs, meta = read_dataset(work / "refine_runs.parquet")       # the runs were made and kept, with provenance
     assert len(runs) == 2 and meta["design"]["kind"] == "points"
-    assert meta["design"]["provenance"]["rule"] == "straddle"
+    assert meta["design"]["provenance"]["rule"].startswith("straddle")
     # asked again with another seed, the work directory's other points are not mixed in
     assert main(_args(small_setup, work) + ["--seed", "5"]) == 2
     assert "other points" in capsys.readouterr().err
