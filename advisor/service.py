@@ -25,7 +25,7 @@ import time
 from pathlib import Path
 from typing import Annotated, Optional, Union
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, TypeAdapter, ValidationError, model_validator
 
 from highfi.domain import ADVICE_DEFAULTS, MODEL_LIMITS
 from highfi.jsonsafe import clean
@@ -41,6 +41,10 @@ ADVISE_QUEUE = 2
 ADVISE_RETRY_AFTER_S = 5
 #: Threads for /predict and /clearance work.
 PREDICT_THREADS = 2
+#: GIL switch interval of the serving process (s; CPython's default 0.005). Measured with
+#: benchmarks/service_load.py (h11 parser): /health p99 during back-to-back 10k batches
+#: 61 ms at 0.005 s, 54 ms at 0.001 s; with httptools + uvloop (the service extra) 34 ms.
+SWITCH_INTERVAL_S = 0.001
 
 
 def _json_number(v):
@@ -90,6 +94,14 @@ class Batch(_Strict):
 
 class PointRequest(Point):
     confidence: Confidence = 0.95
+
+
+#: The /predict body: one point or a batch. Validated in the worker thread (see
+#: ``_predict_raw``), so its schema is published by hand from the same adapter.
+PREDICT_BODY = TypeAdapter(Union[Batch, PointRequest])
+_PREDICT_SCHEMA = PREDICT_BODY.json_schema(ref_template="#/components/schemas/{model}")
+PREDICT_SCHEMA_DEFS = _PREDICT_SCHEMA.pop("$defs", {})
+PREDICT_OPENAPI = {"requestBody": {"required": True, "content": {"application/json": {"schema": _PREDICT_SCHEMA}}}}
 
 
 class ClearanceRequest(_Strict):
@@ -143,10 +155,18 @@ def _responses(*codes: int) -> dict:
 
 
 def create_app(model_dir: str | Path | None = None):
-    """The FastAPI app with the surrogate (``model_dir`` or the shipped reference) loaded."""
+    """The FastAPI app with the surrogate (``model_dir`` or the shipped reference) loaded.
+
+    Sets the interpreter's GIL switch interval to SWITCH_INTERVAL_S: the batch threads
+    hold the GIL for their Python parts (validation, building the rows), and the event
+    loop must get it back quickly to answer /health and single points."""
+    import sys
+
+    sys.setswitchinterval(SWITCH_INTERVAL_S)
     import anyio
     import numpy as np
     from fastapi import Request
+    from fastapi.responses import JSONResponse, Response
     from fastapi.exceptions import RequestValidationError
     from fastapi_offline import FastAPIOffline
 
@@ -184,12 +204,12 @@ def create_app(model_dir: str | Path | None = None):
             request._body = body  # starlette re-reads the cached body
         return await call_next(request)
 
-    @app.exception_handler(RequestValidationError)
-    async def validation(request: Request, exc: RequestValidationError):
-        errors = list(exc.errors())
-        if request.url.path == "/predict":  # a union body: report the errors of the shape the client sent
+    def _invalid(errors: list, raw: bytes | None = None):
+        """The 422 ErrorBody of pydantic errors; for the /predict union (``raw`` given) only
+        the errors of the shape the client sent."""
+        if raw is not None:
             try:
-                sent = json.loads((await request.body()) or b"null")
+                sent = json.loads(raw or b"null")
             except ValueError:
                 sent = None
             member = "Batch" if isinstance(sent, dict) and "points" in sent else "PointRequest"
@@ -203,9 +223,11 @@ def create_app(model_dir: str | Path | None = None):
             allowed = ", ".join(f"{k} {v}" for k, v in ctx.items() if k in ("gt", "ge", "lt", "le"))
             out.append({"field": ".".join(loc) or "body", "message": str(e.get("msg", "invalid")),
                         **({"allowed": allowed} if allowed else {})})
-        from fastapi.responses import JSONResponse
-
         return JSONResponse(clean({"detail": out}), status_code=422)
+
+    @app.exception_handler(RequestValidationError)
+    async def validation(request: Request, exc: RequestValidationError):
+        return _invalid(list(exc.errors()))
 
     from starlette.exceptions import HTTPException as StarletteHTTPException
 
@@ -230,13 +252,19 @@ def create_app(model_dir: str | Path | None = None):
         c.pop("estimators", None)  # internal state, large
         return clean(c)
 
-    def _predict_batch(body: Batch) -> dict:
+    def _predict_batch(body: Batch):
+        from pydantic_core import to_json
+
         q = {k: np.array([getattr(p, k) for p in body.points]) for k in ("temperature_K", "speed_rpm",
                                                                         "initial_clearance_mm")}
-        res = model._predict_arrays(q, body.confidence)
-        preds = [{**{k: float(q[k][i]) for k in q}, **{k: (bool(v[i]) if k == "in_domain" else float(v[i]))
-                                                      for k, v in res.items()}} for i in range(len(body.points))]
-        return clean({"predictions": preds, "confidence": body.confidence})  # overflow far outside the domain → null
+        cols = {**q, **model._predict_arrays(q, body.confidence)}
+        names = list(cols)
+        preds = [dict(zip(names, row)) for row in zip(*(cols[k].tolist() for k in names))]
+        # rendered here, in the worker thread, by pydantic-core (Rust; non-finite → null, as
+        # clean() does): FastAPI's jsonable_encoder walked the 10k dicts on the event loop
+        # (0.35 s per batch, measured) and stalled /health behind back-to-back batches
+        return Response(to_json({"predictions": preds, "confidence": body.confidence}, inf_nan_mode="null"),
+                        media_type="application/json")
 
     def _predict_point(body: PointRequest) -> dict:
         import warnings
@@ -245,15 +273,30 @@ def create_app(model_dir: str | Path | None = None):
             warnings.simplefilter("ignore")
             return clean(model.predict(body.temperature_K, body.speed_rpm, body.initial_clearance_mm, body.confidence))
 
-    @app.post("/predict", responses=_responses(400, 413, 422))
-    async def predict(body: Union[Batch, PointRequest]):
+    def _predict_raw(raw: bytes):
+        """Parse, validate and answer one /predict body — all in the worker thread: for a
+        10k-point batch, JSON parsing and validation on the event loop took ≈ 80 ms per
+        batch and stalled /health behind back-to-back batches (benchmarks/service_load.py)."""
+        try:
+            body = PREDICT_BODY.validate_json(raw or b"null")
+        except ValidationError as exc:
+            return _invalid(list(exc.errors()), raw)
         if isinstance(body, Batch):
             if len(body.points) > MAX_BATCH:
                 return _error(413, f"batch of {len(body.points)} points exceeds the limit of {MAX_BATCH}", "points")
             if not body.points:
-                return {"predictions": [], "confidence": body.confidence}
-            return await anyio.to_thread.run_sync(_predict_batch, body, limiter=predict_limiter)
-        return await anyio.to_thread.run_sync(_predict_point, body, limiter=predict_limiter)
+                return JSONResponse({"predictions": [], "confidence": body.confidence})
+            return _predict_batch(body)
+        return JSONResponse(_predict_point(body))
+
+    async def predict(request):
+        raw = await request.body()
+        return await anyio.to_thread.run_sync(_predict_raw, raw, limiter=predict_limiter)
+
+    # the annotation as an object (this module's annotations are strings, and Request is
+    # imported locally): FastAPI must see the request, not a body parameter named "request"
+    predict.__annotations__ = {"request": Request}
+    app.post("/predict", responses=_responses(400, 413, 422), openapi_extra=PREDICT_OPENAPI)(predict)
 
     @app.post("/clearance", responses=_responses(400, 413, 422))
     async def clearance(body: ClearanceRequest):
@@ -292,6 +335,18 @@ def create_app(model_dir: str | Path | None = None):
             with advise_lock:
                 advise_state["admitted"] -= 1
 
+    default_openapi = app.openapi
+
+    def openapi():
+        # the /predict body's models are referenced by hand (PREDICT_OPENAPI): publish them
+        if app.openapi_schema is None:
+            spec = default_openapi()
+            known = spec.setdefault("components", {}).setdefault("schemas", {})
+            for name, schema in PREDICT_SCHEMA_DEFS.items():
+                known.setdefault(name, schema)
+        return app.openapi_schema
+
+    app.openapi = openapi
     return app
 
 
