@@ -74,12 +74,12 @@ def _box(model, advice) -> np.ndarray:
     return np.array(box)
 
 
-def candidate_pool(model, advice, seed: int, size: int = POOL_SIZE) -> np.ndarray:
-    """Seeded candidate points (rows T, speed, δ0): half over the acquisition box, half in
-    the decision's neighbourhood (recommended band × speeds near window edges and critical
-    speeds), when the advice has one."""
+def candidate_pool(model, advice, seed: int, size: int = POOL_SIZE, box: np.ndarray | None = None) -> np.ndarray:
+    """Seeded candidate points (rows T, speed, δ0): half over the acquisition box (default
+    :func:`_box`), half in the decision's neighbourhood (recommended band × speeds near
+    window edges and critical speeds), when the advice has one."""
     rng = np.random.default_rng(seed)
-    box = _box(model, advice)
+    box = _box(model, advice) if box is None else box
     d = advice.data
     focus_speeds = [float(x) for x in (d.get("speed_window_rpm") or [])]
     focus_speeds += [float(c["speed_rpm"]) for c in (d.get("critical_speeds_rpm") or [])
@@ -131,7 +131,7 @@ def select(points: np.ndarray, scores: np.ndarray, budget: int, box: np.ndarray,
     return np.array(chosen, dtype=int)
 
 
-def edge_pool(model, advice, seed: int, size: int = POOL_SIZE // 4) -> np.ndarray:
+def edge_pool(model, advice, seed: int, size: int = POOL_SIZE // 4, box: np.ndarray | None = None) -> np.ndarray:
     """Candidate points at the window's edges (within 1.5 speed bins), over the
     temperature range and the recommended band: where the window's extent is decided.
     Empty without a window."""
@@ -140,7 +140,7 @@ def edge_pool(model, advice, seed: int, size: int = POOL_SIZE // 4) -> np.ndarra
     if not d.get("feasible") or not window or not band:
         return np.empty((0, 3))
     rng = np.random.default_rng([seed, 1])
-    box = _box(model, advice)
+    box = _box(model, advice) if box is None else box
     step = float((d.get("request") or {}).get("speed_step_rpm", 1000.0))
     edges = rng.choice(np.asarray(window, float), size)
     return np.column_stack([rng.uniform(box[0, 0], box[0, 1], size),
@@ -155,7 +155,7 @@ def acquire(model, advice, criterion, budget: int, seed: int = 0) -> tuple[np.nd
     from surrogate.model import MAIN_TARGET
 
     box = _box(model, advice)
-    edges = edge_pool(model, advice, seed)
+    edges = edge_pool(model, advice, seed, box=box)
     n_edge = int(round(EDGE_SHARE * budget)) if len(edges) else 0
     picked, scores = np.empty((0, 3)), np.empty(0)
     if n_edge:
@@ -163,10 +163,49 @@ def acquire(model, advice, criterion, budget: int, seed: int = 0) -> tuple[np.nd
         _, sd = model.estimators_[MAIN_TARGET].predict(model.features(q), return_std=True, include_noise=False)
         idx = select(edges, sd, n_edge, box)
         picked, scores = edges[idx], straddle_scores(model, edges[idx], criterion)
-    pool = candidate_pool(model, advice, seed)
+    pool = candidate_pool(model, advice, seed, box=box)
     s = straddle_scores(model, pool, criterion)
     idx = select(pool, s, budget - len(picked), box, taken=picked)
     return np.vstack([picked, pool[idx]]), np.concatenate([scores, s[idx]])
+
+
+def run_points(points: np.ndarray, path: Path, meta: dict, params, provenance: dict, seed: int, command: str,
+               workers: int | None = None, scheduler: str | None = None, dask_local: int | None = None,
+               progress: bool = True):
+    """Run ``points`` (rows T, speed, δ0) through the campaign runner into their own
+    resumable dataset at ``path``: a :class:`PointSet` design over the bounds of the
+    dataset ``meta`` describes, with its ball-set seed and window. A file there with other
+    points is refused (resuming must not mix two refinements). Returns (design, rows,
+    campaign summary)."""
+    from surrogate.campaign.design import PointSet
+    from surrogate.campaign.run import run_campaign
+    from surrogate.campaign.store import read_dataset
+
+    bounds = {name: tuple(meta["design"]["bounds"][name]) for name in INPUT_NAMES}
+    design = PointSet(bounds, seed, points=tuple(map(tuple, points)), provenance=provenance)
+    if path.exists() and read_dataset(path)[1].get("design") != design.spec():
+        raise ParameterError(f"{path} holds a refinement with other points (another model, request or seed): "
+                             "use another --work-dir, or remove it")
+    summary = run_campaign(path, design, len(design.points), params, workers=workers,
+                           seed=int(meta.get("seed", 0)), duration_s=float(meta.get("duration_s", 0.1)),
+                           scheduler=scheduler, dask_local=dask_local, progress=progress, command=command)
+    return design, read_dataset(path)[0], summary
+
+
+def combined_dataset(data, meta: dict, new, design, source: Path, path: Path, command: str) -> int:
+    """Write ``data`` + the ``new`` rows to ``path`` (atomically), the metadata of ``data``
+    with a ``refinements`` entry (the design, its source file, the command); returns the
+    number of rows."""
+    import pandas as pd
+
+    from surrogate.campaign.store import write_dataset
+
+    rows = pd.concat([data, new[data.columns.intersection(new.columns)]], ignore_index=True)
+    rows = rows.drop_duplicates("run_id", keep="first")
+    entry = {"design": design.spec(), "runs": int(len(new)), "source": str(source),
+             "time": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"), "command": command}
+    write_dataset(path, rows, {**meta, "refinements": list(meta.get("refinements", [])) + [entry]})
+    return len(rows)
 
 
 @dataclass(frozen=True)
@@ -222,17 +261,12 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
     """Spend ``budget`` high-fidelity runs where the advice is sensitive, retrain through
     the pipeline's gates, re-advise. The input model and dataset are never modified; the
     candidate goes to ``model_out`` (default ``WORK/model``) only if it passes the gates."""
-    import pandas as pd
-
+    from highfi.cliutil import UserError, check_output_dir
     from highfi.io import atomic_write_text
     from highfi.version import code_version
-    from surrogate.campaign.design import PointSet
-    from surrogate.campaign.run import run_campaign
-    from surrogate.campaign.store import read_dataset, write_dataset
-    from surrogate.evaluate import evaluate, passes_gates
-    from surrogate.model import fit_surrogate
+    from surrogate.campaign.store import dataset_hash, read_dataset, successful
     from surrogate.persist import holdout_dataset_path, load_model, load_reference, reference_dataset_path, save_model
-    from surrogate.pipeline import gates
+    from surrogate.pipeline import judge, train_candidate
 
     from .advise import AdviceRequest, advise
     from .criterion import resolve_criterion
@@ -240,6 +274,7 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
     if isinstance(budget, bool) or int(budget) != budget or budget < 1:
         raise ParameterError(f"--budget = {budget!r}: give a positive whole number of high-fidelity runs")
     budget = int(budget)
+    command = f"fitadvisor refine --budget {budget} --seed {seed}"
     req = req or AdviceRequest()
     model = load_model(model_dir) if model_dir is not None else load_reference()
     if model.kind != "gp":
@@ -254,16 +289,20 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
     if model.params.to_dict() != meta.get("params"):
         raise ParameterError(f"{src} was made with other model parameters than the surrogate's: refine needs the "
                              "dataset the model was trained on")
-    from surrogate.campaign.store import dataset_hash, successful
-
-    if dataset_hash(successful(data)) != model.train_hash_:
-        raise ParameterError(f"the surrogate was not trained on {src} (dataset hash {dataset_hash(successful(data))}, "
-                             f"model's {model.train_hash_}): give the model's own training dataset with --dataset")
+    data_hash = dataset_hash(successful(data))
+    if data_hash != model.train_hash_:
+        raise ParameterError(f"the surrogate was not trained on {src} (dataset hash {data_hash}, model's "
+                             f"{model.train_hash_}): give the model's own training dataset with --dataset")
     hold_path = Path(holdout) if holdout is not None else holdout_dataset_path()
     hold, _ = read_dataset(hold_path)
     work = Path(work_dir)
-    work.mkdir(parents=True, exist_ok=True)
     model_out = Path(model_out) if model_out is not None else work / "model"
+    for name, folder in (("work directory", work), ("model output", model_out)):
+        try:  # checked before any run is spent: a file in the way fails now, not at promotion
+            check_output_dir(folder, name)
+        except UserError as exc:
+            raise ParameterError(str(exc)) from None
+    work.mkdir(parents=True, exist_ok=True)
 
     before = advise(req, model)
     criterion = resolve_criterion(model, np.asarray(before.data["grid"]["speed_bins_rpm"], float),
@@ -271,46 +310,26 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
     pts, scores = acquire(model, before, criterion, budget, seed)
     log(f"refine: {len(pts)} runs chosen (straddle score median {np.median(scores):.3f}, "
         f"{int(np.sum(scores > 0))} straddle the limit)")
-    bounds = {name: tuple(meta["design"]["bounds"][name]) for name in INPUT_NAMES}
-    provenance = {"rule": "straddle + window edges", "z": STRADDLE_Z, "edge_share": EDGE_SHARE, "pool": POOL_SIZE, "min_spacing": MIN_SPACING,
-                  "model_card_sha256": (getattr(model, "card_", {}) or {}).get("card_sha256"),
+    provenance = {"rule": "straddle + window edges", "z": STRADDLE_Z, "edge_share": EDGE_SHARE, "pool": POOL_SIZE,
+                  "min_spacing": MIN_SPACING, "model_card_sha256": (getattr(model, "card_", {}) or {}).get("card_sha256"),
                   "model_training_hash": model.train_hash_, "seed": seed, "budget": budget,
                   "request": before.data.get("request")}
-    design = PointSet(bounds, seed, points=tuple(map(tuple, pts)), provenance=provenance)
     runs_path = work / "refine_runs.parquet"
-    if runs_path.exists():
-        _, old = read_dataset(runs_path)
-        if old.get("design") != design.spec():
-            raise ParameterError(f"{work} holds a refinement with other points (another model, request or seed): "
-                                 "use another --work-dir, or remove it")
-    summary = run_campaign(runs_path, design, len(pts), model.params, workers=workers, seed=int(meta.get("seed", 0)),
-                           duration_s=float(meta.get("duration_s", 0.1)), scheduler=scheduler, dask_local=dask_local,
-                           command=f"fitadvisor refine --budget {budget} --seed {seed}")
-    new, _ = read_dataset(runs_path)
+    design, new, summary = run_points(pts, runs_path, meta, model.params, provenance, seed, command, workers,
+                                      scheduler, dask_local)
     log(f"refine: {summary.done} runs made, {summary.skipped} already there, {summary.failed} failed "
         f"({summary.runs_per_s:.1f} runs/s)")
-    combined = pd.concat([data, new[data.columns.intersection(new.columns)]], ignore_index=True)
-    combined = combined.drop_duplicates("run_id", keep="first")
-    cmeta = dict(meta)
-    cmeta["refinements"] = list(meta.get("refinements", [])) + [
-        {"design": design.spec(), "runs": int(len(new)), "source": str(runs_path),
-         "time": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
-         "command": f"fitadvisor refine --budget {budget} --seed {seed}"}]
     comb_path = work / "dataset.parquet"
-    write_dataset(comb_path, combined, cmeta)
+    n_rows = combined_dataset(data, meta, new, design, runs_path, comb_path, command)
 
-    log(f"refine: retraining on {len(combined)} runs (warm start)")
-    cand = fit_surrogate(comb_path, model.kind, list(model.targets), warm_start=model)
-    cand_scores = evaluate(cand, hold)
-    cur_scores = evaluate(model, hold)
-    ok, fails = gates(cand_scores, cur_scores, "ci")
+    log(f"refine: retraining on {n_rows} runs")
+    cand = train_candidate(comb_path, model, "ci", log)
+    cand_scores, cur_scores, ok, fails = judge(cand, model, hold, "ci")
     after = None
-    if ok:
-        ref_ok, ref_fails = passes_gates(cand_scores)
-        save_model(cand, model_out, {"dataset": str(comb_path), "dataset_rows": int(len(combined)),
-                                     "holdout": str(hold_path), "held_out": cand_scores,
-                                     "reference_gates": {"pass": ref_ok, "failures": ref_fails}},
-                   {"command": f"fitadvisor refine --budget {budget} --seed {seed}"})
+    if ok:  # the gates include the reference-quality ones (surrogate.evaluate.passes_gates)
+        save_model(cand, model_out, {"dataset": str(comb_path), "dataset_rows": n_rows, "holdout": str(hold_path),
+                                     "held_out": cand_scores, "reference_gates": {"pass": True, "failures": []}},
+                   {"command": command})
         after = _summary(advise(req, cand))
     b = _summary(before)
     keep = ("r2_log", "rmse_log", "coverage_95")

@@ -41,29 +41,32 @@ import pandas as pd
 
 
 def _run_points(points: np.ndarray, path: Path, meta: dict, params, workers, provenance: dict):
-    from advisor.refine import INPUT_NAMES
-    from surrogate.campaign.design import PointSet
-    from surrogate.campaign.run import run_campaign
-    from surrogate.campaign.store import read_dataset, successful
+    """Successful rows of ``points`` run through refine's own runner (clipped to the
+    design box: the judge's points are drawn up to its edges)."""
+    from advisor.refine import INPUT_NAMES, run_points
+    from surrogate.campaign.store import successful
 
-    bounds = {k: tuple(meta["design"]["bounds"][k]) for k in INPUT_NAMES}
-    pts = np.clip(points, [bounds[k][0] for k in INPUT_NAMES], [bounds[k][1] for k in INPUT_NAMES])
-    design = PointSet(bounds, 0, points=tuple(map(tuple, pts)), provenance=provenance)
-    s = run_campaign(path, design, len(pts), params, workers=workers, seed=int(meta.get("seed", 0)),
-                     duration_s=float(meta.get("duration_s", 0.1)), progress=False,
-                     command="benchmarks/active_learning.py")
-    df, _ = read_dataset(path)
-    return successful(df), s
+    lo = [meta["design"]["bounds"][k][0] for k in INPUT_NAMES]
+    hi = [meta["design"]["bounds"][k][1] for k in INPUT_NAMES]
+    design, rows, s = run_points(np.clip(points, lo, hi), path, meta, params, provenance, 0,
+                                 "benchmarks/active_learning.py", workers, progress=False)
+    return design, successful(rows), s
 
 
-def _retrain(data: pd.DataFrame, extra: pd.DataFrame, meta: dict, current, path: Path):
+def _retrain(data: pd.DataFrame, extra, meta: dict, current, path: Path):
+    """Reference rows + ``extra`` = (design, rows, runs file) → a warm-started candidate, as
+    refine does."""
+    from advisor.refine import combined_dataset
     from surrogate.campaign.store import write_dataset
-    from surrogate.model import fit_surrogate
+    from surrogate.pipeline import train_candidate
 
-    comb = pd.concat([data, extra[data.columns.intersection(extra.columns)]], ignore_index=True)
-    write_dataset(path, comb.drop_duplicates("run_id"), meta)
+    if extra is None:
+        write_dataset(path, data, meta)
+    else:
+        design, rows, source = extra
+        combined_dataset(data, meta, rows, design, source, path, "benchmarks/active_learning.py")
     t0 = time.perf_counter()
-    m = fit_surrogate(path, current.kind, list(current.targets), warm_start=current)
+    m = train_candidate(path, current, "ci", log=lambda _m: None)
     return m, time.perf_counter() - t0
 
 
@@ -131,9 +134,9 @@ def main() -> int:
     sf = design_from_spec(meta["design"])(n0 + args.budget).iloc[n0:]
     sf_pts = np.column_stack([sf.get("temperature_K"), sf.get("speed_rpm"), sf.get("initial_clearance_mm")])
     t0 = time.perf_counter()
-    act_rows, s_act = _run_points(active_pts, work / "active.parquet", meta, current.params, args.workers,
+    act_design, act_rows, s_act = _run_points(active_pts, work / "active.parquet", meta, current.params, args.workers,
                                   {"rule": "straddle + window edges", "seed": args.seed})
-    sf_rows, s_sf = _run_points(sf_pts, work / "space_filling.parquet", meta, current.params, args.workers,
+    sf_design, sf_rows, s_sf = _run_points(sf_pts, work / "space_filling.parquet", meta, current.params, args.workers,
                                 {"rule": "next LHS points of the reference design"})
     runs_s = time.perf_counter() - t0
 
@@ -147,12 +150,12 @@ def main() -> int:
     near = np.flatnonzero(np.abs(mu - to_latent(MAIN_TARGET, ref_crit.limits(pool[:, 1]))) < 0.3)
     rng = np.random.default_rng(args.seed + 7)
     contour = pool[rng.choice(near, min(300, len(near)), replace=False)]
-    cont_rows, _ = _run_points(contour, work / "contour.parquet", meta, current.params, args.workers,
+    _, cont_rows, _ = _run_points(contour, work / "contour.parquet", meta, current.params, args.workers,
                                {"rule": "fresh points near the limit contour (judge)"})
 
-    ref_model, ref_s = _retrain(data, data.iloc[:0], meta, current, work / "reference.parquet")
-    act_model, act_s = _retrain(data, act_rows, meta, current, work / "with_active.parquet")
-    sf_model, sf_s = _retrain(data, sf_rows, meta, current, work / "with_space_filling.parquet")
+    ref_model, ref_s = _retrain(data, None, meta, current, work / "reference.parquet")
+    act_model, act_s = _retrain(data, (act_design, act_rows, work / "active.parquet"), meta, current, work / "with_active.parquet")
+    sf_model, sf_s = _retrain(data, (sf_design, sf_rows, work / "space_filling.parquet"), meta, current, work / "with_space_filling.parquet")
 
     cpts = cont_rows[["temperature_K", "speed_rpm", "initial_clearance_mm"]].to_numpy(float)
     chf = cont_rows[MAIN_TARGET].to_numpy(float)
@@ -161,7 +164,7 @@ def main() -> int:
         adv = advise(req, m)
         dp = _decision_points(adv)
         if len(dp):
-            dec, _ = _run_points(dp, work / f"decision_{name}.parquet", meta, current.params, args.workers,
+            _, dec, _ = _run_points(dp, work / f"decision_{name}.parquet", meta, current.params, args.workers,
                                  {"rule": f"decision points of the {name} advice (judge)"})
             dpts = dec[["temperature_K", "speed_rpm", "initial_clearance_mm"]].to_numpy(float)
             dhf = dec[MAIN_TARGET].to_numpy(float)

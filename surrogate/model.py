@@ -221,9 +221,7 @@ class VibrationSurrogate:
 
     def _predict_arrays(self, q: pd.DataFrame | dict, confidence: float, targets: Sequence[str] = ()) -> dict:
         """Core of the predictions on validated inputs (columns as arrays)."""
-        if not 0 < confidence < 1:
-            raise ParameterError(f"confidence = {confidence} must lie in (0, 1)")
-        z = _z(confidence)
+        z = _z(confidence)  # refuses a confidence outside (0, 1)
         X = self.features(q)
         mu, sd = self.estimators_[MAIN_TARGET].predict(X, return_std=True)
         out = {"vibration_mm_s": from_latent(MAIN_TARGET, mu),

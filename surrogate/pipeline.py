@@ -73,12 +73,40 @@ def gates(candidate: dict, current: dict | None, budget: str) -> tuple[bool, lis
     return not fails, fails
 
 
+def train_candidate(data_path: str | Path, current, budget: str, log=print):
+    """The candidate of a retraining. ``ci``: the current model's kind and targets, its GP
+    hyper-parameters conditioned on the data (seconds); ``full``: every target, a fresh
+    hyper-parameter search, the kind chosen by cross-validation."""
+    from surrogate.model import ALL_TARGETS, MAIN_TARGET, fit_surrogate
+
+    kind = current.kind if budget == "ci" else "auto"
+    targets = list(current.targets) if budget == "ci" else list(ALL_TARGETS)
+    if MAIN_TARGET not in targets:
+        targets = [MAIN_TARGET, *targets]
+    log(f"training candidate: kind {kind}, {len(targets)} target(s), "
+        f"{'warm start' if budget == 'ci' else 'fresh hyper-parameter search'}")
+    return fit_surrogate(data_path, kind, targets, warm_start=current if budget == "ci" else None)
+
+
+def judge(candidate, current, holdout, budget: str) -> tuple[dict, dict, bool, list[str]]:
+    """Score candidate and current model on the same hold-out rows and apply the gates
+    (:func:`gates`, and no target of the current model dropped): (candidate scores,
+    current scores, pass, failures)."""
+    from surrogate.evaluate import evaluate
+
+    cand_scores, cur_scores = evaluate(candidate, holdout), evaluate(current, holdout)
+    ok, fails = gates(cand_scores, cur_scores, budget)
+    dropped = [t for t in current.targets if t not in candidate.targets]
+    if dropped:
+        ok = False
+        fails.append(f"the candidate lacks target(s) {', '.join(dropped)} of the current model")
+    return cand_scores, cur_scores, ok, fails
+
+
 def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_out: str | Path | None = None,
                  holdout: str | Path | None = None, work_dir: str | Path = "pipeline-work", log=print) -> dict:
     """Run the pipeline; returns the metrics dict (``promoted`` says what happened)."""
     from highfi.params import ParameterError
-    from surrogate.evaluate import evaluate
-    from surrogate.model import ALL_TARGETS, MAIN_TARGET, fit_surrogate
     from surrogate.persist import (CARD, holdout_dataset_path, load_model, load_reference, reference_dataset_path,
                                    save_model)
     from surrogate.campaign.store import read_dataset
@@ -99,21 +127,8 @@ def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_ou
 
     current = load_model(model_out) if (model_out / CARD).is_file() else load_reference()
     current_where = str(model_out) if (model_out / CARD).is_file() else "shipped reference"
-    kind = current.kind if budget == "ci" else "auto"
-    targets = list(current.targets) if budget == "ci" else ALL_TARGETS
-    if MAIN_TARGET not in targets:
-        targets = [MAIN_TARGET, *targets]
-    log(f"training candidate: kind {kind}, {len(targets)} target(s), {len(data)} rows")
-    # ci: the current model's GP hyper-parameters, conditioned on the data (seconds);
-    # full: a fresh hyper-parameter search and the kind chosen by cross-validation
-    cand = fit_surrogate(data_path, kind, targets, warm_start=current if budget == "ci" else None)
-    cand_scores = evaluate(cand, hold)
-    cur_scores = evaluate(current, hold)
-    ok, fails = gates(cand_scores, cur_scores, budget)
-    dropped = [t for t in current.targets if t not in cand.targets]
-    if dropped:
-        ok = False
-        fails.append(f"the candidate lacks target(s) {', '.join(dropped)} of the current model")
+    cand = train_candidate(data_path, current, budget, log)
+    cand_scores, cur_scores, ok, fails = judge(cand, current, hold, budget)
     metrics = {
         "budget": budget, "time": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
         "code_version": code_version(), "dataset": str(data_path), "dataset_rows": int(len(data)),

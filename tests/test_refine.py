@@ -85,6 +85,15 @@ def test_nonpositive_budget_is_one_line_exit_2(small_setup, tmp_path, capsys, bu
     assert len(err) == 1 and "--budget" in err[0]
 
 
+def test_work_dir_that_is_a_file_is_refused_before_any_run(small_setup, tmp_path, capsys):
+    blocker = tmp_path / "blocker"
+    blocker.write_text("x")
+    assert main(_args(small_setup, blocker)) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "is a file" in err[0]
+    assert blocker.read_text() == "x"
+
+
 def test_dataset_of_another_physics_version_is_refused(small_setup, tmp_path, capsys):
     df, meta = read_dataset(small_setup / "data.parquet")
     other = tmp_path / "old.parquet"
