@@ -102,29 +102,32 @@ STATUS_NONFINITE = 1
 EXPLODE_SPEED_M_S = 50.0
 
 
-@njit(cache=True, fastmath=_FASTMATH, inline="always")
-def race_contact(centre_a, centre_r, rate_a, rate_r, groove_radius, half_d, k_hertz, zeta, mb):
+@njit(cache=True, error_model="numpy", fastmath=_FASTMATH, inline="always")
+def race_contact(centre_a, centre_r, rate_a, rate_r, groove_radius, half_d, k_hertz, damping_coef):
     """Normal force of one ball–race contact (N) and its direction (ua, ur), ball → groove
     centre; mirrors the per-race block of :func:`highfi.twin.ball_forces`.
 
     ``centre_a``, ``centre_r``: groove centre minus ball centre (m); ``rate_*`` their rates.
     Contact when δ = l − (r_groove − D/2) > 0 (eqs. (1)–(3)); Q = K·δ^1.5 + c(δ)·δ̇ ≥ 0 with
-    c = 2ζ·sqrt(1.5·K·δ^0.5·m_b) (viscous with a stated damping ratio, vanishing at onset).
+    c = 2ζ·sqrt(1.5·K·δ^0.5·m_b) = ``damping_coef``·δ^0.25, ``damping_coef`` = 2ζ·sqrt(1.5·K·m_b)
+    (viscous with a stated damping ratio, vanishing at onset).
+
+    Branch-free (δ clipped at 0 gives Q = 0), so the loop over the balls that inlines it is
+    vectorised by LLVM (4 balls per AVX2 instruction).
     """
     l = math.sqrt(centre_a * centre_a + centre_r * centre_r)
     pen = l - (groove_radius - half_d)
-    if pen <= 0.0:
-        return 0.0, 0.0, 0.0
-    ua = centre_a / l
-    ur = centre_r / l
+    pen = pen if pen > 0.0 else 0.0
+    inv = 1.0 / l
+    ua = centre_a * inv
+    ur = centre_r * inv
     sq = math.sqrt(pen)
-    Q = k_hertz * pen * sq + 2.0 * zeta * math.sqrt(1.5 * k_hertz * sq * mb) * (ua * rate_a + ur * rate_r)
-    if Q < 0.0:
-        Q = 0.0
+    Q = k_hertz * pen * sq + damping_coef * math.sqrt(sq) * (ua * rate_a + ur * rate_r)
+    Q = Q if Q > 0.0 else 0.0
     return Q, ua, ur
 
 
-@njit(cache=True, fastmath=_FASTMATH, inline="always")
+@njit(cache=True, error_model="numpy", fastmath=_FASTMATH, inline="always")
 def damping_ramp(pen, full_pen):
     """Cubic step 0 → 1 over penetrations 0…``full_pen`` (3s² − 2s³, as MSC Adams' IMPACT):
     the pedestal contact damping vanishes at onset, so the force does not jump."""
@@ -134,9 +137,39 @@ def damping_ramp(pen, full_pen):
     return s * s * (3.0 - 2.0 * s)
 
 
-@njit(cache=True, fastmath=_FASTMATH)
+@njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
 def rhs(t, q, v, acc, p, ball_d, psi0, diag):
     """Accelerations of all DOF (m/s²) at time t; mirrors :func:`highfi.twin.accelerations`.
+
+    The friendly entry for a single evaluation (linearisation, tests): it prepares the
+    per-ball constants and calls :func:`rhs_prepared`, which the integrator calls directly.
+    """
+    work = prepare_balls(ball_d, psi0)
+    psic = p[P_OMEGAC] * t + p[P_CAGE_PHASE]
+    wt = p[P_OMEGA] * t + p[P_UNB_PHASE]
+    rhs_prepared(math.cos(psic), math.sin(psic), math.cos(wt), math.sin(wt), q, v, acc, p, work, diag)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
+def prepare_balls(ball_d, psi0):
+    """Per-ball constants of :func:`rhs_prepared`, one (4, Z) array: rows cos ψ0_j, sin ψ0_j,
+    D_j/2 (m), and a scratch row for the largest contact force of each ball (N)."""
+    Z = ball_d.shape[0]
+    work = np.empty((4, Z))
+    for j in range(Z):
+        work[0, j] = math.cos(psi0[j])
+        work[1, j] = math.sin(psi0[j])
+        work[2, j] = 0.5 * ball_d[j]
+        work[3, j] = 0.0
+    return work
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
+def rhs_prepared(cos_cage, sin_cage, cos_unb, sin_unb, q, v, acc, p, work, diag):
+    """Accelerations of all DOF (m/s²) with the per-ball constants of :func:`prepare_balls`
+    (``work``); mirrors :func:`highfi.twin.accelerations`. Time enters through the cosine
+    and sine of the cage angle ψc = ωc·t + P_CAGE_PHASE and of the unbalance angle
+    ω·t + P_UNB_PHASE, which the integrator advances by rotation (no trig per stage).
 
     Ball–race contacts, eqs. (1)–(3), through :func:`race_contact` for both races; the
     groove-centre velocity includes the orbit term ωc·(z·cos ψ − y·sin ψ). Pedestal,
@@ -144,8 +177,14 @@ def rhs(t, q, v, acc, p, ball_d, psi0, diag):
     Rings, eqs. (8)–(10). Balls feel the centrifugal force m_b·r·ωc² and the radial part of
     their weight; the tangential part (with the Coriolis force) is taken by the kinematic
     cage and not passed on (half the balls' weight, 0.2 % of the static radial load).
+
+    Speed (benchmarks/highfi_speed.py): the ball azimuths ψ_j = ψc + ψ0_j come from one
+    cos/sin pair per call by the angle-sum formulas (was 2Z trig calls), and the ball loop
+    is branch-free with no reduction LLVM cannot vectorise (the largest ball force goes
+    through the scratch row, reduced after the loop); ``error_model="numpy"`` removes the
+    division-by-zero branch that made the loop an early-exit loop.
     """
-    Z = ball_d.shape[0]
+    Z = work.shape[1]
     mi = p[P_MI]
     mo = p[P_MO]
     mb = p[P_MB]
@@ -165,38 +204,55 @@ def rhs(t, q, v, acc, p, ball_d, psi0, diag):
     vxo = v[Q_XO]
     vyo = v[Q_YO]
     vzo = v[Q_ZO]
+    aic = p[P_AIC]
+    ric = p[P_RIC]
+    aoc = p[P_AOC]
+    roc = p[P_ROC]
+    gri = p[P_RI]
+    gro = p[P_RO]
+    ki = p[P_KI]
+    ko = p[P_KO]
+    ci = 2.0 * zeta * math.sqrt(1.5 * ki * mb)      # c(δ) = ci·δ^0.25, eq. (3) damping
+    co = 2.0 * zeta * math.sqrt(1.5 * ko * mb)
+    wc2 = wc * wc
+    inv_mb = 1.0 / mb
     fxi = 0.0
     fyi = 0.0
     fzi = 0.0
     fxo = 0.0
     fyo = 0.0
     fzo = 0.0
-    qmax = 0.0
-    psic = wc * t + p[P_CAGE_PHASE]
+    c0 = cos_cage
+    s0 = sin_cage
     for j in range(Z):
-        psi = psic + psi0[j]
-        c = math.cos(psi)
-        s = math.sin(psi)
-        ia = Q_BALLS + j
-        ir = Q_BALLS + Z + j
-        half_d = 0.5 * ball_d[j]
+        c = c0 * work[0, j] - s0 * work[1, j]              # cos(ψc + ψ0_j)
+        s = s0 * work[0, j] + c0 * work[1, j]              # sin(ψc + ψ0_j)
+        half_d = work[2, j]
+        a = q[Q_BALLS + j]
+        r = q[Q_BALLS + Z + j]
+        va = v[Q_BALLS + j]
+        vr = v[Q_BALLS + Z + j]
         # inner race: groove centre moves with the inner ring (incl. the orbit term)
-        Qi, uai, uri = race_contact(p[P_AIC] + xi - q[ia], p[P_RIC] + yi * c + zi * s - q[ir],
-                                    vxi - v[ia], vyi * c + vzi * s + wc * (zi * c - yi * s) - v[ir],
-                                    p[P_RI], half_d, p[P_KI], zeta, mb)
+        Qi, uai, uri = race_contact(aic + xi - a, ric + yi * c + zi * s - r,
+                                    vxi - va, vyi * c + vzi * s + wc * (zi * c - yi * s) - vr,
+                                    gri, half_d, ki, ci)
         # outer race: groove centre moves with the outer ring
-        Qo, uao, uro = race_contact(p[P_AOC] + xo - q[ia], p[P_ROC] + yo * c + zo * s - q[ir],
-                                    vxo - v[ia], vyo * c + vzo * s + wc * (zo * c - yo * s) - v[ir],
-                                    p[P_RO], half_d, p[P_KO], zeta, mb)
-        qmax = max(qmax, Qi, Qo)
+        Qo, uao, uro = race_contact(aoc + xo - a, roc + yo * c + zo * s - r,
+                                    vxo - va, vyo * c + vzo * s + wc * (zo * c - yo * s) - vr,
+                                    gro, half_d, ko, co)
+        work[3, j] = Qi if Qi > Qo else Qo
         fxi -= Qi * uai
         fyi -= Qi * uri * c
         fzi -= Qi * uri * s
         fxo -= Qo * uao
         fyo -= Qo * uro * c
         fzo -= Qo * uro * s
-        acc[ia] = (Qi * uai + Qo * uao) / mb
-        acc[ir] = (Qi * uri + Qo * uro) / mb + q[ir] * wc * wc - g * s
+        acc[Q_BALLS + j] = (Qi * uai + Qo * uao) * inv_mb
+        acc[Q_BALLS + Z + j] = (Qi * uri + Qo * uro) * inv_mb + r * wc2 - g * s
+    qmax = 0.0
+    for j in range(Z):
+        if work[3, j] > qmax:
+            qmax = work[3, j]
     # pedestal contact, eqs. (4)-(7)
     qp = 0.0
     fp = 0.0
@@ -225,10 +281,9 @@ def rhs(t, q, v, acc, p, ball_d, psi0, diag):
             pz = -qp * sphi + fp * cphi
             contact = 1.0
     unb = p[P_U] * w * w
-    wt = w * t + p[P_UNB_PHASE]
     acc[Q_XI] = (p[P_FA] + fxi - p[P_CXI] * vxi) / mi
-    acc[Q_YI] = (fyi + p[P_FSY] - p[P_KSY] * (yi - p[P_YREF]) - p[P_CS] * vyi + unb * math.cos(wt)) / mi
-    acc[Q_ZI] = (fzi + p[P_FSZ] - p[P_KSZ] * (zi - p[P_ZREF]) - p[P_CS] * vzi + unb * math.sin(wt)
+    acc[Q_YI] = (fyi + p[P_FSY] - p[P_KSY] * (yi - p[P_YREF]) - p[P_CS] * vyi + unb * cos_unb) / mi
+    acc[Q_ZI] = (fzi + p[P_FSZ] - p[P_KSZ] * (zi - p[P_ZREF]) - p[P_CS] * vzi + unb * sin_unb
                  - p[P_FR]) / mi - g
     acc[Q_XO] = (fxo - p[P_KAX] * xo - p[P_CAX] * vxo) / mo            # eq. (8)
     acc[Q_YO] = (fyo + py) / mo                                         # eq. (9)
@@ -240,7 +295,7 @@ def rhs(t, q, v, acc, p, ball_d, psi0, diag):
     diag[D_EDOT] = edot
 
 
-@njit(cache=True, fastmath=_FASTMATH)
+@njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
 def integrate_rk4(q, v, p, ball_d, psi0, t0, dt, n_steps, n_skip, rec_every, rec, accum):
     """Classical fixed-step RK4 from (q, v) at t0 for ``n_steps`` steps of ``dt`` (s).
 
@@ -264,12 +319,35 @@ def integrate_rk4(q, v, p, ball_d, psi0, t0, dt, n_steps, n_skip, rec_every, rec
     vt = np.empty(n)
     diag = np.empty(N_DIAG)
     dummy = np.empty(N_DIAG)
+    work = prepare_balls(ball_d, psi0)
     prev_contact = -1.0
     irec = 0
     h2 = 0.5 * dt
+    # rotations by half a step of the cage and the unbalance angles (angle-sum formulas)
+    wc = p[P_OMEGAC]
+    w = p[P_OMEGA]
+    cch = math.cos(wc * h2)
+    sch = math.sin(wc * h2)
+    cuh = math.cos(w * h2)
+    suh = math.sin(w * h2)
     for step in range(n_steps):
         t = t0 + step * dt
-        rhs(t, q, v, k1a, p, ball_d, psi0, diag)
+        # cage and unbalance angles at t (exact), t + dt/2 and t + dt (rotated)
+        psic = wc * t + p[P_CAGE_PHASE]
+        wt = w * t + p[P_UNB_PHASE]
+        cc0 = math.cos(psic)
+        sc0 = math.sin(psic)
+        cu0 = math.cos(wt)
+        su0 = math.sin(wt)
+        cc1 = cc0 * cch - sc0 * sch
+        sc1 = sc0 * cch + cc0 * sch
+        cu1 = cu0 * cuh - su0 * suh
+        su1 = su0 * cuh + cu0 * suh
+        cc2 = cc1 * cch - sc1 * sch
+        sc2 = sc1 * cch + cc1 * sch
+        cu2 = cu1 * cuh - su1 * suh
+        su2 = su1 * cuh + cu1 * suh
+        rhs_prepared(cc0, sc0, cu0, su0, q, v, k1a, p, work, diag)
         # diagnostics of the state at t (stage 1 is evaluated there anyway)
         if step >= n_skip:
             if diag[D_CONTACT] > 0.5:
@@ -300,17 +378,17 @@ def integrate_rk4(q, v, p, ball_d, psi0, t0, dt, n_steps, n_skip, rec_every, rec
             k1v[i] = v[i]
             qt[i] = q[i] + h2 * k1v[i]
             vt[i] = v[i] + h2 * k1a[i]
-        rhs(t + h2, qt, vt, k2a, p, ball_d, psi0, dummy)
+        rhs_prepared(cc1, sc1, cu1, su1, qt, vt, k2a, p, work, dummy)
         for i in range(n):
             k2v[i] = vt[i]
             qt[i] = q[i] + h2 * k2v[i]
             vt[i] = v[i] + h2 * k2a[i]
-        rhs(t + h2, qt, vt, k3a, p, ball_d, psi0, dummy)
+        rhs_prepared(cc1, sc1, cu1, su1, qt, vt, k3a, p, work, dummy)
         for i in range(n):
             k3v[i] = vt[i]
             qt[i] = q[i] + dt * k3v[i]
             vt[i] = v[i] + dt * k3a[i]
-        rhs(t + dt, qt, vt, k4a, p, ball_d, psi0, dummy)
+        rhs_prepared(cc2, sc2, cu2, su2, qt, vt, k4a, p, work, dummy)
         for i in range(n):
             k4v[i] = vt[i]
             q[i] += dt / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i])

@@ -12,7 +12,7 @@ from . import _kernels as K
 from .geometry import ball_diameters_m, groove_geometry, hertz_constant
 from .domain import MODEL_LIMITS
 from .params import ModelParams, ParameterError
-from .twin import accelerations, ball_forces
+from .twin import ball_forces
 from .thermal import fit_clearance_m, lame_fit, validate_temperature_K
 
 #: Upper end of the speed range the model is meant for (rpm), :data:`highfi.domain.MODEL_LIMITS`.
@@ -129,6 +129,9 @@ def static_equilibrium(p: np.ndarray, ball_d: np.ndarray, psi0: np.ndarray,
     the dynamic run starts at rest in it, shifted by ``neutral_offset_m`` (y, z; the
     parameters ``Dynamics.support_neutral_offset_*_m``). ``p`` is updated in place
     (``P_YREF``, ``P_ZREF``).
+
+    The residual is the compiled kernel's (:func:`highfi._kernels.rhs_prepared`); the
+    numpy twin agrees with it to rounding (tests/test_highfi_dynamics.py).
     """
     Z = ball_d.shape[0]
     n = 6 + 2 * Z
@@ -140,8 +143,17 @@ def static_equilibrium(p: np.ndarray, ball_d: np.ndarray, psi0: np.ndarray,
     zero_v = np.zeros(n)
     masses = np.concatenate([[work[K.P_MI]] * 3, [work[K.P_MO]] * 3, [work[K.P_MB]] * (2 * Z)])
 
+    balls = K.prepare_balls(ball_d, psi0)
+    acc = np.empty(n)
+    diag = np.empty(K.N_DIAG)
+    cage, unb = work[K.P_CAGE_PHASE], work[K.P_UNB_PHASE]
+    trig = (math.cos(cage), math.sin(cage), math.cos(unb), math.sin(unb))
+
     def residual(x):
-        return accelerations(0.0, x * scale, zero_v, work, ball_d, psi0) * masses
+        # the compiled right-hand side (the one integrated), at t = 0 and at rest: the run
+        # starts exactly at its equilibrium; the twin (highfi.twin) is 300x slower here
+        K.rhs_prepared(*trig, x * scale, zero_v, acc, work, balls, diag)
+        return acc * masses
 
     # guess: every contact loaded under the axial preload, ring resting on the bore bottom
     Q_guess = work[K.P_FA] / (Z * math.sin(max(math.atan2(work[K.P_AIC] - work[K.P_AOC],

@@ -31,17 +31,31 @@ def harmonic_amplitudes(signal, dt_s: float, frequency_Hz: float, orders=HARMONI
     rounding), scaled by 2/Σw so that a sinusoid A·sin(2πkft) gives A. The mean is removed
     first; leakage from other components is suppressed by the Hann window (side lobes
     −31 dB) once the window spans several periods.
+
+    ``signal`` is one channel (n,) or several (m, n) sampled alike; the result is then
+    (len(orders),) or (m, len(orders)). The Fourier phasors are computed once for all
+    channels.
     """
     x = np.asarray(signal, dtype=float)
-    x = x - x.mean()
-    n = x.size
+    one = x.ndim == 1
+    x = np.atleast_2d(x)
+    x = x - x.mean(axis=1, keepdims=True)
+    n = x.shape[1]
     w = np.hanning(n)
     t = np.arange(n) * dt_s
-    amps = []
-    for k in orders:
-        ph = np.exp(-2j * np.pi * k * frequency_Hz * t)
-        amps.append(2.0 * abs(np.sum(w * x * ph)) / w.sum())
-    return np.asarray(amps)
+    ks = np.asarray(orders)
+    if np.issubdtype(ks.dtype, np.integer) and ks.min() >= 1:
+        # e^{-2πi k f t} as powers of the k = 1 phasor: one complex exp per sample
+        base = np.exp(-2j * np.pi * frequency_Hz * t)
+        powers = np.empty((ks.max(), n), dtype=complex)
+        powers[0] = base
+        for i in range(1, ks.max()):
+            powers[i] = powers[i - 1] * base
+        phasors = powers[ks - 1]
+    else:
+        phasors = np.exp(-2j * np.pi * frequency_Hz * np.outer(ks.astype(float), t))  # (k, n)
+    amps = 2.0 * np.abs((x * w) @ phasors.T) / w.sum()
+    return amps[0] if one else amps
 
 
 def amplitude_spectrum(signal, dt_s: float, max_frequency_Hz: float = 2000.0):
@@ -131,15 +145,14 @@ def compute_metrics(t_s, y_m, z_m, vy_m_s, vz_m_s, rotation_frequency_Hz: float,
     v = np.hypot(vy, vz) * 1e3
     subs = np.array_split(v, SCATTER_SUBWINDOWS)
     sub_rms = np.array([np.sqrt(np.mean(s ** 2)) for s in subs])
-    h_y = harmonic_amplitudes(vy * 1e3, dt, rotation_frequency_Hz)
-    h_z = harmonic_amplitudes(vz * 1e3, dt, rotation_frequency_Hz)
+    h_y, h_z, h_abs = harmonic_amplitudes(np.stack([vy * 1e3, vz * 1e3, v]), dt, rotation_frequency_Hz)
     return Metrics(
         rms_velocity_mm_s=float(np.sqrt(np.mean(v ** 2))),
         peak_velocity_mm_s=float(v.max()),
         harmonics_mm_s=tuple(np.hypot(h_y, h_z)),
         harmonics_y_mm_s=tuple(h_y),
         harmonics_z_mm_s=tuple(h_z),
-        harmonics_abs_v_mm_s=tuple(harmonic_amplitudes(v, dt, rotation_frequency_Hz)),
+        harmonics_abs_v_mm_s=tuple(h_abs),
         rotation_frequency_Hz=float(rotation_frequency_Hz),
         clearance_mm=float(clearance_m * 1e3),
         contact_fraction=float(contact_fraction),

@@ -2,7 +2,7 @@
 plain numpy (vectorised over the balls) and integrated with ``scipy.integrate.solve_ivp``.
 
 Slow (hundreds of times the compiled kernel) but simple to read; it validates the fast
-kernel (tests) and gives the static equilibrium (:func:`highfi.assembly.static_equilibrium`).
+kernel (tests) and the static equilibrium's reported contact forces and angles.
 """
 from __future__ import annotations
 

@@ -92,8 +92,11 @@ def test_kernel_metrics_match_reference_longer_run():
     kw = dict(temperature_K=300.0, speed_rpm=24000, settle_s=0.02, duration_s=0.05, dt_s=2e-6)
     fast = simulate(**kw)
     ref = simulate(**kw, method="reference")
-    for key in ("rms_velocity_mm_s", "peak_velocity_mm_s", "contact_fraction"):
+    for key in ("rms_velocity_mm_s", "contact_fraction"):
         assert getattr(fast.metrics, key) == pytest.approx(getattr(ref.metrics, key), rel=0.05)
+    # the peak of a rattling (chaotic) ring is one extreme sample: rounding-level changes move
+    # it by ± 6 % (measured with the kernel alone: 334–372 mm/s for dt 1–2 µs here), the RMS by 2 %
+    assert fast.metrics.peak_velocity_mm_s == pytest.approx(ref.metrics.peak_velocity_mm_s, rel=0.12)
 
 
 @pytest.mark.parametrize("temperature_K,tol", [(100.0, 0.02), (300.0, 0.05)])
@@ -181,3 +184,23 @@ def test_result_exports(tmp_path):
                 "rms_velocity_scatter_mm_s"):
         assert key in d
     assert len(d["harmonics_mm_s"]) == 6 and d["rotation_frequency_Hz"] == pytest.approx(300.0)
+
+
+@pytest.mark.parametrize("temperature_K,clearance_mm", [(300.0, None), (600.0, None), (100.0, -0.02)])
+def test_static_equilibrium_is_one_for_the_twin_too(params, temperature_K, clearance_mm):
+    """The equilibrium is solved on the compiled right-hand side; the independent numpy twin
+    must find the same state at rest (residual forces tiny against the axial preload)."""
+    kw = {} if clearance_mm is None else {"initial_clearance_mm": clearance_mm}
+    asm = assemble(params, operating_point(params, temperature_K, 18000.0, **kw))
+    p = asm.p.copy()
+    p[K.P_U] = 0.0
+    p[K.P_KSY] = p[K.P_KSZ] = 0.0   # the solve carries the rotor by its static force alone
+    q = asm.equilibrium.q
+    Z = asm.ball_d.size
+    masses = np.concatenate([[p[K.P_MI]] * 3, [p[K.P_MO]] * 3, [p[K.P_MB]] * (2 * Z)])
+    residual_N = accelerations(0.0, q, np.zeros_like(q), p, asm.ball_d, asm.psi0) * masses
+    assert np.max(np.abs(residual_N)) < 1e-5 * p[K.P_FA]
+    # and a wrong state is not: 1 µm of rotor displacement leaves a large residual
+    q2 = q.copy()
+    q2[K.Q_ZI] += 1e-6
+    assert np.max(np.abs(accelerations(0.0, q2, np.zeros_like(q), p, asm.ball_d, asm.psi0) * masses)) > 1.0
