@@ -57,7 +57,7 @@ def result_row(spec_inputs: dict, res=None, error: Exception | None = None) -> d
         row.update(status="failed", error=f"{type(error).__name__}: {error}")
         return row
     row.update(res.metrics.to_flat_dict())
-    row.update(status="ok", error="", wall_s=res.wall_s, dt_s=res.dt_s)
+    row.update(status="ok", error="", wall_s=res.wall_s, dt_s=res.dt_s, settle_s=res.settle_s)
     return row
 
 

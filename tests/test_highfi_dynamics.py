@@ -99,10 +99,12 @@ def test_kernel_metrics_match_reference_longer_run():
     assert fast.metrics.peak_velocity_mm_s == pytest.approx(ref.metrics.peak_velocity_mm_s, rel=0.12)
 
 
-@pytest.mark.parametrize("temperature_K,tol", [(100.0, 0.02), (300.0, 0.05)])
+#: 100 K: the ring held by the bore rings at its 24 kHz contact mode, where the 2.5 µs step
+#: costs 2.7 % of a 5 mm/s RMS (5.01 vs 5.15 mm/s at 1.25 µs; 2 µs: 1.1 %); 300 K: chaos-level.
+@pytest.mark.parametrize("temperature_K,tol", [(100.0, 0.035), (300.0, 0.05)])
 def test_step_halving(temperature_K, tol):
-    a = simulate(temperature_K=temperature_K, speed_rpm=18000, dt_s=2e-6)
-    b = simulate(temperature_K=temperature_K, speed_rpm=18000, dt_s=1e-6)
+    a = simulate(temperature_K=temperature_K, speed_rpm=18000)   # the default step
+    b = simulate(temperature_K=temperature_K, speed_rpm=18000, dt_s=hs.DEFAULT_DT_S / 2)
     assert a.metrics.rms_velocity_mm_s == pytest.approx(b.metrics.rms_velocity_mm_s, rel=tol)
 
 
@@ -204,3 +206,36 @@ def test_static_equilibrium_is_one_for_the_twin_too(params, temperature_K, clear
     q2 = q.copy()
     q2[K.Q_ZI] += 1e-6
     assert np.max(np.abs(accelerations(0.0, q2, np.zeros_like(q), p, asm.ball_d, asm.psi0) * masses)) > 1.0
+
+
+# ------------------------------------------------------------- steady-state settle (#13.4)
+def test_is_steady_on_synthetic_signals():
+    t = np.arange(2000) * 1e-5
+    ring = 0.1 * np.sin(2 * np.pi * 300 * t), 0.1 * np.cos(2 * np.pi * 300 * t)
+    assert hs.is_steady(*ring)                                    # stationary orbit
+    decay = np.exp(-t / 0.01)                                     # a transient: −63 % per block
+    assert not hs.is_steady(ring[0] * decay, ring[1] * decay)
+    assert hs.is_steady(ring[0] * 1e-6, ring[1] * 1e-6 * decay)   # a ring at rest in the bore
+    assert not hs.is_steady(np.full(10, np.nan), np.zeros(10))
+
+
+def test_settle_ends_when_steady_and_not_before_the_slowest_mode(params):
+    r = simulate(params, temperature_K=600.0, speed_rpm=18000)
+    tau = hs.slowest_decay_time_s(params)
+    assert r.steady and r.settle_s >= hs.SETTLE_TIME_CONSTANTS * tau - 1e-12
+    extra = (r.settle_s - hs.settle_time_s(18000, params)) / hs.steady_block_s(18000)
+    assert extra == pytest.approx(round(extra), abs=1e-6) and extra >= 0   # whole blocks after the minimum
+    assert r.series["t_s"][0] == pytest.approx(r.settle_s, abs=hs.DEFAULT_DT_S)   # the window opens there
+
+
+def test_settle_extends_while_the_test_fails(params, monkeypatch):
+    monkeypatch.setattr(hs, "STEADY_RMS_TOLERANCE", -1.0)   # nothing is ever steady
+    monkeypatch.setattr(hs, "STEADY_QUIET_MM_S", 0.0)
+    r = simulate(params, temperature_K=600.0, speed_rpm=18000)
+    assert not r.steady and r.settle_s == pytest.approx(hs.SETTLE_MAX_S, abs=hs.DEFAULT_DT_S)
+    assert np.isfinite(r.metrics.rms_velocity_mm_s)
+
+
+def test_given_settle_is_exact(params):
+    r = simulate(params, temperature_K=600.0, speed_rpm=18000, settle_s=0.02, duration_s=0.02)
+    assert r.steady and r.settle_s == pytest.approx(0.02)

@@ -90,9 +90,10 @@ def execute_run(params: ModelParams, timeout_s: float | None, dt_s: float | None
         if bad:
             raise FloatingPointError(f"non-finite metrics: {', '.join(bad)}")
         row.update(metrics)
-        row.update(status=store.STATUS_OK, error="", dt_s=res.dt_s)
+        row.update(status=store.STATUS_OK, error="", dt_s=res.dt_s, settle_s=res.settle_s)
     except Exception as exc:  # recorded, never fatal
-        row.update(status=store.STATUS_FAILED, error=f"{type(exc).__name__}: {exc}"[:500], dt_s=float("nan"))
+        row.update(status=store.STATUS_FAILED, error=f"{type(exc).__name__}: {exc}"[:500], dt_s=float("nan"),
+                   settle_s=float("nan"))
     finally:
         if use_alarm:
             signal.setitimer(signal.ITIMER_REAL, 0.0)

@@ -12,6 +12,7 @@ import hashlib
 import json
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from highfi.io import atomic_write
@@ -29,7 +30,9 @@ METRIC_COLUMNS = (["rms_velocity_mm_s", "peak_velocity_mm_s"] + _H
                   + ["rotation_frequency_Hz", "clearance_mm", "contact_fraction", "impacts_per_s",
                      "max_impact_speed_mm_s", "max_pedestal_force_N", "max_ball_force_N", "track_coverage",
                      "rms_velocity_scatter_mm_s"])
-RUN_COLUMNS = ["run_id", "design_index", "status", "error", "wall_s", "dt_s"]
+RUN_COLUMNS = ["run_id", "design_index", "status", "error", "wall_s", "dt_s", "settle_s"]
+#: Columns a dataset written before they existed may lack (filled with NaN on reading).
+LATER_COLUMNS = ("settle_s",)
 ALL_COLUMNS = RUN_COLUMNS + INPUT_COLUMNS + METRIC_COLUMNS
 STATUS_OK = "ok"
 STATUS_FAILED = "failed"
@@ -90,6 +93,9 @@ def read_dataset(path: str | Path) -> tuple[pd.DataFrame, dict]:
         raise DatasetError(f"{p}: dataset schema {meta.get('kind')!r} v{meta.get('schema_version')} is not "
                            f"{DATASET_KIND} v{SCHEMA_VERSION}")
     df = table.to_pandas()
+    for c in LATER_COLUMNS:
+        if c not in df.columns:
+            df[c] = np.nan
     missing = set(ALL_COLUMNS) - set(df.columns)
     if missing:
         raise DatasetError(f"{p}: dataset lacks columns {', '.join(sorted(missing))}")
