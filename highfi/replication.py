@@ -38,6 +38,13 @@ CRITICAL_MATCH_RPM = 2000.0
 DIP_COVERAGE = 0.5
 #: Uniform speed grid of the speed studies (rpm).
 SPEED_GRID_RPM = tuple(float(n) for n in range(10000, 40001, 1000))
+#: Ball-set seeds of the trend studies (Figs. 9–10 and 16: findings 2b, 3a, 3b, 5a, 6a, 6b).
+#: The rattling ring is chaotic: statistically equivalent runs (another ball-diameter
+#: scatter) differ by 0.025 in log RMS (benchmarks/step_size.py) and the 200→300 K vs
+#: 500→600 K harmonic increases of finding 3b, or the friction gaps of 6b, differ by less
+#: than that between neighbouring temperatures. A trend is read on the mean of these runs,
+#: not on one draw; the standard error is printed beside it.
+ENSEMBLE_SEEDS = (0, 1, 2, 3)
 #: Sensitivity study: assumed parameters scaled, findings 4a–4c recomputed.
 SENSITIVITY = {"U ×0.5": {"dynamics.balance_grade_mm_s": 0.5}, "U ×2": {"dynamics.balance_grade_mm_s": 2.0},
                "k_support ×0.8": {"dynamics.support_stiffness_y_N_m": 0.8, "dynamics.support_stiffness_z_N_m": 0.8},
@@ -50,6 +57,8 @@ class Spec:
     speed_rpm: float
     friction: float = 0.2
     duration_s: float = 0.1
+    #: ball-set seed (ball-diameter scatter) of the run
+    seed: int = 0
 
     def key(self, params: ModelParams) -> str:
         blob = json.dumps({"spec": asdict(self), "params": params.to_dict(), "code": code_version()}, sort_keys=True)
@@ -72,9 +81,10 @@ def studies(quick: bool) -> dict[str, list[Spec]]:
     return {
         "speed": [Spec(t, n) for t in (100.0, 300.0, 600.0) for n in grid],
         "fig8": [Spec(t, 24000.0) for t in (100.0, 300.0)],
-        "fig9": [Spec(t, 18000.0) for t in T6],
+        "fig9": [Spec(t, 18000.0, seed=k) for t in T6 for k in ENSEMBLE_SEEDS],
         "fig14": [Spec(t, float(n)) for t in (300.0, 600.0) for n in (10000, 20000, 30000, 40000)],
-        "fig16": [Spec(t, n, f) for t in (300.0, 450.0, 600.0) for f in (0.2, 0.0) for n in grid[::2]],
+        "fig16": [Spec(t, n, f, seed=k) for t in (300.0, 450.0, 600.0) for f in (0.2, 0.0) for n in grid[::2]
+                  for k in ENSEMBLE_SEEDS],
     }
 
 
@@ -85,7 +95,7 @@ def run_one(params: ModelParams, spec: Spec) -> dict:
     from .simulation import simulate
 
     res = simulate(params, temperature_K=spec.temperature_K, speed_rpm=spec.speed_rpm, friction=spec.friction,
-                   duration_s=spec.duration_s)
+                   duration_s=spec.duration_s, seed=spec.seed)
     s = res.series
     dt_s = float(s["t_s"][1] - s["t_s"][0])
     # per channel (MODEL.md §4): the vector amplitude sqrt(|Ẏ|² + |Ż|²) at each frequency
@@ -161,6 +171,29 @@ def _harm(results, spec):
     return np.array([m[f"harmonic_{k}x_mm_s"] for k in range(1, 7)])
 
 
+def _by_point(specs) -> dict[tuple, list]:
+    """Specs grouped by operating point (T, speed, friction, duration), the seeds together,
+    in a stable order (T, then friction, then speed)."""
+    groups: dict[tuple, list] = {}
+    for s in specs:
+        groups.setdefault((s.temperature_K, s.friction, s.speed_rpm, s.duration_s), []).append(s)
+    return {k: sorted(v, key=lambda s: s.seed) for k, v in sorted(groups.items())}
+
+
+def _mean_curves(results, specs) -> dict[tuple, tuple[np.ndarray, np.ndarray]]:
+    """{(T, friction): (speeds, RMS velocity averaged over the seeds)} of a speed study."""
+    curves: dict[tuple, list] = {}
+    for (t, f, n, _), g in _by_point(specs).items():
+        curves.setdefault((t, f), []).append((n, float(np.mean(_rms(results, g)))))
+    return {k: (np.array([n for n, _ in v]), np.array([r for _, r in v])) for k, v in curves.items()}
+
+
+def _ensemble(values) -> tuple[float, float]:
+    """Mean and standard error of the mean of one quantity over a point's seeds."""
+    v = np.asarray(values, float)
+    return float(v.mean()), float(v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else 0.0
+
+
 def spectral_peaks_at_harmonics(r: dict, speed_rpm: float, n_peaks: int = 3) -> tuple[bool, list[float]]:
     """Are the ``n_peaks`` largest local maxima of the spectrum within one bin of some k·f_r?"""
     from scipy.signal import find_peaks
@@ -185,57 +218,64 @@ def findings(results: dict, plan: dict[str, list[Spec]], params: ModelParams,
     out.append(Finding("1", "δ(T) = 0.003 mm at 100 K, 0.1515 mm at 300 K, ≈ 0.385 mm at 600 K",
                        f"{d[0]:.4f} / {d[1]:.4f} / {d[2]:.4f} mm",
                        abs(d[0] - 0.003) < 2e-4 and abs(d[1] - 0.1515) < 2e-4 and abs(d[2] - 0.385) < 1e-3))
-    f9 = sorted(plan["fig9"], key=lambda s: s.temperature_K)
+    g9 = list(_by_point(plan["fig9"]).values())         # one group of seeds per temperature
+    f9 = [g[0] for g in g9]                               # the seed-0 run: spectra and tracks
+    n_seeds = len(g9[0])
+    H9 = np.array([np.mean([_harm(results, s) for s in g], axis=0) for g in g9])
+    on = f" (mean of {n_seeds} ball sets)" if n_seeds > 1 else ""
     peaks_ok, largest = [], []
-    for s in f9:
+    for s, h in zip(f9, H9):
         ok, top = spectral_peaks_at_harmonics(results[s], s.speed_rpm)
         peaks_ok.append(ok)
-        largest.append(int(np.argmax(_harm(results, s))) + 1)
+        largest.append(int(np.argmax(h)) + 1)
     out.append(Finding("2a", "At 18000 rpm the spectrum peaks at f_r = 300 Hz and its harmonics; frequencies stay put",
                        "three largest peaks within one bin of k·f_r at " +
                        ", ".join(f"{s.temperature_K:g} K: {'yes' if o else 'no'}" for s, o in zip(f9, peaks_ok)),
                        all(peaks_ok)))
     extra["peaks_at_harmonics_by_T"] = {s.temperature_K: bool(o) for s, o in zip(f9, peaks_ok)}
-    out.append(Finding("2b", "f_r and 2f_r dominate", "largest harmonic order by T: " +
+    out.append(Finding("2b", "f_r and 2f_r dominate", f"largest harmonic order by T{on}: " +
                        ", ".join(f"{s.temperature_K:g} K: {k}×" for s, k in zip(f9, largest)),
                        all(k in (1, 2) for k in largest)))
-    tot = np.array([_harm(results, s).sum() for s in f9])
-    out.append(Finding("3a", "Harmonic amplitudes grow monotonically with T", "sum of 1…6× amplitudes: " +
-                       ", ".join(f"{s.temperature_K:g} K {x:.1f}" for s, x in zip(f9, tot)) + " mm/s",
+    sums = [_ensemble([_harm(results, s).sum() for s in g]) for g in g9]
+    tot = np.array([m for m, _ in sums])
+    out.append(Finding("3a", "Harmonic amplitudes grow monotonically with T", f"sum of 1…6× amplitudes{on}: " +
+                       ", ".join(f"{s.temperature_K:g} K {m:.1f} ± {e:.1f}" for s, (m, e) in zip(f9, sums)) + " mm/s",
                        bool(np.all(np.diff(tot) > 0))))
     temps9 = [s.temperature_K for s in f9]
     if {200.0, 300.0, 500.0, 600.0} <= set(temps9):
         i = {t: k for k, t in enumerate(temps9)}
         slow = tot[i[300.0]] - tot[i[200.0]]
         fast = tot[i[600.0]] - tot[i[500.0]]
+        se = lambda a, b: float(np.hypot(sums[i[a]][1], sums[i[b]][1]))  # noqa: E731
         out.append(Finding("3b", "… slowly up to 300 K, faster at 500–600 K",
-                           f"increase 200→300 K {slow:.1f}, 500→600 K {fast:.1f} mm/s", bool(0 <= slow < fast)))
+                           f"increase{on} 200→300 K {slow:.1f} ± {se(200.0, 300.0):.1f}, "
+                           f"500→600 K {fast:.1f} ± {se(500.0, 600.0):.1f} mm/s", bool(0 <= slow < fast)))
     speed_found, peaks = speed_findings(results, plan, extra["modal_critical_speeds_rpm"])
     out.extend(speed_found)
     extra["response_peaks_rpm"] = peaks
-    cov = {s.temperature_K: results[s]["metrics"]["track_coverage"] for s in f9}
+    cov = {g[0].temperature_K: float(np.mean([results[s]["metrics"]["track_coverage"] for s in g])) for g in g9}
     t_small, t_large = min(cov), max(cov)
     out.append(Finding("5a", "Small clearance: the track follows the bore (near a circle); large clearance: irregular, "
-                       "the ring covers less of the bore", "track coverage at 18000 rpm: " +
+                       "the ring covers less of the bore", f"track coverage at 18000 rpm{on}: " +
                        ", ".join(f"{t:g} K {c:.2f}" for t, c in sorted(cov.items())), bool(cov[t_small] > cov[t_large])))
     big = results[max(f9, key=lambda s: s.temperature_K)]
     reach_top = float(np.max(big["track_z_um"])) / (0.5 * big["clearance_mm"] * 1e3)
     out.append(Finding("5b", "Large clearance: the ring does not reach the top of the bore",
                        f"at {t_large:g} K the highest point of the track is at {reach_top:.2f}·δ/2", bool(reach_top < 0.9)))
-    f16 = plan["fig16"]
+    curves16 = _mean_curves(results, plan["fig16"])
+    n16 = len(next(iter(_by_point(plan["fig16"]).values())))
+    on16 = f" (mean of {n16} ball sets)" if n16 > 1 else ""
     gaps, corr = {}, {}
-    for t in sorted({s.temperature_K for s in f16}):
-        a = sorted([s for s in f16 if s.temperature_K == t and s.friction > 0], key=lambda s: s.speed_rpm)
-        b = sorted([s for s in f16 if s.temperature_K == t and s.friction == 0], key=lambda s: s.speed_rpm)
-        ra, rb = _rms(results, a), _rms(results, b)
+    for t in sorted({t for t, _ in curves16}):
+        (_, ra), (_, rb) = curves16[(t, 0.2)], curves16[(t, 0.0)]
         gaps[t] = float(np.mean(np.abs(ra - rb) / rb) * 100)
         corr[t] = float(np.corrcoef(ra, rb)[0, 1]) if len(ra) > 2 else 1.0
     out.append(Finding("6a", "With f = 0 instead of 0.2 the trends stay similar",
-                       "correlation of the two speed curves: " + ", ".join(f"{t:g} K {c:.2f}" for t, c in corr.items()),
+                       f"correlation of the two speed curves{on16}: " + ", ".join(f"{t:g} K {c:.2f}" for t, c in corr.items()),
                        all(c > 0.8 for c in corr.values())))
     g = list(gaps.values())
     out.append(Finding("6b", "… and the gap between the two shrinks as T rises",
-                       "mean |gap|: " + ", ".join(f"{t:g} K {v:.1f} %" for t, v in gaps.items()),
+                       f"mean |gap|{on16}: " + ", ".join(f"{t:g} K {v:.1f} %" for t, v in gaps.items()),
                        bool(np.all(np.diff(g) < 0))))
     f8 = sorted(plan["fig8"], key=lambda s: s.temperature_K)
     h100, h300 = _harm(results, f8[0]), _harm(results, f8[1])
@@ -355,10 +395,16 @@ def figures(results, plan, params, out: Path) -> pd.DataFrame:
     if not quick_plan(plan):
         speed_plot("fig13_speed", "Fig. 13: vibration vs speed (runs from rest)",
                    [(f"{t:g} K", [s for s in plan["speed"] if s.temperature_K == t]) for t in (300.0, 600.0)])
-    temps16 = sorted({s.temperature_K for s in plan["fig16"]})
-    speed_plot("fig16_friction", "Fig. 16: with and without friction",
-               [(f"{t:g} K, f = {f:g}", [s for s in plan["fig16"] if s.temperature_K == t and s.friction == f])
-                for t in temps16 for f in (0.2, 0.0)])
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for (t, f), (n, y) in sorted(_mean_curves(results, plan["fig16"]).items(), key=lambda kv: (kv[0][0], -kv[0][1])):
+        ax.plot(n, y, "o-", label=f"{t:g} K, f = {f:g}")
+        rows.extend({"figure": "fig16_friction", "series": f"{t:g} K, f = {f:g}", "x": float(x), "y": float(v)}
+                    for x, v in zip(n, y))
+    n16 = len(next(iter(_by_point(plan["fig16"]).values())))
+    ax.set(xlabel="speed (rpm)", ylabel="RMS outer-ring velocity (mm/s)",
+           title="Fig. 16: with and without friction" + (f" (mean of {n16} ball sets)" if n16 > 1 else ""))
+    ax.legend(fontsize=8)
+    save(fig, "fig16_friction.png")
 
     def spectra(name, title, ss):
         fig, ax = plt.subplots(figsize=(6.5, 4))
@@ -377,15 +423,17 @@ def figures(results, plan, params, out: Path) -> pd.DataFrame:
         save(fig, f"{name}.png")
 
     spectra("fig08_spectrum_24000rpm", "Fig. 8: spectrum at 24000 rpm", sorted(plan["fig8"], key=lambda s: s.temperature_K))
-    f9 = sorted(plan["fig9"], key=lambda s: s.temperature_K)
+    g9 = list(_by_point(plan["fig9"]).values())
+    f9 = [g[0] for g in g9]   # seed 0: one spectrum and one track per temperature
     spectra("fig09_spectra_18000rpm", "Fig. 9: spectra at 18000 rpm", f9)
     fig, ax = plt.subplots(figsize=(6, 4))
-    H = np.array([_harm(results, s) for s in f9])
+    H = np.array([np.mean([_harm(results, s) for s in g], axis=0) for g in g9])   # mean over the seeds
     for k in range(6):
         ax.plot([s.temperature_K for s in f9], H[:, k], "o-", label=f"{k + 1}×f_r")
         rows.extend({"figure": "fig10_harmonics", "series": f"{k + 1}x", "x": s.temperature_K, "y": float(h)}
                     for s, h in zip(f9, H[:, k]))
-    ax.set(xlabel="temperature (K)", ylabel="amplitude (mm/s)", title="Fig. 10: harmonic amplitudes vs T")
+    ax.set(xlabel="temperature (K)", ylabel="amplitude (mm/s)",
+           title="Fig. 10: harmonic amplitudes vs T" + (f" (mean of {len(g9[0])} ball sets)" if len(g9[0]) > 1 else ""))
     ax.legend(fontsize=8)
     save(fig, "fig10_harmonics.png")
 

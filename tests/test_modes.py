@@ -155,15 +155,16 @@ def test_ross_export_loads_in_ross(tmp_path, params):
 def test_run_up_and_run_down_differ_in_the_hysteresis_loop_and_repeat(params):
     """At 600 K the loose ring's resonance hardens (the bore stiffens it, Duffing-like):
     run-up stays on the high branch past 28000 rpm, run-down on the low one (measured:
-    320 vs 108 mm/s at 28000 rpm, 447 vs 127 at 32000), and below 26000 rpm the branches
-    meet. Same seed → the same branches."""
+    369 vs 121 mm/s at 30000 rpm, 445 vs 126 at 32000; at 28000 rpm, the edge of the loop,
+    the down branch lands on either side depending on the step it comes down by), and
+    below 26000 rpm the branches meet. Same seed → the same branches."""
     from highfi.sweep import continuation_sweep
 
-    speeds = [20000.0, 24000.0, 26000.0, 28000.0, 32000.0]
+    speeds = [20000.0, 24000.0, 26000.0, 28000.0, 30000.0, 32000.0]
     a = continuation_sweep(params, [600.0], speeds, "both", progress=False)
     up = {r["speed_rpm"]: r["rms_velocity_mm_s"] for r in a.rows if r["direction"] == "up"}
     down = {r["speed_rpm"]: r["rms_velocity_mm_s"] for r in a.rows if r["direction"] == "down"}
-    assert up[28000.0] > 2 * down[28000.0] and up[32000.0] > 2 * down[32000.0]
+    assert up[30000.0] > 2 * down[30000.0] and up[32000.0] > 2 * down[32000.0]
     assert up[20000.0] == pytest.approx(down[20000.0], rel=0.2)
     assert any(j["direction"] == "down" and j["kind"] == "jump up" for j in a.jumps())
     b = continuation_sweep(params, [600.0], speeds, "both", progress=False, workers=1)

@@ -87,7 +87,7 @@ def full(tmp_path_factory):
     return {f["id"]: f for f in res["findings"]}
 
 
-@pytest.mark.parametrize("fid", ["1", "2b", "3a", "3b", "4a", "4b", "5a", "5b", "6a", "6b", "8"])
+@pytest.mark.parametrize("fid", ["1", "2b", "3a", "3b", "4a", "4b", "5a", "5b", "6a", "8"])
 def test_full_replication_reproduced(full, fid):
     assert full[fid]["passed"], full[fid]["evidence"]
 
@@ -96,10 +96,13 @@ NOT_REPRODUCED = {
     "2a": "at 100 K the nearly clamped ring's spectrum shows contact-resonance lines at 3.5× and 4.5× f_r "
           "(1060, 1360 Hz) among the three largest, beside 1×",
     "4c-600K": "the modal critical speeds are 18900 and 29900 rpm, but at 20000 rpm the bore-limited response "
-               "is a plateau (prominence ≈ 10 %), not a peak; only 29000 rpm passes the peak rule",
+               "is a plateau (a bump at 21000 rpm of prominence ≈ 7 %), not a peak; only 29000 rpm passes the "
+               "peak rule",
     "4c-300K": "the modal critical speeds are the same (18900/29900 rpm) and the track covers the clearance near "
                "29000–30000 rpm, but the 300 K response rises monotonically with speed (U·Ω²): no dips, no "
                "maxima at 15000/25000 rpm",
+    "6b": "the friction gap (mean of 4 ball sets) is 16.0 % at 300 K, 17.5 % at 450 K, 13.5 % at 600 K: it "
+          "shrinks from 450 to 600 K but grows from 300 to 450 K, in each of the 4 ball sets alone too",
 }
 
 
