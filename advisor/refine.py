@@ -48,7 +48,11 @@ from highfi.params import ParameterError
 #: Candidate points scored per refinement (seeded); half in the decision's neighbourhood.
 POOL_SIZE = 20_000
 #: Smallest distance between two chosen points, in units of the unit box (T, speed, δ0).
-MIN_SPACING = 0.02
+#: Measured (benchmarks/active_learning.py, 500-run start, budget 200, physics
+#: 706c44048875): advice error over seeds 0–4 0.088 / 0.088 / 0.070 / 0.102 / 0.081 at 0.05
+#: against 0.163 / 0.167 / 0.069 / 0.163 / 0.085 at 0.02 (space-filling: 0.162); chosen on
+#: seeds 0–2, confirmed on 3–4. Tighter batches cluster on a few straddling points.
+MIN_SPACING = 0.05
 #: z of the straddle score (a 95 % two-sided interval).
 STRADDLE_Z = 1.96
 #: Share of the budget spent at the window's edges on the largest latent sd (where the

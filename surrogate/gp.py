@@ -38,9 +38,10 @@ class GPRegressor(RegressorMixin, BaseEstimator):
     PRUNE_LENGTH_SCALE = 40.0
     #: ... and is dropped only if the leave-one-out RMSE of the GP without it is at most
     #: (1 + PRUNE_LOO_TOLERANCE) × that of the GP with it. Measured on the reference data
-    #: (3000 runs): accepted for the eight velocity targets (main target held-out R²
-    #: 0.99726 → 0.99721), refused for contact_fraction (LOO 0.148 → 0.162), whose short
-    #: length scales (0.09) make even the weak features matter.
+    #: (3000 runs, physics 706c44048875): accepted for all nine targets (main target LOO
+    #: 0.04615 → 0.04627; contact_fraction 0.1004 → 0.1011). On the previous data
+    #: (e70f52cef24c) it was refused for contact_fraction (0.148 → 0.162): the rule decides
+    #: per dataset, nothing is hard-wired.
     PRUNE_LOO_TOLERANCE = 0.01
 
     def __init__(self, nu: float = 2.5, n_restarts_optimizer: int = 2, max_hyper_samples: int = 600,
