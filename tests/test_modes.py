@@ -237,3 +237,19 @@ def test_bearing_frequencies_of_7009C_by_hand():
     assert f.bpfi_Hz == pytest.approx(17 * 150.0 * (1 + g), rel=1e-9)     # 2940.0 Hz
     assert f.bsf_Hz == pytest.approx(60 / (2 * 9.5) * 300.0 * (1 - g * g), rel=1e-9)  # 925.2 Hz
     assert f.ftf_Hz == pytest.approx(127.06, abs=0.01) and f.bpfo_Hz == pytest.approx(2160.0, abs=0.1)
+
+
+def test_floating_state_found_where_a_direct_solve_stalls(params):
+    """At 200 K, 14000 rpm a direct solve from the bore-held equilibrium stalls (hybr makes
+    no progress); the bore-softening homotopy finds the floating state, a true equilibrium."""
+    from highfi import _kernels as kern
+    from highfi.assembly import assemble, operating_point
+    from highfi.modes import _floating_state, _masses, modal_analysis
+
+    asm = assemble(params, operating_point(params, 200.0, 14000.0))
+    p, q = _floating_state(asm)
+    acc, diag = np.empty_like(q), np.empty(kern.N_DIAG)
+    kern.rhs(0.0, q, np.zeros_like(q), acc, p, asm.ball_d, asm.psi0, diag)
+    assert np.max(np.abs(acc * _masses(p, asm.ball_d.size))) < 1e-6 * p[kern.P_FA]
+    assert diag[kern.D_CONTACT] == 0.0     # off the bore
+    assert modal_analysis(params, temperature_K=200.0, speed_rpm=14000.0).modes
