@@ -1,7 +1,7 @@
 """Speed of the high-fidelity model: compiled RK4 kernel vs the plain-numpy reference path.
 
-Standard run: article defaults, 600 K, 18000 rpm, start-up transient + 0.1 s window,
-dt = 2 µs. The fast kernel is timed on the full standard run (median of --repeats); the
+Standard run: article defaults, 600 K, 18000 rpm, start-up transient (until steady) + 0.1 s
+window, the default step (DEFAULT_DT_S). The fast kernel is timed on the full standard run (median of --repeats); the
 reference path (solve_ivp on the numpy right-hand side) on a shorter span of the same run
 (--reference-span-s, default 5 ms) and scaled per simulated second, since a full reference
 run takes minutes. Targets (issue #3): ≤ 0.2 s wall per 0.1 s simulated, ≥ 150× the
@@ -41,15 +41,15 @@ def main(argv=None) -> int:
 
     from highfi.assembly import assemble, operating_point
     from highfi.params import ModelParams
-    from highfi.simulation import DEFAULT_DT_S, run_kernel, run_reference, settle_time_s, simulate
+    from highfi.simulation import DEFAULT_DT_S, run_kernel, run_reference, simulate
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     t_first = compile_time_s()
     params = ModelParams()
     op = operating_point(params, 600.0, 18000.0)
-    settle = settle_time_s(18000.0)
+    # warm (cache loaded in this process); the transient this run needs (the steady-state test)
+    settle = simulate(params, temperature_K=600, speed_rpm=18000).settle_s
     simulated = settle + 0.1
-    simulate(params, temperature_K=600, speed_rpm=18000)  # warm (cache loaded in this process)
     walls = []
     for _ in range(args.repeats):
         t = time.perf_counter()

@@ -188,6 +188,12 @@ def _mean_curves(results, specs) -> dict[tuple, tuple[np.ndarray, np.ndarray]]:
     return {k: (np.array([n for n, _ in v]), np.array([r for _, r in v])) for k, v in curves.items()}
 
 
+def _ensemble_note(specs) -> str:
+    """" (mean of N ball sets)" for a study run on N > 1 seeds per point, else ""."""
+    n = len(next(iter(_by_point(specs).values())))
+    return f" (mean of {n} ball sets)" if n > 1 else ""
+
+
 def _ensemble(values) -> tuple[float, float]:
     """Mean and standard error of the mean of one quantity over a point's seeds."""
     v = np.asarray(values, float)
@@ -220,9 +226,8 @@ def findings(results: dict, plan: dict[str, list[Spec]], params: ModelParams,
                        abs(d[0] - 0.003) < 2e-4 and abs(d[1] - 0.1515) < 2e-4 and abs(d[2] - 0.385) < 1e-3))
     g9 = list(_by_point(plan["fig9"]).values())         # one group of seeds per temperature
     f9 = [g[0] for g in g9]                               # the seed-0 run: spectra and tracks
-    n_seeds = len(g9[0])
     H9 = np.array([np.mean([_harm(results, s) for s in g], axis=0) for g in g9])
-    on = f" (mean of {n_seeds} ball sets)" if n_seeds > 1 else ""
+    on = _ensemble_note(plan["fig9"])
     peaks_ok, largest = [], []
     for s, h in zip(f9, H9):
         ok, top = spectral_peaks_at_harmonics(results[s], s.speed_rpm)
@@ -263,8 +268,7 @@ def findings(results: dict, plan: dict[str, list[Spec]], params: ModelParams,
     out.append(Finding("5b", "Large clearance: the ring does not reach the top of the bore",
                        f"at {t_large:g} K the highest point of the track is at {reach_top:.2f}·δ/2", bool(reach_top < 0.9)))
     curves16 = _mean_curves(results, plan["fig16"])
-    n16 = len(next(iter(_by_point(plan["fig16"]).values())))
-    on16 = f" (mean of {n16} ball sets)" if n16 > 1 else ""
+    on16 = _ensemble_note(plan["fig16"])
     gaps, corr = {}, {}
     for t in sorted({t for t, _ in curves16}):
         (_, ra), (_, rb) = curves16[(t, 0.2)], curves16[(t, 0.0)]
@@ -380,12 +384,11 @@ def figures(results, plan, params, out: Path) -> pd.DataFrame:
     def speed_plot(name, title, groups):
         fig, ax = plt.subplots(figsize=(6, 4))
         for lab, ss in groups:
-            ss = sorted(ss, key=lambda s: s.speed_rpm)
             if not ss:
                 continue
-            y = _rms(results, ss)
-            ax.plot([s.speed_rpm for s in ss], y, "o-", label=lab)
-            rows.extend({"figure": name, "series": lab, "x": s.speed_rpm, "y": float(v)} for s, v in zip(ss, y))
+            ((n, y),) = _mean_curves(results, ss).values()   # one (T, friction) a group; seeds averaged
+            ax.plot(n, y, "o-", label=lab)
+            rows.extend({"figure": name, "series": lab, "x": float(x), "y": float(v)} for x, v in zip(n, y))
         ax.set(xlabel="speed (rpm)", ylabel="RMS outer-ring velocity (mm/s)", title=title)
         ax.legend(fontsize=8)
         save(fig, f"{name}.png")
@@ -395,16 +398,10 @@ def figures(results, plan, params, out: Path) -> pd.DataFrame:
     if not quick_plan(plan):
         speed_plot("fig13_speed", "Fig. 13: vibration vs speed (runs from rest)",
                    [(f"{t:g} K", [s for s in plan["speed"] if s.temperature_K == t]) for t in (300.0, 600.0)])
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for (t, f), (n, y) in sorted(_mean_curves(results, plan["fig16"]).items(), key=lambda kv: (kv[0][0], -kv[0][1])):
-        ax.plot(n, y, "o-", label=f"{t:g} K, f = {f:g}")
-        rows.extend({"figure": "fig16_friction", "series": f"{t:g} K, f = {f:g}", "x": float(x), "y": float(v)}
-                    for x, v in zip(n, y))
-    n16 = len(next(iter(_by_point(plan["fig16"]).values())))
-    ax.set(xlabel="speed (rpm)", ylabel="RMS outer-ring velocity (mm/s)",
-           title="Fig. 16: with and without friction" + (f" (mean of {n16} ball sets)" if n16 > 1 else ""))
-    ax.legend(fontsize=8)
-    save(fig, "fig16_friction.png")
+    temps16 = sorted({s.temperature_K for s in plan["fig16"]})
+    speed_plot("fig16_friction", "Fig. 16: with and without friction" + _ensemble_note(plan["fig16"]),
+               [(f"{t:g} K, f = {f:g}", [s for s in plan["fig16"] if s.temperature_K == t and s.friction == f])
+                for t in temps16 for f in (0.2, 0.0)])
 
     def spectra(name, title, ss):
         fig, ax = plt.subplots(figsize=(6.5, 4))
@@ -433,7 +430,7 @@ def figures(results, plan, params, out: Path) -> pd.DataFrame:
         rows.extend({"figure": "fig10_harmonics", "series": f"{k + 1}x", "x": s.temperature_K, "y": float(h)}
                     for s, h in zip(f9, H[:, k]))
     ax.set(xlabel="temperature (K)", ylabel="amplitude (mm/s)",
-           title="Fig. 10: harmonic amplitudes vs T" + (f" (mean of {len(g9[0])} ball sets)" if len(g9[0]) > 1 else ""))
+           title="Fig. 10: harmonic amplitudes vs T" + _ensemble_note(plan["fig9"]))
     ax.legend(fontsize=8)
     save(fig, "fig10_harmonics.png")
 
