@@ -148,7 +148,7 @@ def refine(
     model_out: Optional[Path] = typer.Option(None, "--model-out", help="Where a candidate that passes the gates goes "
                                              "(default: WORK/model)."),
     workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes (default: all cores)."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the candidate pool."),
+    seed: int = typer.Option(0, "--seed", min=0, help="Seed of the candidate pool."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address (optional)."),
     as_json: bool = typer.Option(False, "--json", help="Print the result as one JSON object.", metavar=""),
 ) -> None:

@@ -59,7 +59,7 @@ def simulate(
     initial_clearance_mm: Optional[float] = typer.Option(None, "--initial-clearance-mm", help="δ0 at T0 (mm)."),
     friction: Optional[float] = typer.Option(None, "--friction", help="Ring–bore friction coefficient (article 0.2)."),
     duration_s: float = typer.Option(0.1, "--duration-s", help="Analysis window after the transient (s)."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the ball-diameter scatter."),
+    seed: int = typer.Option(0, "--seed", min=0, help="Seed of the ball-diameter scatter."),
     config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
     out: Optional[Path] = typer.Option(None, "--out", help="Directory for the time series (Parquet) and figures."),
     as_json: bool = typer.Option(False, "--json", help="Print the metrics as one JSON object.", metavar=""),
@@ -99,7 +99,7 @@ def sweep(
                                   help="independent (each run from rest) | up | down | both (run-up/run-down "
                                        "continuation: the state carries from one speed to the next)."),
     duration_s: float = typer.Option(0.1, "--duration-s", help="Analysis window per run (s)."),
-    seed: int = typer.Option(0, "--seed"),
+    seed: int = typer.Option(0, "--seed", min=0),
     workers: Optional[int] = typer.Option(None, "--workers", help="Worker processes (default: all cores)."),
     config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
     out: Optional[Path] = typer.Option(None, "--out", help="Directory for sweep.csv, sweep.png and waterfall.png."),
@@ -137,7 +137,7 @@ def modes(
     initial_clearance_mm: Optional[float] = typer.Option(None, "--initial-clearance-mm", help="δ0 at T0 (mm)."),
     regime: str = typer.Option("auto", "--regime", help="auto | floating | resting | bonded (contact regime of the ring)."),
     order: List[float] = typer.Option([1.0], "--order", help="Excitation orders whose crossings are critical speeds."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the ball-diameter scatter."),
+    seed: int = typer.Option(0, "--seed", min=0, help="Seed of the ball-diameter scatter."),
     config: Optional[Path] = typer.Option(None, "--config", help="Parameter file (.toml or .json)."),
     plot: Optional[Path] = typer.Option(None, "--plot", help="Write the Campbell diagram to this PNG "
                                                              "(and the critical-speed map beside it, *_map.png)."),

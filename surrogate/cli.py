@@ -18,7 +18,7 @@ def dataset(
     out: Path = typer.Option(..., "--out", help="Dataset file (*.parquet) or directory (→ DIR/dataset.parquet)."),
     design: str = typer.Option("lhs", "--design", help="lhs | sobol | grid."),
     runs: int = typer.Option(200, "--runs", help="Number of design points (grid: levels^d, see --levels)."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the design and of the ball sets."),
+    seed: int = typer.Option(0, "--seed", min=0, help="Seed of the design and of the ball sets."),
     bounds: List[str] = typer.Option([], "--bounds", help="NAME=LOW:HIGH, repeatable; names: temperature_K, speed_rpm, "
                                                           "initial_clearance_mm, friction, axial_load_N, radial_load_N."),
     levels: int = typer.Option(5, "--levels", help="Grid levels per variable (--design grid)."),
@@ -104,7 +104,7 @@ def train(
     kind: str = typer.Option("gp", "--kind", help="gp | nn | auto (auto: 3-fold CV picks)."),
     targets: str = typer.Option("main", "--targets", help="main (RMS velocity only), all, or a comma list."),
     holdout: Optional[Path] = typer.Option(None, "--holdout", help="Held-out dataset (another design) to score on."),
-    seed: int = typer.Option(0, "--seed", help="Random state of the fit."),
+    seed: int = typer.Option(0, "--seed", min=0, help="Random state of the fit."),
     as_json: bool = typer.Option(False, "--json", help="Print the metrics as JSON.", metavar=""),
 ) -> None:
     """Train a surrogate of vibration amplitude on a campaign dataset."""

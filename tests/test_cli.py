@@ -54,6 +54,13 @@ def test_clearance_table_and_plot(tmp_path, capsys):
     (["simulate", "--temperature-K", "300", "--speed-rpm", "-100"], "speed_rpm"),
     (["simulate", "--temperature-K", "300", "--speed-rpm", "0"], "speed_rpm"),
     (["nonsense"], "nonsense"),
+    # a negative seed was a numpy ValueError traceback (exit 1) in every command taking one
+    (["simulate", "--temperature-K", "300", "--speed-rpm", "18000", "--seed", "-1"], "--seed"),
+    (["sweep", "--temperature-K", "300", "--speed-rpm", "10000:12000:1000", "--seed", "-1"], "--seed"),
+    (["modes", "--temperature-K", "300", "--speed-rpm", "10000:12000:1000", "--seed", "-1"], "--seed"),
+    (["dataset", "--runs", "2", "--seed", "-1", "--out", "unused.parquet"], "--seed"),
+    (["train", "--dataset", "unused.parquet", "--seed", "-1"], "--seed"),
+    (["refine", "--budget", "1", "--seed", "-1"], "--seed"),
 ])
 def test_user_errors_exit_2_one_line(args, needle, capsys):
     assert main(args) == 2
