@@ -32,6 +32,8 @@ VARIANTS = {
                         "no rotor support: the article's equations taken literally"),
     "share-1.0": ({"dynamics.static_load_share": 1.0},
                   "support carries all static load (feasibility round 1)"),
+    "no-bearing-damping": ({"dynamics.bearing_damping_N_s_m": 0.0},
+                           "the bearing damped by its Hertz contacts alone (the model before issue #11's last round)"),
 }
 TEMPS_SWEEP = (100.0, 300.0, 600.0)
 SPEEDS = tuple(float(s) for s in range(9000, 40001, 1000))

@@ -69,7 +69,8 @@ P_CXI = 33      # axial damping of the rotor to ground (N s/m)
 P_DPEN = 34     # penetration over which the pedestal damping ramps up from 0 to P_CP (m)
 P_CAGE_PHASE = 35  # cage angle at t = 0 (rad): ψj = ωc·t + P_CAGE_PHASE + ψ0j
 P_UNB_PHASE = 36   # phase of the unbalance force at t = 0 (rad)
-N_PARAMS = 37
+P_CB = 37       # bearing damping between the rotor and the outer ring, y and z (N s/m)
+N_PARAMS = 38
 
 # --- diagnostics written by rhs ---------------------------------------------------------
 D_QP = 0        # pedestal normal force (N)
@@ -283,13 +284,16 @@ def rhs_prepared(cos_cage, sin_cage, cos_unb, sin_unb, q, v, acc, p, work, diag)
             pz = -qp * sphi + fp * cphi
             contact = 1.0
     unb = p[P_U] * w * w
+    # the bearing's own damping (lubricant films, cage) on the rotor-to-ring velocity
+    fby = p[P_CB] * (vyi - vyo)
+    fbz = p[P_CB] * (vzi - vzo)
     acc[Q_XI] = (p[P_FA] + fxi - p[P_CXI] * vxi) / mi
-    acc[Q_YI] = (fyi + p[P_FSY] - p[P_KSY] * (yi - p[P_YREF]) - p[P_CS] * vyi + unb * cos_unb) / mi
+    acc[Q_YI] = (fyi + p[P_FSY] - p[P_KSY] * (yi - p[P_YREF]) - p[P_CS] * vyi + unb * cos_unb - fby) / mi
     acc[Q_ZI] = (fzi + p[P_FSZ] - p[P_KSZ] * (zi - p[P_ZREF]) - p[P_CS] * vzi + unb * sin_unb
-                 - p[P_FR]) / mi - g
+                 - p[P_FR] - fbz) / mi - g
     acc[Q_XO] = (fxo - p[P_KAX] * xo - p[P_CAX] * vxo) / mo            # eq. (8)
-    acc[Q_YO] = (fyo + py) / mo                                         # eq. (9)
-    acc[Q_ZO] = (fzo + pz) / mo - g                                     # eq. (10)
+    acc[Q_YO] = (fyo + py + fby) / mo                                   # eq. (9)
+    acc[Q_ZO] = (fzo + pz + fbz) / mo - g                               # eq. (10)
     diag[D_QP] = qp
     diag[D_FP] = fp
     diag[D_QBALL] = qmax

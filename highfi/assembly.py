@@ -81,6 +81,7 @@ def pack(params: ModelParams, op: OperatingPoint, ball_d: np.ndarray) -> np.ndar
     p[K.P_KSY] = dyn.support_stiffness_y_N_m
     p[K.P_KSZ] = dyn.support_stiffness_z_N_m
     p[K.P_CS] = dyn.support_damping_N_s_m
+    p[K.P_CB] = dyn.bearing_damping_N_s_m
     p[K.P_FSZ] = dyn.static_load_share * (loads.radial_load_N + dyn.rotor_mass_kg * loads.gravity_m_s2)
     p[K.P_DELTA] = op.clearance_m
     p[K.P_KP] = dyn.pedestal_stiffness_N_m
@@ -130,7 +131,7 @@ def static_equilibrium(p: np.ndarray, ball_d: np.ndarray, psi0: np.ndarray,
     parameters ``Dynamics.support_neutral_offset_*_m``). ``p`` is updated in place
     (``P_YREF``, ``P_ZREF``).
 
-    The residual is the compiled kernel's (:func:`highfi._kernels.rhs_prepared`); the
+    The residual is the compiled kernel's (:func:`highfi._kernels.rhs`); the
     numpy twin agrees with it to rounding (tests/test_highfi_dynamics.py).
     """
     Z = ball_d.shape[0]
@@ -143,16 +144,13 @@ def static_equilibrium(p: np.ndarray, ball_d: np.ndarray, psi0: np.ndarray,
     zero_v = np.zeros(n)
     masses = np.concatenate([[work[K.P_MI]] * 3, [work[K.P_MO]] * 3, [work[K.P_MB]] * (2 * Z)])
 
-    balls = K.prepare_balls(ball_d, psi0)
     acc = np.empty(n)
     diag = np.empty(K.N_DIAG)
-    cage, unb = work[K.P_CAGE_PHASE], work[K.P_UNB_PHASE]
-    trig = (math.cos(cage), math.sin(cage), math.cos(unb), math.sin(unb))
 
     def residual(x):
         # the compiled right-hand side (the one integrated), at t = 0 and at rest: the run
         # starts exactly at its equilibrium; the twin (highfi.twin) is 300x slower here
-        K.rhs_prepared(*trig, x * scale, zero_v, acc, work, balls, diag)
+        K.rhs(0.0, x * scale, zero_v, acc, work, ball_d, psi0, diag)
         return acc * masses
 
     # guess: every contact loaded under the axial preload, ring resting on the bore bottom

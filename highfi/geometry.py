@@ -69,6 +69,8 @@ def ball_diameters_m(bearing: BearingGeometry, seed: int | None = 0, given_m=Non
         if np.any(np.abs(d - bearing.ball_diameter_m) > 0.01 * bearing.ball_diameter_m):
             raise ParameterError("ball diameters must lie within 1 % of BearingGeometry.ball_diameter_m")
         return d
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
+        raise ParameterError(f"seed = {seed!r}: must be a non-negative integer (or None)")
     rng = np.random.default_rng(seed)
     return bearing.ball_diameter_m + bearing.ball_diameter_scatter_m * rng.standard_normal(Z)
 

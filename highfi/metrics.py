@@ -25,7 +25,8 @@ def harmonic_columns(prefix: str = "harmonic") -> list[str]:
 
 
 def harmonic_amplitudes(signal, dt_s: float, frequency_Hz: float, orders=HARMONIC_ORDERS) -> np.ndarray:
-    """Amplitudes (same unit as ``signal``) of the components at k·f, k in ``orders``.
+    """Amplitudes (same unit as ``signal``) of the components at k·f, k in ``orders``
+    (positive integers).
 
     Hann-windowed discrete Fourier transform evaluated exactly at each k·f (no bin
     rounding), scaled by 2/Σw so that a sinusoid A·sin(2πkft) gives A. The mean is removed
@@ -44,16 +45,15 @@ def harmonic_amplitudes(signal, dt_s: float, frequency_Hz: float, orders=HARMONI
     w = np.hanning(n)
     t = np.arange(n) * dt_s
     ks = np.asarray(orders)
-    if np.issubdtype(ks.dtype, np.integer) and ks.min() >= 1:
-        # e^{-2πi k f t} as powers of the k = 1 phasor: one complex exp per sample
-        base = np.exp(-2j * np.pi * frequency_Hz * t)
-        powers = np.empty((ks.max(), n), dtype=complex)
-        powers[0] = base
-        for i in range(1, ks.max()):
-            powers[i] = powers[i - 1] * base
-        phasors = powers[ks - 1]
-    else:
-        phasors = np.exp(-2j * np.pi * frequency_Hz * np.outer(ks.astype(float), t))  # (k, n)
+    if not (np.issubdtype(ks.dtype, np.integer) and ks.ndim == 1 and ks.size and ks.min() >= 1):
+        raise ValueError(f"orders must be positive integers, got {orders!r}")
+    # e^{-2πi k f t} as powers of the k = 1 phasor: one complex exp per sample
+    base = np.exp(-2j * np.pi * frequency_Hz * t)
+    powers = np.empty((ks.max(), n), dtype=complex)
+    powers[0] = base
+    for i in range(1, ks.max()):
+        powers[i] = powers[i - 1] * base
+    phasors = powers[ks - 1]
     amps = 2.0 * np.abs((x * w) @ phasors.T) / w.sum()
     return amps[0] if one else amps
 

@@ -286,6 +286,19 @@ class Dynamics:
     support_stiffness_z_N_m: float = 3.0e7
     #: Viscous damping of the rotor support (N·s/m). *Assumed* 400 (ζ ≈ 3 % on the support modes).
     support_damping_N_s_m: float = 400.0
+    #: Damping of the bearing itself between the rotor and the outer ring, y and z (N·s/m):
+    #: the lubricant films and the cage, lumped as in rotor-dynamics practice (Krämer,
+    #: *Dynamics of Rotors and Foundations*, 1993: c ≈ (0.25…2.5)·10⁻⁵ s × the bearing's
+    #: radial stiffness). The Hertz contact damping below gives the bearing only ≈ 170 N·s/m
+    #: (rotor mode on the ring held by the bore: 1586 Hz, ζ 0.003 without support damping),
+    #: under that range. The bearing's stiffness, from that mode, is ≈ 3.7e8 N/m, so the
+    #: range is 920–9200 N·s/m. *Assumed* 1000, the low end of the range: the least damping
+    #: it allows. It raises that mode's ζ from 0.010 to 0.019: at 100 K and 18000 rpm this
+    #: stops a friction-sustained 1360 Hz oscillation of the ring on the bore (at 24000 rpm
+    #: it weakens it, 4.6 → 4.3 mm/s); a floating ring moves with the rotor, so the free-ring
+    #: modes keep their ζ (0.033, 0.021). 0 (the model until issue #11's last round), 1500,
+    #: 2000 and 3000 were measured too (docs/calibration.md).
+    bearing_damping_N_s_m: float = 1000.0
     #: Axial damping of the rotor to ground (N·s/m): the shaft's other bearing and seals.
     #: *Assumed* 400, as the radial support: ζ ≈ 1.4 % on the 785 Hz axial mode, so it
     #: decays (τ = 2m/c = 15 ms) within the settle time instead of outlasting it.
@@ -331,6 +344,7 @@ class Dynamics:
         _positive(self, "rotor_mass_kg", "pedestal_stiffness_N_m", "axial_shoulder_stiffness_N_m",
                   "friction_regularisation_m_s")
         _non_negative(self, "support_stiffness_y_N_m", "support_stiffness_z_N_m", "support_damping_N_s_m",
+                      "bearing_damping_N_s_m",
                       "pedestal_damping_N_s_m", "axial_shoulder_damping_N_s_m", "rotor_axial_damping_N_s_m",
                       "balance_grade_mm_s")
         _positive(self, "pedestal_damping_full_penetration_m", "balance_reference_speed_rpm")

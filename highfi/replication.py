@@ -48,7 +48,9 @@ ENSEMBLE_SEEDS = (0, 1, 2, 3)
 #: Sensitivity study: assumed parameters scaled, findings 4a–4c recomputed.
 SENSITIVITY = {"U ×0.5": {"dynamics.balance_grade_mm_s": 0.5}, "U ×2": {"dynamics.balance_grade_mm_s": 2.0},
                "k_support ×0.8": {"dynamics.support_stiffness_y_N_m": 0.8, "dynamics.support_stiffness_z_N_m": 0.8},
-               "k_support ×1.25": {"dynamics.support_stiffness_y_N_m": 1.25, "dynamics.support_stiffness_z_N_m": 1.25}}
+               "k_support ×1.25": {"dynamics.support_stiffness_y_N_m": 1.25, "dynamics.support_stiffness_z_N_m": 1.25},
+               "c_bearing ×0": {"dynamics.bearing_damping_N_s_m": 0.0},
+               "c_bearing ×2": {"dynamics.bearing_damping_N_s_m": 2.0}}
 
 
 @dataclass(frozen=True)

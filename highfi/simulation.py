@@ -14,12 +14,12 @@ from .assembly import Assembly, OperatingPoint, assemble, operating_point
 from .params import ModelParams, ParameterError, check_range
 
 #: Default time step (s). RK4 is stable up to ≈ 4 µs in regular cases (ball modes along
-#: the contact line ≈ 60 kHz). Accuracy measured on 40 LHS points of the default design
-#: (benchmarks/step_size.py, seed 7): the RMS of log(RMS velocity) against dt = 0.5 µs is
-#: 0.0245 at 2 µs, 0.0257 at 2.5 µs and 0.0359 at 3 µs, where a statistically equivalent
-#: run (another ball-set seed at 0.5 µs) differs by 0.0252 — up to 2.5 µs the step's error
-#: is below the run-to-run scatter of the chaotic rattle; 3 µs is not. No blow-up retries
-#: at any of them. Was 2 µs (25 % more steps per run).
+#: the contact line ≈ 60 kHz). Chosen by measurement on 40 LHS points of the default design
+#: (`python benchmarks/step_size.py --points 40 --seed 7`, which checks it): at 2.5 µs the
+#: RMS of log(RMS velocity) against dt = 0.5 µs stays below the difference between two
+#: statistically equivalent runs (another ball-set seed), the run-to-run scatter of the
+#: chaotic rattle; at 3 µs it does not. The figures of the current code are in
+#: docs/calibration.md ("Step size and convergence"). Was 2 µs (25 % more steps per run).
 DEFAULT_DT_S = 2.5e-6
 #: Smallest step the blow-up retry goes down to (s).
 MIN_DT_S = 0.5e-6
@@ -218,12 +218,37 @@ def _start(asm: Assembly, start: RunState | None):
     return np.array(start.q, float), np.array(start.v, float), p
 
 
+def _settle_until_steady(asm: Assembly, q, v, p, dt_s: float, n_min: int, every: int) -> tuple[int, int, bool]:
+    """The transient of :func:`run_kernel` with the steady-state test: at least ``n_min``
+    steps, then block by block (:func:`steady_block_s`) until :func:`is_steady` passes on
+    the last two blocks or SETTLE_MAX_S is reached. Advances ``q``, ``v`` in place; returns
+    (status, steps done, steady)."""
+    n_block = max(every, int(round(steady_block_s(asm.op.speed_rpm) / dt_s)))
+    n_max = max(n_min, int(round(SETTLE_MAX_S / dt_s)))
+    n_done, n_next = 0, n_min
+    # the last two blocks, as recorded (the kernel records only the tail of each piece)
+    blocks = np.full((2 * ((n_block + every - 1) // every), K.N_REC), np.nan)
+    while True:
+        n_head = min(max(n_next - n_done - 2 * n_block, 0), n_next - n_done)   # steps not recorded
+        piece = np.full(((n_next - n_done - n_head + every - 1) // every, K.N_REC), np.nan)
+        status, _ = K.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, n_done * dt_s, dt_s, n_next - n_done,
+                                    n_head, every, piece, np.zeros(K.N_ACC))
+        if status != K.STATUS_OK:
+            return status, n_next, False
+        blocks = np.concatenate([blocks, piece])[-blocks.shape[0]:]
+        n_done = n_next
+        steady = is_steady(blocks[:, 3], blocks[:, 4])
+        if steady or n_done >= n_max:
+            return status, n_done, steady
+        n_next = min(n_done + n_block, n_max)
+
+
 def run_kernel(asm: Assembly, dt_s: float, settle_s: float, duration_s: float, start: RunState | None = None,
                steady_test: bool = False):
     """Integrate one assembled model with the compiled RK4 kernel from its static
     equilibrium (or from ``start``): ``settle_s`` of transient, then ``duration_s`` of
     analysis window. With ``steady_test`` the transient goes on block by block
-    (:func:`steady_block_s`) until :func:`is_steady` passes or SETTLE_MAX_S is reached.
+    (:func:`_settle_until_steady`) until :func:`is_steady` passes or SETTLE_MAX_S is reached.
 
     Returns (status, series dict, accumulators, final state, settle time (s), steady).
     """
@@ -231,33 +256,16 @@ def run_kernel(asm: Assembly, dt_s: float, settle_s: float, duration_s: float, s
     n_win = int(round(duration_s / dt_s))
     every = record_every(dt_s)
     q, v, p = _start(asm, start)
-    steady = True
+    steady, n_first = True, 0
     if steady_test:
-        # the transient in pieces, recording its last two blocks (the kernel's time runs on)
-        n_block = max(every, int(round(steady_block_s(asm.op.speed_rpm) / dt_s)))
-        n_max = max(n_skip, int(round(SETTLE_MAX_S / dt_s)))
-        n_done, n_next = 0, n_skip
-        blocks = np.full((2 * ((n_block + every - 1) // every), K.N_REC), np.nan)
-        while True:
-            n_head = min(max(n_next - n_done - 2 * n_block, 0), n_next - n_done)
-            piece = np.full(((n_next - n_done - n_head + every - 1) // every, K.N_REC), np.nan)
-            status, _ = K.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, n_done * dt_s, dt_s, n_next - n_done,
-                                        n_head, every, piece, np.zeros(K.N_ACC))
-            if status != K.STATUS_OK:
-                return status, None, None, None, n_next * dt_s, False
-            blocks = np.concatenate([blocks, piece])[-blocks.shape[0]:]
-            n_done = n_next
-            steady = is_steady(blocks[:, 3], blocks[:, 4])
-            if steady or n_done >= n_max:
-                break
-            n_next = min(n_done + n_block, n_max)
-        n_skip, t_start, n_first = 0, n_done * dt_s, n_done
-    else:
-        t_start, n_first = 0.0, 0
+        status, n_first, steady = _settle_until_steady(asm, q, v, p, dt_s, n_skip, every)
+        if status != K.STATUS_OK:
+            return status, None, None, None, n_first * dt_s, False
+        n_skip = 0
     n_rec = (n_win + every - 1) // every
     rec = np.full((n_rec, K.N_REC), np.nan)
     acc = np.zeros(K.N_ACC)
-    status, _ = K.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, t_start, dt_s, n_skip + n_win, n_skip,
+    status, _ = K.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, n_first * dt_s, dt_s, n_skip + n_win, n_skip,
                                 every, rec, acc)
     series = {name: rec[:, i].copy() for i, name in enumerate(K.REC_COLUMNS)}
     settle_done = (n_first + n_skip) * dt_s

@@ -77,13 +77,14 @@ def accelerations(t, q, v, p, ball_d, psi0):
     ring_i_radial = -Qi * ui[1]
     ring_o_radial = -Qo * uo[1]
     acc[0] = (p[K.P_FA] - (Qi * ui[0]).sum() - p[K.P_CXI] * v[0]) / p[K.P_MI]
+    fb = p[K.P_CB] * (v[1:3] - v[4:6])   # bearing damping, rotor-to-ring velocity (y, z)
     acc[1] = ((ring_i_radial * c).sum() + p[K.P_FSY] - p[K.P_KSY] * (q[1] - p[K.P_YREF])
-              - p[K.P_CS] * v[1] + unb * np.cos(wt)) / p[K.P_MI]
+              - p[K.P_CS] * v[1] + unb * np.cos(wt) - fb[0]) / p[K.P_MI]
     acc[2] = ((ring_i_radial * s).sum() + p[K.P_FSZ] - p[K.P_KSZ] * (q[2] - p[K.P_ZREF])
-              - p[K.P_CS] * v[2] + unb * np.sin(wt) - p[K.P_FR]) / p[K.P_MI] - g
+              - p[K.P_CS] * v[2] + unb * np.sin(wt) - p[K.P_FR] - fb[1]) / p[K.P_MI] - g
     acc[3] = (-(Qo * uo[0]).sum() - p[K.P_KAX] * q[3] - p[K.P_CAX] * v[3]) / p[K.P_MO]
-    acc[4] = ((ring_o_radial * c).sum() + fy) / p[K.P_MO]
-    acc[5] = ((ring_o_radial * s).sum() + fz) / p[K.P_MO] - g
+    acc[4] = ((ring_o_radial * c).sum() + fy + fb[0]) / p[K.P_MO]
+    acc[5] = ((ring_o_radial * s).sum() + fz + fb[1]) / p[K.P_MO] - g
     acc[6:6 + Z] = (Qi * ui[0] + Qo * uo[0]) / p[K.P_MB]
     acc[6 + Z:] = (Qi * ui[1] + Qo * uo[1]) / p[K.P_MB] + q[6 + Z:] * wc * wc - g * s
     return acc

@@ -82,7 +82,7 @@ def test_friction_alone_removes_energy(params):
     asm = assemble(params, operating_point(params, 600.0, 18000.0))
     q0 = asm.equilibrium.q.copy()
     p = asm.p.copy()
-    for i in (kern.P_ZETA, kern.P_CS, kern.P_CP, kern.P_CAX, kern.P_CXI, kern.P_U, kern.P_OMEGA, kern.P_OMEGAC):
+    for i in (kern.P_ZETA, kern.P_CS, kern.P_CB, kern.P_CP, kern.P_CAX, kern.P_CXI, kern.P_U, kern.P_OMEGA, kern.P_OMEGAC):
         p[i] = 0.0
     losses = {}
     for f in (0.2, 0.0):

@@ -14,7 +14,7 @@ from highfi.twin import accelerations, mechanical_energy_J
 
 def _conservative(asm):
     p = asm.p.copy()
-    for i in (K.P_ZETA, K.P_CS, K.P_CP, K.P_CAX, K.P_CXI, K.P_F, K.P_U, K.P_OMEGA, K.P_OMEGAC):
+    for i in (K.P_ZETA, K.P_CS, K.P_CB, K.P_CP, K.P_CAX, K.P_CXI, K.P_F, K.P_U, K.P_OMEGA, K.P_OMEGAC):
         p[i] = 0.0
     return p
 
@@ -73,6 +73,36 @@ def test_kernel_rhs_matches_reference(params):
         assert np.allclose(a_k, a_r, rtol=1e-9, atol=1e-9 * np.abs(a_r).max())
 
 
+def test_bearing_damping_acts_on_the_rotor_to_ring_velocity_only(params):
+    """Dynamics.bearing_damping_N_s_m: a common velocity of rotor and ring feels none of it;
+    a relative one gets -c·Δv on the rotor and +c·Δv on the ring, in kernel and twin alike."""
+    asm = assemble(params, operating_point(params, 300.0, 18000.0))
+    q = asm.equilibrium.q.copy()
+    diag = np.empty(K.N_DIAG)
+
+    def acc(p, v):
+        a_k = np.empty_like(q)
+        K.rhs(0.0, q, v, a_k, p, asm.ball_d, asm.psi0, diag)
+        assert np.allclose(a_k, accelerations(0.0, q, v, p, asm.ball_d, asm.psi0), rtol=1e-9, atol=1e-6)
+        return a_k
+
+    p0, p1 = asm.p.copy(), asm.p.copy()
+    p0[K.P_CB], p1[K.P_CB] = 0.0, 1500.0
+    common = np.zeros_like(q)
+    common[[K.Q_YI, K.Q_YO]] = 0.02
+    common[[K.Q_ZI, K.Q_ZO]] = -0.01
+    # the balls ride along, so the Hertz contacts see the same motion in both runs
+    assert np.allclose(acc(p1, common), acc(p0, common), rtol=0, atol=1e-9)
+    rel = np.zeros_like(q)
+    rel[K.Q_YI], rel[K.Q_ZO] = 0.02, 0.01            # Δv = v_rotor − v_ring = (0.02, −0.01) m/s
+    d = acc(p1, rel) - acc(p0, rel)
+    dv = np.array([0.02, -0.01])
+    assert np.allclose(d[[K.Q_YI, K.Q_ZI]], -1500.0 * dv / p1[K.P_MI], rtol=1e-9)
+    assert np.allclose(d[[K.Q_YO, K.Q_ZO]], 1500.0 * dv / p1[K.P_MO], rtol=1e-9)
+    assert np.allclose(np.delete(d, [K.Q_YI, K.Q_ZI, K.Q_YO, K.Q_ZO]), 0.0, atol=1e-9)
+    assert params.dynamics.bearing_damping_N_s_m == pytest.approx(asm.p[K.P_CB])
+
+
 @pytest.mark.parametrize("temperature_K", [100.0, 600.0])
 def test_kernel_trajectory_matches_reference(temperature_K):
     kw = dict(temperature_K=temperature_K, speed_rpm=18000, settle_s=0.0, duration_s=0.02, dt_s=1e-6)
@@ -115,6 +145,10 @@ def test_harmonics_of_synthetic_signal():
     x = 5.0 + sum(a * np.sin(2 * np.pi * (k + 1) * fr * t + 0.3 * k) for k, a in enumerate(amps))
     got = harmonic_amplitudes(x, dt, fr)
     assert np.allclose(got, amps, atol=0.02)
+    assert np.allclose(harmonic_amplitudes(x, dt, fr, orders=(2, 4)), [1.5, 0.7], atol=0.02)
+    for bad in ((1.5,), (0, 1), ()):
+        with pytest.raises(ValueError, match="orders"):
+            harmonic_amplitudes(x, dt, fr, orders=bad)
 
 
 def test_track_coverage():
@@ -155,6 +189,8 @@ def test_same_seed_same_result_other_seed_other_balls():
     (dict(friction=1.5), "friction"),
     (dict(initial_clearance_mm=float("inf")), "initial_clearance_mm"),
     (dict(dt_s=1e-3), "dt_s"),
+    (dict(seed=-1), "seed"),
+    (dict(seed=1.5), "seed"),
 ])
 def test_bad_input(kw, match):
     args = dict(temperature_K=300.0, speed_rpm=18000.0)
