@@ -122,16 +122,20 @@ def test_kernel_metrics_match_reference_longer_run():
     kw = dict(temperature_K=300.0, speed_rpm=24000, settle_s=0.02, duration_s=0.05, dt_s=2e-6)
     fast = simulate(**kw)
     ref = simulate(**kw, method="reference")
-    for key in ("rms_velocity_mm_s", "contact_fraction"):
-        assert getattr(fast.metrics, key) == pytest.approx(getattr(ref.metrics, key), rel=0.05)
+    assert fast.metrics.rms_velocity_mm_s == pytest.approx(ref.metrics.rms_velocity_mm_s, rel=0.05)
+    # the contact fraction of the rattling ring scatters by ± 4 % between ball sets and ± 2 %
+    # with the step (kernel alone here: 0.322–0.348 over seeds 0–3, 0.334–0.348 for dt 1–2 µs);
+    # the reference reads it from 10 µs samples, the kernel at every step
+    assert fast.metrics.contact_fraction == pytest.approx(ref.metrics.contact_fraction, rel=0.10)
     # the peak of a rattling (chaotic) ring is one extreme sample: rounding-level changes move
     # it by ± 6 % (measured with the kernel alone: 334–372 mm/s for dt 1–2 µs here), the RMS by 2 %
     assert fast.metrics.peak_velocity_mm_s == pytest.approx(ref.metrics.peak_velocity_mm_s, rel=0.12)
 
 
-#: 100 K: the ring held by the bore rings at its 24 kHz contact mode, where the 2.5 µs step
-#: costs 2.7 % of a 5 mm/s RMS (5.01 vs 5.15 mm/s at 1.25 µs; 2 µs: 1.1 %); 300 K: chaos-level.
-@pytest.mark.parametrize("temperature_K,tol", [(100.0, 0.035), (300.0, 0.05)])
+#: 100 K: the ring held by the bore, a regular motion: the 2.5 µs step is within 0.01 % of
+#: 1.25 µs (3.778 mm/s; before the bearing damping the ring rang at its 24 kHz contact mode
+#: and the step cost 2.7 %); 300 K: the rattling ring, a chaos-level tolerance (measured 0.2 %).
+@pytest.mark.parametrize("temperature_K,tol", [(100.0, 0.01), (300.0, 0.05)])
 def test_step_halving(temperature_K, tol):
     a = simulate(temperature_K=temperature_K, speed_rpm=18000)   # the default step
     b = simulate(temperature_K=temperature_K, speed_rpm=18000, dt_s=hs.DEFAULT_DT_S / 2)

@@ -28,7 +28,7 @@ def test_clearance_values(quick):
     assert _finding(quick[1], "1")["passed"]
 
 
-@pytest.mark.parametrize("temperature_K", [300.0, 600.0])
+@pytest.mark.parametrize("temperature_K", [100.0, 300.0, 600.0])
 def test_spectrum_peaks_at_harmonics_with_1x_or_2x_largest(quick, temperature_K):
     r = quick[2][Spec(temperature_K, 18000.0)]
     ok, top = spectral_peaks_at_harmonics(r, 18000.0)
@@ -38,11 +38,27 @@ def test_spectrum_peaks_at_harmonics_with_1x_or_2x_largest(quick, temperature_K)
     assert int(np.argmax(h)) in (0, 1)
 
 
-@pytest.mark.xfail(strict=True, reason="at 100 K the nearly clamped ring's per-channel spectrum shows contact-"
-                                       "resonance lines at 3.5× and 4.5× f_r among the three largest")
-def test_spectrum_peaks_at_harmonics_at_100K(quick):
-    ok, top = spectral_peaks_at_harmonics(quick[2][Spec(100.0, 18000.0)], 18000.0)
-    assert ok, top
+def test_100K_spectrum_needs_the_bearing_damping():
+    """Without the bearing's own damping (Dynamics.bearing_damping_N_s_m = 0, the model
+    before issue #11's last round) the ring resting on the bore at 100 K carries a line
+    near 1360 Hz among the three largest (finding 2a failed on it); at 24000 rpm, where the
+    ring never leaves the bore, the line is there with friction and gone without: a
+    friction-sustained oscillation, the mechanism docs/calibration.md describes."""
+    import dataclasses
+
+    base = rep.ModelParams()
+    undamped = base.replace(dynamics=dataclasses.replace(base.dynamics, bearing_damping_N_s_m=0.0))
+
+    def top(spec):
+        return spectral_peaks_at_harmonics(rep.run_one(undamped, spec), spec.speed_rpm)
+
+    near_1360 = lambda fs: any(abs(f - 1360.0) <= 30.0 for f in fs)  # noqa: E731
+    ok, fs = top(Spec(100.0, 18000.0))
+    assert not ok and near_1360(fs), fs
+    ok, fs = top(Spec(100.0, 24000.0))
+    assert near_1360(fs), fs
+    ok, fs = top(Spec(100.0, 24000.0, friction=0.0))
+    assert ok and not near_1360(fs), fs
 
 
 def test_harmonics_grow_with_temperature(quick):
@@ -87,22 +103,17 @@ def full(tmp_path_factory):
     return {f["id"]: f for f in res["findings"]}
 
 
-@pytest.mark.parametrize("fid", ["1", "2b", "3a", "3b", "4a", "4b", "5a", "5b", "6a", "8"])
+@pytest.mark.parametrize("fid", ["1", "2a", "2b", "3a", "3b", "4a", "4b", "4c-600K", "5a", "5b", "6a", "8"])
 def test_full_replication_reproduced(full, fid):
     assert full[fid]["passed"], full[fid]["evidence"]
 
 
 NOT_REPRODUCED = {
-    "2a": "at 100 K the nearly clamped ring's spectrum shows contact-resonance lines at 3.5× and 4.5× f_r "
-          "(1060, 1360 Hz) among the three largest, beside 1×",
-    "4c-600K": "the modal critical speeds are 18900 and 29900 rpm, but at 20000 rpm the bore-limited response "
-               "is a plateau (a bump at 21000 rpm of prominence ≈ 7 %), not a peak; only 29000 rpm passes the "
-               "peak rule",
-    "4c-300K": "the modal critical speeds are the same (18900/29900 rpm) and the track covers the clearance near "
-               "29000–30000 rpm, but the 300 K response rises monotonically with speed (U·Ω²): no dips, no "
+    "4c-300K": "the modal critical speeds are the same (18900/29900 rpm) and the track covers more of the clearance "
+               "towards 30000 rpm, but the 300 K response rises monotonically with speed (U·Ω²): no dips, no "
                "maxima at 15000/25000 rpm",
-    "6b": "the friction gap (mean of 4 ball sets) is 16.0 % at 300 K, 17.5 % at 450 K, 13.5 % at 600 K: it "
-          "shrinks from 450 to 600 K but grows from 300 to 450 K, in each of the 4 ball sets alone too",
+    "6b": "the friction gap (mean of 4 ball sets) is 14.2 % at 300 K, 15.5 % at 450 K, 12.3 % at 600 K: it "
+          "shrinks from 450 to 600 K but grows from 300 to 450 K",
 }
 
 
