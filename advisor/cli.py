@@ -233,6 +233,16 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except _EXIT as exc:
         return getattr(exc, "exit_code", 1)
+    except Exception as exc:
+        # a high-fidelity run that cannot be integrated (highfi.simulation.SimulationError, e.g.
+        # a parameter file whose damping makes the equations too stiff for the smallest step):
+        # one line, exit 1 (a failed run, not a usage error). Looked up in sys.modules so the
+        # CLI's start-up does not import the numba kernel; if it raised, it is loaded.
+        sim = sys.modules.get("highfi.simulation")
+        if sim is None or not isinstance(exc, sim.SimulationError):
+            raise
+        sys.stderr.write(f"fitadvisor: error: {exc}\n")
+        return 1
     return 0
 
 

@@ -75,6 +75,28 @@ def test_bad_config_key_exit_2(tmp_path, capsys):
     assert "rotor_mas_kg" in capsys.readouterr().err
 
 
+def test_run_that_cannot_be_integrated_exits_1_one_line(tmp_path, capsys):
+    """A parameter file whose bearing damping (1e7 N·s/m, in its allowed range) makes the
+    equations too stiff even for the smallest step: the SimulationError is one line, exit 1
+    (a failed run), not a traceback."""
+    f = tmp_path / "p.toml"
+    f.write_text("[dynamics]\nbearing_damping_N_s_m = 1e7\n")
+    assert main(["simulate", "--temperature-K", "300", "--speed-rpm", "18000", "--config", str(f)]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "non-finite" in err and "Traceback" not in err
+
+
+def test_other_exceptions_are_not_swallowed(monkeypatch):
+    import advisor.cli as cli
+
+    def boom(*a, **k):
+        raise RuntimeError("a bug, not a user error")
+
+    monkeypatch.setattr(cli, "app", boom)
+    with pytest.raises(RuntimeError, match="a bug"):
+        main(["clearance", "--temperature-K", "300"])
+
+
 def test_expand_multi_value_options():
     assert expand_multi_value_options(["clearance", "--temperature-K", "1", "2", "--json"]) == [
         "clearance", "--temperature-K", "1", "--temperature-K", "2", "--json"]
