@@ -40,7 +40,8 @@ DIP_COVERAGE = 0.5
 SPEED_GRID_RPM = tuple(float(n) for n in range(10000, 40001, 1000))
 #: Ball-set seeds of the trend studies (Figs. 9–10 and 16: findings 2b, 3a, 3b, 5a, 6a, 6b).
 #: The rattling ring is chaotic: statistically equivalent runs (another ball-diameter
-#: scatter) differ by 0.025 in log RMS (benchmarks/step_size.py) and the 200→300 K vs
+#: scatter) differ by 0.017–0.027 in log RMS (benchmarks/step_size.py, with and without
+#: the bearing damping) and the 200→300 K vs
 #: 500→600 K harmonic increases of finding 3b, or the friction gaps of 6b, differ by less
 #: than that between neighbouring temperatures. A trend is read on the mean of these runs,
 #: not on one draw; the standard error is printed beside it.
@@ -202,6 +203,15 @@ def _ensemble(values) -> tuple[float, float]:
     return float(v.mean()), float(v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else 0.0
 
 
+def _fig9_by_temperature(results, plan):
+    """The 18000 rpm study (Figs. 9–10) by temperature: the groups of seeds, the seed-0 run
+    of each (its spectrum and track are shown) and the 1…6× amplitudes averaged over the
+    seeds (mm/s, one row per temperature)."""
+    groups = list(_by_point(plan["fig9"]).values())
+    return groups, [g[0] for g in groups], np.array([np.mean([_harm(results, s) for s in g], axis=0)
+                                                      for g in groups])
+
+
 def spectral_peaks_at_harmonics(r: dict, speed_rpm: float, n_peaks: int = 3) -> tuple[bool, list[float]]:
     """Are the ``n_peaks`` largest local maxima of the spectrum within one bin of some k·f_r?"""
     from scipy.signal import find_peaks
@@ -226,9 +236,7 @@ def findings(results: dict, plan: dict[str, list[Spec]], params: ModelParams,
     out.append(Finding("1", "δ(T) = 0.003 mm at 100 K, 0.1515 mm at 300 K, ≈ 0.385 mm at 600 K",
                        f"{d[0]:.4f} / {d[1]:.4f} / {d[2]:.4f} mm",
                        abs(d[0] - 0.003) < 2e-4 and abs(d[1] - 0.1515) < 2e-4 and abs(d[2] - 0.385) < 1e-3))
-    g9 = list(_by_point(plan["fig9"]).values())         # one group of seeds per temperature
-    f9 = [g[0] for g in g9]                               # the seed-0 run: spectra and tracks
-    H9 = np.array([np.mean([_harm(results, s) for s in g], axis=0) for g in g9])
+    g9, f9, H9 = _fig9_by_temperature(results, plan)
     on = _ensemble_note(plan["fig9"])
     peaks_ok, largest = [], []
     for s, h in zip(f9, H9):
@@ -422,11 +430,9 @@ def figures(results, plan, params, out: Path) -> pd.DataFrame:
         save(fig, f"{name}.png")
 
     spectra("fig08_spectrum_24000rpm", "Fig. 8: spectrum at 24000 rpm", sorted(plan["fig8"], key=lambda s: s.temperature_K))
-    g9 = list(_by_point(plan["fig9"]).values())
-    f9 = [g[0] for g in g9]   # seed 0: one spectrum and one track per temperature
+    _, f9, H = _fig9_by_temperature(results, plan)
     spectra("fig09_spectra_18000rpm", "Fig. 9: spectra at 18000 rpm", f9)
     fig, ax = plt.subplots(figsize=(6, 4))
-    H = np.array([np.mean([_harm(results, s) for s in g], axis=0) for g in g9])   # mean over the seeds
     for k in range(6):
         ax.plot([s.temperature_K for s in f9], H[:, k], "o-", label=f"{k + 1}×f_r")
         rows.extend({"figure": "fig10_harmonics", "series": f"{k + 1}x", "x": s.temperature_K, "y": float(h)}
