@@ -52,6 +52,8 @@ POOL_SIZE = 20_000
 #: 706c44048875): advice error over seeds 0–4 0.088 / 0.088 / 0.070 / 0.102 / 0.081 at 0.05
 #: against 0.163 / 0.167 / 0.069 / 0.163 / 0.085 at 0.02 (space-filling: 0.162); chosen on
 #: seeds 0–2, confirmed on 3–4. Tighter batches cluster on a few straddling points.
+#: Re-measured on physics 80b0fac2f2db: 0.080 / 0.117 / 0.091 / 0.089 / 0.093 at 0.05
+#: (space-filling: 0.200; docs/active_learning.md).
 MIN_SPACING = 0.05
 #: z of the straddle score (a 95 % two-sided interval).
 STRADDLE_Z = 1.96

@@ -38,10 +38,11 @@ class GPRegressor(RegressorMixin, BaseEstimator):
     PRUNE_LENGTH_SCALE = 40.0
     #: ... and is dropped only if the leave-one-out RMSE of the GP without it is at most
     #: (1 + PRUNE_LOO_TOLERANCE) × that of the GP with it. Measured on the reference data
-    #: (3000 runs, physics 706c44048875): accepted for all nine targets (main target LOO
-    #: 0.04615 → 0.04627; contact_fraction 0.1004 → 0.1011). On the previous data
-    #: (e70f52cef24c) it was refused for contact_fraction (0.148 → 0.162): the rule decides
-    #: per dataset, nothing is hard-wired.
+    #: (3000 runs, physics 80b0fac2f2db): accepted for eight targets (main target LOO
+    #: 0.04279 → 0.04273), refused for contact_fraction (0.263 → 0.275). On the data of
+    #: physics 706c44048875 it was accepted for all nine (contact_fraction 0.1004 → 0.1011),
+    #: on e70f52cef24c refused for contact_fraction (0.148 → 0.162): the rule decides per
+    #: dataset, nothing is hard-wired.
     PRUNE_LOO_TOLERANCE = 0.01
 
     def __init__(self, nu: float = 2.5, n_restarts_optimizer: int = 2, max_hyper_samples: int = 600,

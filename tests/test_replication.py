@@ -109,8 +109,8 @@ def test_full_replication_reproduced(full, fid):
 
 
 NOT_REPRODUCED = {
-    "4c-300K": "the modal critical speeds are the same (18900/29900 rpm) and the track covers more of the clearance "
-               "towards 30000 rpm, but the 300 K response rises monotonically with speed (U·Ω²): no dips, no "
+    "4c-300K": "the modal critical speeds are the same (18900/29900 rpm), but the track covers the clearance only "
+               "from ≈ 34000 rpm and the 300 K response rises monotonically with speed (U·Ω²): no dips, no "
                "maxima at 15000/25000 rpm",
     "6b": "the friction gap (mean of 4 ball sets) is 14.2 % at 300 K, 15.5 % at 450 K, 12.3 % at 600 K: it "
           "shrinks from 450 to 600 K but grows from 300 to 450 K",
