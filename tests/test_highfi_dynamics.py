@@ -9,6 +9,7 @@ from highfi import ModelParams, ParameterError, SimulationError, simulate
 from highfi import _kernels as K
 from highfi.metrics import harmonic_amplitudes, track_coverage
 from highfi.assembly import assemble, operating_point
+from highfi.modes import _masses
 from highfi.twin import accelerations, mechanical_energy_J
 
 
@@ -238,8 +239,7 @@ def test_static_equilibrium_is_one_for_the_twin_too(params, temperature_K, clear
     p[K.P_U] = 0.0
     p[K.P_KSY] = p[K.P_KSZ] = 0.0   # the solve carries the rotor by its static force alone
     q = asm.equilibrium.q
-    Z = asm.ball_d.size
-    masses = np.concatenate([[p[K.P_MI]] * 3, [p[K.P_MO]] * 3, [p[K.P_MB]] * (2 * Z)])
+    masses = _masses(p, asm.ball_d.size)
     residual_N = accelerations(0.0, q, np.zeros_like(q), p, asm.ball_d, asm.psi0) * masses
     assert np.max(np.abs(residual_N)) < 1e-5 * p[K.P_FA]
     # and a wrong state is not: 1 µm of rotor displacement leaves a large residual
