@@ -103,8 +103,9 @@ class AdviceRequest:
     ring_compressive_allowable_MPa: float = DEFAULT_RING_COMPRESSIVE_ALLOWABLE_MPA
     pedestal_stress_allowable_MPa: float = DEFAULT_PEDESTAL_STRESS_ALLOWABLE_MPA
     internal_clearance_loss_allowable_um: float = DEFAULT_INTERNAL_CLEARANCE_LOSS_ALLOWABLE_UM
-    #: Accept a surrogate that failed its quality gates (the advice says so).
-    allow_failed_model: bool = False
+    #: Accept a surrogate that has not passed its quality gates — never judged on a
+    #: hold-out set, or failed — the sentence and the report then say so.
+    allow_ungated: bool = False
 
 
 def _pair(name, v, lo=None, hi=None, unit=""):
@@ -297,8 +298,8 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
     req : AdviceRequest, optional
         The question (defaults: 100–300 K, 9000–40000 rpm, relative vibration criterion).
     model : VibrationSurrogate, optional
-        The surrogate (default: the shipped reference). Refused if it failed its quality
-        gates, unless ``req.allow_failed_model``.
+        The surrogate (default: the shipped reference). Refused unless its card records
+        passed quality gates (``req.allow_ungated`` overrides, and the advice says so).
     verify : bool
         Rerun the high-fidelity model at the window's corners and worst point.
     params : ModelParams, optional
@@ -311,9 +312,10 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
     req = req or AdviceRequest()
     model = model or load_reference()
     trust = model_trust(model)
-    if not trust["gates_passed"] and not req.allow_failed_model:
-        raise ParameterError("the surrogate failed its quality gates (" + "; ".join(trust["gate_failures"]) +
-                             "): refusing to advise from it; retrain (fitadvisor pipeline) or pass allow_failed_model")
+    if not trust["gates_passed"] and not req.allow_ungated:
+        raise ParameterError(f"the surrogate {'was never judged by' if trust['gate_status'] == 'never judged' else 'failed'} "
+                             "its quality gates (" + "; ".join(trust["gate_failures"]) + "): refusing to advise from it; "
+                             "train it with --holdout or through fitadvisor pipeline, or pass --allow-ungated")
     if params is not None and params.to_dict() != model.params.to_dict():
         raise ParameterError("the --config parameters differ from the ones the surrogate was trained with: "
                              "train a surrogate for this bearing (fitadvisor dataset/train --config ...)")
@@ -392,12 +394,17 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
 
 
 def model_trust(model) -> dict:
-    """Whether the surrogate passed its quality gates (model card), and why not."""
+    """Whether the surrogate passed its quality gates (its card's ``reference_gates``
+    record), and why not: ``gate_status`` is ``passed``, ``failed`` or ``never judged`` (a
+    model trained without a hold-out set has no record, and is not advice)."""
     card = getattr(model, "card_", {}) or {}
     gates = (card.get("metrics") or {}).get("reference_gates")
-    if gates is None:
-        return {"gates_passed": True, "gate_failures": [], "note": "no gate record in the model card"}
-    return {"gates_passed": bool(gates.get("pass")), "gate_failures": list(gates.get("failures") or [])}
+    if not isinstance(gates, dict):
+        return {"gates_passed": False, "gate_status": "never judged",
+                "gate_failures": ["no quality-gate record in the model card: it was trained without a hold-out set"]}
+    ok = gates.get("pass") is True
+    return {"gates_passed": ok, "gate_status": "passed" if ok else "failed",
+            "gate_failures": [str(f) for f in (gates.get("failures") or [])] if not ok else []}
 
 
 def _best_partial(prob: Problem, admissible, t_req) -> int:
@@ -739,6 +746,15 @@ def _fmt_rpm(w) -> str:
 
 
 def _sentence(out: dict) -> str:
+    """The one-sentence recommendation; an ungated surrogate's advice says so first."""
+    m = out.get("model") or {}
+    if m.get("gates_passed") is False:
+        return (f"UNGATED SURROGATE ({m.get('gate_status')}: {'; '.join(m.get('gate_failures') or [])}) — "
+                "not a recommendation to sign: " + _sentence_body(out))
+    return _sentence_body(out)
+
+
+def _sentence_body(out: dict) -> str:
     t_lo, t_hi = out["temperature_range_K"]
     crit = out["vibration_criterion"]["description"]
     fit = out.get("iso_fit")

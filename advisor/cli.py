@@ -72,8 +72,12 @@ def advise(
     model: Optional[Path] = typer.Option(None, "--model", help="Model directory (default: the shipped reference)."),
     config: Optional[Path] = typer.Option(None, "--config", help="Parameter file of the bearing/pedestal; must match "
                                                                  "the surrogate's (train one for another bearing)."),
-    allow_failed_model: bool = typer.Option(False, "--allow-failed-model", metavar="",
-                                            help="Advise even from a surrogate that failed its quality gates."),
+    allow_ungated: bool = typer.Option(False, "--allow-ungated", metavar="",
+                                       help="Advise even from a surrogate that has not passed its quality gates "
+                                            "(never judged on a hold-out set, or failed); the advice says so."),
+    expect_digest: Optional[str] = typer.Option(None, "--expect-digest",
+                                                help="Refuse a model whose card digest is not this SHA-256 "
+                                                     "(fitadvisor inspect MODEL prints it)."),
     report: Optional[Path] = typer.Option(None, "--report", help="HTML report path (default: fitadvisor-report.html)."),
     as_json: bool = typer.Option(False, "--json", help="Print the advice as one JSON object.", metavar=""),
     verify: bool = typer.Option(False, "--verify", help="Rerun the high-fidelity model at the window's corners.", metavar=""),
@@ -92,9 +96,9 @@ def advise(
                         vibration_limit_mm_s=vibration_limit_mm_s, vibration_ratio=vibration_ratio,
                         machine_class=machine_class, zone_boundary=zone_boundary,
                         assembly_temperature_K=assembly_temperature_K, confidence=confidence, margin_pct=margin_pct,
-                        allow_failed_model=allow_failed_model)
+                        allow_ungated=allow_ungated)
     params = load_params_option(config) if config is not None else None
-    sur = _load_surrogate(model)
+    sur = _load_surrogate(model, expect_digest)
     refined = None
     if refine_runs is not None:
         from advisor.refine import refine as run_refine
@@ -184,13 +188,19 @@ def serve(
     host: str = typer.Option("127.0.0.1", "--host", help="Bind address (loopback by default)."),
     port: int = typer.Option(8000, "--port", help="TCP port."),
     model: Optional[Path] = typer.Option(None, "--model", help="Model directory (default: the shipped reference)."),
+    expect_digest: Optional[str] = typer.Option(None, "--expect-digest",
+                                                help="Refuse a model whose card digest is not this SHA-256 "
+                                                     "(fitadvisor inspect MODEL prints it)."),
+    allow_ungated: bool = typer.Option(False, "--allow-ungated", metavar="",
+                                       help="Let /advise answer from a surrogate that has not passed its quality "
+                                            "gates (the advice says so)."),
 ) -> None:
     """Serve what-if queries over HTTP (FastAPI; OpenAPI docs at /docs)."""
     from advisor.service import serve as run_serve
 
     if not 0 < port < 65536:
         raise UserError(f"--port {port} must lie in 1..65535")
-    run_serve(host, port, model)
+    run_serve(host, port, model, expect_digest, allow_ungated)
 
 
 # ----------------------------------------------------------------------------- assembly
@@ -225,8 +235,12 @@ def main(argv: list[str] | None = None) -> int:
             msg += " — flags such as --json take no value: write --json, not --json true"
         sys.stderr.write(f"fitadvisor: error: {msg}\n")
         return 2
-    except (ParameterError, UserError, FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+    except (ParameterError, UserError) as exc:
         sys.stderr.write(f"fitadvisor: error: {exc}\n")
+        return 2
+    except OSError as exc:  # the file system said no (missing, not a folder, no permission, full, link loop)
+        where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
+        sys.stderr.write(f"fitadvisor: error: {exc.strerror or exc}{where}\n")
         return 2
     except _ABORT:
         sys.stderr.write("fitadvisor: aborted\n")
@@ -239,10 +253,20 @@ def main(argv: list[str] | None = None) -> int:
         # one line, exit 1 (a failed run, not a usage error). Looked up in sys.modules so the
         # CLI's start-up does not import the numba kernel; if it raised, it is loaded.
         sim = sys.modules.get("highfi.simulation")
-        if sim is None or not isinstance(exc, sim.SimulationError):
-            raise
-        sys.stderr.write(f"fitadvisor: error: {exc}\n")
-        return 1
+        if sim is not None and isinstance(exc, sim.SimulationError):
+            sys.stderr.write(f"fitadvisor: error: {exc}\n")
+            return 1
+        # highfi.assembly.static_equilibrium raises a bare RuntimeError when the ball contacts
+        # cannot carry the static load (e.g. rotor_mass_kg = 4500): an input the model cannot
+        # take. assembly.py is one of the hashed physics modules, so its own exception type
+        # (an EquilibriumError(ParameterError)) goes in with the next physics change (#23),
+        # which regenerates the shipped data anyway; until then it is recognised here.
+        if isinstance(exc, RuntimeError) and str(exc).startswith("static equilibrium not found"):
+            sys.stderr.write("fitadvisor: error: no static equilibrium of the bearing under these parameters: the "
+                             "ball contacts cannot carry the static load — check dynamics.rotor_mass_kg and the loads "
+                             f"({exc})\n")
+            return 2
+        raise
     return 0
 
 

@@ -268,10 +268,11 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
     the pipeline's gates, re-advise. The input model and dataset are never modified; the
     candidate goes to ``model_out`` (default ``WORK/model``) only if it passes the gates."""
     from highfi.cliutil import UserError, check_output_dir
-    from highfi.io import atomic_write_text
+    from highfi.io import atomic_write_text, ensure_folder
     from highfi.version import code_version
     from surrogate.campaign.store import dataset_hash, read_dataset, successful
-    from surrogate.persist import holdout_dataset_path, load_model, load_reference, reference_dataset_path, save_model
+    from surrogate.persist import (check_model_out, holdout_dataset_path, load_model, load_reference,
+                                   reference_dataset_path, save_model)
     from surrogate.pipeline import judge, train_candidate
 
     from .advise import AdviceRequest, advise
@@ -303,12 +304,12 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
     hold, _ = read_dataset(hold_path)
     work = Path(work_dir)
     model_out = Path(model_out) if model_out is not None else work / "model"
-    for name, folder in (("work directory", work), ("model output", model_out)):
-        try:  # checked before any run is spent: a file in the way fails now, not at promotion
-            check_output_dir(folder, name)
-        except UserError as exc:
-            raise ParameterError(str(exc)) from None
-    work.mkdir(parents=True, exist_ok=True)
+    try:  # checked before any run is spent: a file in the way fails now, not at promotion
+        check_output_dir(work, "work directory")
+    except UserError as exc:
+        raise ParameterError(str(exc)) from None
+    check_model_out(model_out, "--model-out")   # new, empty, or a model directory fitadvisor wrote
+    ensure_folder(work, "work directory")
 
     before = advise(req, model)
     criterion = resolve_criterion(model, np.asarray(before.data["grid"]["speed_bins_rpm"], float),

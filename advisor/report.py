@@ -102,8 +102,10 @@ def render(advice, refinement: dict | None = None) -> str:
         f"<p class='{banner}'><span class='status'>{status}</span>{html.escape(a['recommendation'])}</p>",
     ]
     if not a["model"].get("gates_passed", True):
-        parts.append("<p class='warn'><b>Warning:</b> this surrogate failed its quality gates ("
-                     + html.escape("; ".join(a["model"].get("gate_failures") or [])) + "); the advice was forced.</p>")
+        status = a["model"].get("gate_status", "failed")
+        parts.append("<p class='warn'><b>Warning:</b> this surrogate has not passed its quality gates ("
+                     + html.escape(f"{status}: " + "; ".join(a["model"].get("gate_failures") or []))
+                     + "); the advice was forced with --allow-ungated and is not a recommendation to sign.</p>")
     if a.get("in_domain") is False:
         parts.append("<p class='warn'>Part of the window relies on the surrogate outside its training domain.</p>")
     parts += [

@@ -130,6 +130,81 @@ class AdviseRequest(_Strict):
         return self
 
 
+# ------------------------------------------------------------------ success responses
+# Every 200 is published with its shape, so a client (or a schema fuzzer) can check it.
+class _Open(BaseModel):
+    """A response that may carry more keys than the ones listed (extra keys allowed)."""
+
+    model_config = ConfigDict(extra="allow")
+
+
+class HealthResponse(BaseModel):
+    status: str
+    model_kind: str
+    training_rows: int
+    model_digest: Optional[str] = Field(None, description="card_sha256 of the loaded model")
+    uptime_s: float
+    advise_in_flight: int
+
+
+class ModelCardResponse(_Open):
+    """The model card (``fitadvisor inspect MODEL --json``) without the estimators' state."""
+
+    schema_: str = Field(alias="schema")
+    kind: str
+    targets: list[str]
+    card_sha256: str
+
+
+class Prediction(_Open):
+    """One what-if answer (query keys; more targets may follow)."""
+
+    temperature_K: float
+    speed_rpm: float
+    initial_clearance_mm: float
+    vibration_mm_s: Optional[float]
+    lower_mm_s: Optional[float]
+    upper_mm_s: Optional[float]
+    in_domain: bool
+    confidence: Optional[float] = None
+
+
+class BatchPredictions(BaseModel):
+    predictions: list[Prediction]
+    confidence: float
+
+
+class ClearanceRecord(_Open):
+    temperature_K: float
+    clearance_mm: float
+    pedestal_growth_mm: float
+    ring_growth_mm: float
+    interference: bool
+
+
+class AdviceResponse(_Open):
+    """The advice (``fitadvisor advise --json``): the contract keys; more follow."""
+
+    recommendation: str
+    feasible: bool
+    initial_clearance_mm: Optional[float]
+    speed_window_rpm: Optional[list[Optional[float]]]
+    max_temperature_K: Optional[float]
+    critical_speeds_rpm: list
+    binding_constraints: list[str]
+    assembly_temperature_K: float
+    iso_fit: Optional[dict]
+    clearance_band_mm: Optional[dict]
+    temperature_bands: list
+
+
+#: The /predict 200 body (rendered in the worker thread, so published by hand like its input).
+_PREDICT_RESPONSE = TypeAdapter(Union[BatchPredictions, Prediction]).json_schema(
+    ref_template="#/components/schemas/{model}", mode="serialization")
+PREDICT_RESPONSE_DEFS = _PREDICT_RESPONSE.pop("$defs", {})
+PREDICT_RESPONSE_SCHEMA = _PREDICT_RESPONSE
+
+
 class ErrorItem(BaseModel):
     field: str
     message: str
@@ -154,8 +229,11 @@ def _responses(*codes: int) -> dict:
     return {c: {"model": ErrorBody, "description": text[c]} for c in codes}
 
 
-def create_app(model_dir: str | Path | None = None):
-    """The FastAPI app with the surrogate (``model_dir`` or the shipped reference) loaded.
+def create_app(model_dir: str | Path | None = None, expect_digest: str | None = None, allow_ungated: bool = False):
+    """The FastAPI app with the surrogate (``model_dir`` or the shipped reference) loaded,
+    refused unless its card digest is ``expect_digest`` when given. ``/advise`` refuses
+    (422, field ``model``) a surrogate that has not passed its quality gates unless
+    ``allow_ungated``.
 
     Sets the interpreter's GIL switch interval to SWITCH_INTERVAL_S: the batch threads
     hold the GIL for their Python parts (validation, building the rows), and the event
@@ -171,16 +249,18 @@ def create_app(model_dir: str | Path | None = None):
     from fastapi_offline import FastAPIOffline
 
     from highfi.params import ParameterError
-    from surrogate.persist import load_model, load_reference
+    from surrogate.persist import load_model_checked
 
-    model = load_reference() if model_dir is None else load_model(model_dir)
+    model = load_model_checked(model_dir, expect_digest)
     model.predict(450.0, 27000.0, 0.005)  # warm the posterior grid (spline coefficients) before the first request
     started = time.time()
     predict_limiter = anyio.CapacityLimiter(PREDICT_THREADS)
     advise_limiter = anyio.CapacityLimiter(ADVISE_CONCURRENCY)
     advise_lock = threading.Lock()
     advise_state = {"admitted": 0}
+    # no /redoc: ReDoc's page loads its logo from a CDN; /docs (Swagger UI) is fully offline
     app = FastAPIOffline(title="fitadvisor what-if service", version=getattr(model, "card_", {}).get("code_version", ""),
+                         redoc_url=None,
                          description="Predicted outer-ring vibration of a full-ceramic bearing in a steel pedestal, "
                                      "fit clearance δ(T), and design advice. Units are in the field names. Every "
                                      "error body is an ErrorBody.")
@@ -210,7 +290,7 @@ def create_app(model_dir: str | Path | None = None):
         if raw is not None:
             try:
                 sent = json.loads(raw or b"null")
-            except ValueError:
+            except (ValueError, RecursionError):   # not JSON, or nested past the parser's depth
                 sent = None
             member = "Batch" if isinstance(sent, dict) and "points" in sent else "PointRequest"
             mine = [e for e in errors if member in [str(x) for x in e.get("loc", ())]]
@@ -240,13 +320,14 @@ def create_app(model_dir: str | Path | None = None):
     async def parameter_error(request: Request, exc: ParameterError):
         return _error(422, str(exc))
 
-    @app.get("/health")
+    @app.get("/health", response_model=HealthResponse)
     async def health():
         return {"status": "ok", "model_kind": model.kind, "training_rows": int(model.n_train_),
+                "model_digest": (getattr(model, "card_", {}) or {}).get("card_sha256"),
                 "uptime_s": round(time.time() - started, 1),
                 "advise_in_flight": advise_state["admitted"]}
 
-    @app.get("/model")
+    @app.get("/model", response_model=ModelCardResponse, response_model_by_alias=True)
     async def card():
         c = dict(getattr(model, "card_", {}))
         c.pop("estimators", None)  # internal state, large
@@ -296,9 +377,11 @@ def create_app(model_dir: str | Path | None = None):
     # the annotation as an object (this module's annotations are strings, and Request is
     # imported locally): FastAPI must see the request, not a body parameter named "request"
     predict.__annotations__ = {"request": Request}
-    app.post("/predict", responses=_responses(400, 413, 422), openapi_extra=PREDICT_OPENAPI)(predict)
+    app.post("/predict", responses={200: {"description": "one prediction, or a batch",
+                                          "content": {"application/json": {"schema": PREDICT_RESPONSE_SCHEMA}}},
+                                    **_responses(400, 413, 422)}, openapi_extra=PREDICT_OPENAPI)(predict)
 
-    @app.post("/clearance", responses=_responses(400, 413, 422))
+    @app.post("/clearance", response_model=list[ClearanceRecord], responses=_responses(400, 413, 422))
     async def clearance(body: ClearanceRequest):
         from highfi.thermal import clearance_table
 
@@ -319,10 +402,10 @@ def create_app(model_dir: str | Path | None = None):
                             required_speed_rpm=body.required_speed_rpm, vibration_ratio=body.vibration_ratio,
                             vibration_limit_mm_s=body.vibration_limit_mm_s, machine_class=body.machine_class,
                             assembly_temperature_K=body.assembly_temperature_K, confidence=body.confidence,
-                            margin_pct=body.margin_pct)
+                            margin_pct=body.margin_pct, allow_ungated=allow_ungated)
         return clean(run_advise(req, model).to_dict())
 
-    @app.post("/advise", responses=_responses(400, 413, 422, 429))
+    @app.post("/advise", response_model=AdviceResponse, responses=_responses(400, 413, 422, 429))
     async def advise(body: AdviseRequest):
         with advise_lock:
             if advise_state["admitted"] >= ADVISE_CONCURRENCY + ADVISE_QUEUE:
@@ -342,7 +425,7 @@ def create_app(model_dir: str | Path | None = None):
         if app.openapi_schema is None:
             spec = default_openapi()
             known = spec.setdefault("components", {}).setdefault("schemas", {})
-            for name, schema in PREDICT_SCHEMA_DEFS.items():
+            for name, schema in {**PREDICT_SCHEMA_DEFS, **PREDICT_RESPONSE_DEFS}.items():
                 known.setdefault(name, schema)
         return app.openapi_schema
 
@@ -350,8 +433,35 @@ def create_app(model_dir: str | Path | None = None):
     return app
 
 
-def serve(host: str = "127.0.0.1", port: int = 8000, model_dir: str | Path | None = None) -> None:
+def check_port_free(host: str, port: int) -> None:
+    """Refuse (one line) a port another process listens on, before uvicorn prints its
+    start-up and exits 3."""
+    import errno
+    import socket
+
+    from highfi.params import ParameterError
+
+    try:
+        infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
+    except socket.gaierror as exc:
+        raise ParameterError(f"--host {host!r} is not an address this machine can bind ({exc.strerror})") from None
+    family, _, _, _, addr = infos[0]
+    with socket.socket(family, socket.SOCK_STREAM) as sock:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)   # as uvicorn binds
+        try:
+            sock.bind(addr)
+        except OSError as exc:
+            if exc.errno == errno.EADDRINUSE:
+                raise ParameterError(f"port {port} on {host} is already in use: stop the other server or pass "
+                                     "--port") from None
+            raise ParameterError(f"cannot listen on {host}:{port} ({exc.strerror})") from None
+
+
+def serve(host: str = "127.0.0.1", port: int = 8000, model_dir: str | Path | None = None,
+          expect_digest: str | None = None, allow_ungated: bool = False) -> None:
     """Run the service with uvicorn (loopback unless told otherwise)."""
     import uvicorn
 
-    uvicorn.run(create_app(model_dir), host=host, port=port, log_level="info")
+    check_port_free(host, port)
+    app = create_app(model_dir, expect_digest, allow_ungated)
+    uvicorn.run(app, host=host, port=port, log_level="info")

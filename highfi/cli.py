@@ -188,7 +188,7 @@ def export_ross(
     """Export the linearised bearing + fit as a ROSS bearing element (stiffness, damping vs speed)."""
     from highfi.ross_export import bearing_coefficients, write_ross_bearing
 
-    check_output_path(out, "--out", (".toml",))
+    check_output_path(out, "--out", (".toml",), not_same_as=config)
     params = _params(config)
     coef = bearing_coefficients(params, temperature_K=temperature_K, speed_rpm=speed_rpm,
                                 initial_clearance_mm=initial_clearance_mm, regime=regime)
@@ -210,6 +210,7 @@ def replicate(
     """Regenerate the article's studies (Figures 4, 6, 8–16) and check its findings."""
     from highfi.replication import replicate as run_replication
 
+    check_output_dir(out, "--out")
     res = run_replication(out, quick=quick, workers=workers)
     if as_json:
         _emit_json(res)

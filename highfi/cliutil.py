@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Optional
@@ -87,32 +88,54 @@ def expand_multi_value_options(argv: list[str], names=MULTI_VALUE_OPTIONS) -> li
     return out
 
 
+def _first_existing(p: Path, option: str, start: Path | None = None) -> Path | None:
+    """The nearest existing folder at or above ``start`` (default ``p``'s parent); a file
+    in the way, or a symbolic-link loop, is a one-line error."""
+    from highfi.io import OutputPathError, output_target
+
+    try:
+        output_target(p)
+    except OutputPathError as exc:
+        raise UserError(f"{option} {exc}") from None
+    start = p.parent if start is None else start
+    for parent in [start, *start.parents]:
+        if os.path.lexists(parent):
+            if not parent.is_dir():
+                raise UserError(f"{option} {p}: {parent} is a file, not a folder")
+            return parent
+    return None
+
+
 def check_output_path(path: Path, option: str, suffixes: tuple[str, ...] | None = None,
-                      not_same_as: Path | None = None) -> Path:
+                      not_same_as: Path | tuple[Path | None, ...] | None = None) -> Path:
     """The output-path policy of every command: the suffix must be one the command writes,
-    the folder must exist or be creatable (no existing file in the way), and the output
-    must not be the command's own input. Files are written atomically (temp + rename)."""
+    the folder must exist or be creatable (no existing file in the way, no link loop), and
+    the output must not be any of the command's inputs (``not_same_as``; links followed).
+    Files are written atomically (temp + rename), through a symbolic link if the path is one."""
     p = Path(path)
     if suffixes and p.suffix.lower() not in suffixes:
         raise UserError(f"{option} {p}: the file name must end in {' or '.join(suffixes)}")
-    for parent in [p.parent, *p.parent.parents]:
-        if parent.exists():
-            if not parent.is_dir():
-                raise UserError(f"{option} {p}: {parent} is a file, not a folder")
-            break
+    _first_existing(p, option)
     if p.is_dir():
         raise UserError(f"{option} {p} is a folder; give a file name")
-    if not_same_as is not None and p.exists() and Path(not_same_as).exists() and p.resolve() == Path(not_same_as).resolve():
-        raise UserError(f"{option} {p} is the input file: refusing to overwrite it")
+    inputs = not_same_as if isinstance(not_same_as, tuple) else (not_same_as,)
+    for src in inputs:
+        if src is not None and is_same_file(p, Path(src)):
+            raise UserError(f"{option} {p} is the input file {src}: refusing to overwrite it")
     return p
 
 
+def is_same_file(a: Path, b: Path) -> bool:
+    """Whether ``a`` and ``b`` are one existing file (hard or symbolic links included)."""
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
 def check_output_dir(path: Path, option: str) -> Path:
-    """An output folder: it may exist (as a folder) or be creatable (no file in the way)."""
+    """An output folder: it may exist (as a folder) or be creatable (no file in the way,
+    no symbolic-link loop)."""
     p = Path(path)
-    for q in [p, *p.parents]:
-        if q.exists():
-            if not q.is_dir():
-                raise UserError(f"{option} {p}: {q} is a file, not a folder")
-            break
+    _first_existing(p, option, start=p)
     return p

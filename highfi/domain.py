@@ -82,3 +82,19 @@ ADVICE_DEFAULTS: dict[str, Any] = {
 def limit(name: str) -> Range:
     """The model limit of input ``name``."""
     return MODEL_LIMITS[name]
+
+
+#: How much work one command may be asked for: past these a job could not finish on any
+#: machine this tool targets, so it is refused with one line instead of running for hours
+#: or exhausting memory.
+#:
+#: * ``runs``: high-fidelity runs of one campaign command. 200 000 runs are ≈ 3 h at the
+#:   measured 19 runs/s on 2 cores (docs/calibration.md), ≈ 20 min on a 16-worker Dask
+#:   cluster; a larger design is built by extending the campaign (LHS and Sobol extend).
+#: * ``speeds``: speeds of one ``--speed-rpm`` list (sweeps, Campbell diagrams). 1000 is a
+#:   30 rpm step over the whole 9000–40000 rpm domain, finer than any resonance of this
+#:   bearing (the half-power width of the sharpest, ζ ≈ 0.02, is ≈ 4 % of its speed).
+WORK_LIMITS: dict[str, int] = {
+    "runs": 200_000,
+    "speeds": 1000,
+}

@@ -1,21 +1,122 @@
-"""The one place that writes files atomically (temp file in the same folder + rename)."""
+"""The one place that writes files atomically (temp file in the same folder + rename), and
+the one policy for where an output may go.
+
+What the user owns is never deleted: an output path that is a symbolic link is written
+*through* the link (the link stays a link, its target gets the new content), a link that
+loops or a folder in the way is a :class:`OutputPathError` (one line at the command line),
+and nothing else is removed than the temporary file of a write that failed.
+"""
 from __future__ import annotations
 
+import errno
 import os
 import tempfile
 from pathlib import Path
 from typing import Callable
+
+from .params import ParameterError
+
+
+class OutputPathError(ParameterError):
+    """An output path cannot be written without harming what is there (a file where a
+    folder is needed, a folder where a file is, a symbolic-link loop)."""
+
+
+def output_target(path: str | Path) -> Path:
+    """Where a write to ``path`` lands: ``path`` itself, or the file a symbolic link at
+    ``path`` points to (so the link survives the write).
+
+    Raises
+    ------
+    OutputPathError
+        ``path`` (or a folder above it) is a symbolic-link loop, or a folder above it is a
+        regular file.
+    """
+    p = Path(path)
+    try:
+        os.stat(p)
+    except FileNotFoundError:
+        pass  # a new file, or a link to a file yet to be made
+    except NotADirectoryError:
+        raise OutputPathError(f"{p}: a folder on this path is a file, not a folder") from None
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise OutputPathError(f"{p}: the path is a symbolic-link loop") from None
+        raise
+    if os.path.islink(p):
+        return Path(os.path.realpath(p))
+    return p
+
+
+def ensure_folder(folder: str | Path, what: str = "output folder") -> Path:
+    """Create ``folder`` (and its parents) unless it exists; a file or a link loop in the
+    way is an :class:`OutputPathError`, not a traceback."""
+    d = Path(folder)
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        for q in [d, *d.parents]:
+            if os.path.lexists(q) and not q.is_dir():
+                raise OutputPathError(f"{what} {d}: {q} is a file, not a folder") from None
+        raise OutputPathError(f"{what} {d} cannot be created") from None
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise OutputPathError(f"{what} {d}: the path is a symbolic-link loop") from None
+        raise
+    return d
+
+
+def temp_prefix(target: Path) -> str:
+    """Name prefix of a temporary beside ``target``: ``.NAME.tmp-PID-`` (the PID lets
+    :func:`clean_stale_temporaries` tell a live write from one a kill left behind)."""
+    return f".{Path(target).name}.tmp-{os.getpid()}-"
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's live process
+        return True
+    return True
+
+
+def clean_stale_temporaries(target: str | Path) -> list[Path]:
+    """Remove the temporaries that a write of ``target`` killed midway left beside it:
+    only names this module makes (``.NAME.tmp-PID-…``, ``.NAME.old-PID``), only when that
+    process is gone. Returns what was removed."""
+    import shutil
+
+    t = Path(target)
+    removed: list[Path] = []
+    if not t.parent.is_dir():
+        return removed
+    for q in t.parent.glob(f".{t.name}.*"):
+        kind, _, rest = q.name[len(t.name) + 2:].partition("-")
+        pid = rest.split("-", 1)[0].split(".", 1)[0]
+        if kind not in ("tmp", "old") or not pid.isdigit() or q.is_symlink() or _pid_alive(int(pid)):
+            continue
+        if q.is_dir():
+            shutil.rmtree(q, ignore_errors=True)
+        else:
+            q.unlink(missing_ok=True)
+        removed.append(q)
+    return removed
 
 
 def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
     """Call ``write(tmp_path)`` then rename the temporary file onto ``path``.
 
     A reader never sees a half-written file: the rename is atomic on POSIX file systems,
-    and a crash leaves at most a stray ``.tmp`` file beside the target.
+    and a crash leaves at most a stray ``.tmp`` file beside the target. A symbolic link at
+    ``path`` is written through (see :func:`output_target`); the path returned is ``path``.
     """
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    target = output_target(path)
+    if target.is_dir():
+        raise OutputPathError(f"{path} is a folder; give a file name")
+    ensure_folder(target.parent)
+    fd, tmp = tempfile.mkstemp(prefix=temp_prefix(target), suffix=".tmp", dir=target.parent)
     os.close(fd)
     tmp_path = Path(tmp)
     umask = os.umask(0)
@@ -29,7 +130,7 @@ def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
     except BaseException:
         tmp_path.unlink(missing_ok=True)
         raise
-    return target
+    return Path(path)
 
 
 def atomic_write_text(path: str | Path, text: str) -> Path:
@@ -37,6 +138,9 @@ def atomic_write_text(path: str | Path, text: str) -> Path:
     return atomic_write(path, lambda p: p.write_text(text, encoding="utf-8"))
 
 
-def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically."""
-    return atomic_write(path, lambda p: p.write_bytes(data))
+def atomic_copy(src: str | Path, dst: str | Path) -> Path:
+    """Copy ``src`` to ``dst`` atomically: a kill leaves the old ``dst`` or the whole copy,
+    never a partial file (the temporary is cleaned by :func:`clean_stale_temporaries`)."""
+    import shutil
+
+    return atomic_write(dst, lambda p: shutil.copyfile(src, p))

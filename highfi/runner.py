@@ -2,7 +2,8 @@
 
 Sweeps, the replication and the dataset campaigns all hand their tasks to
 :func:`run_tasks`, which yields ``(index, result)`` as each finishes, with a tqdm bar on
-stderr. ``fn`` must be a module-level function (picklable) of ``(*args, task)``.
+stderr. ``fn`` must be a module-level function (picklable) of ``(*args, task)``. Local
+workers die with the process that started them (:func:`_die_with_parent`).
 """
 from __future__ import annotations
 
@@ -12,6 +13,37 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any, Callable, Iterator, Sequence
 
 from .params import ParameterError
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """Worker initializer: end this worker when the process that started it dies, however
+    it dies (``kill -9`` included) — no orphan keeps computing for minutes.
+
+    On Linux the kernel does it (``prctl(PR_SET_PDEATHSIG, SIGKILL)``); elsewhere a daemon
+    thread polls the parent's pid once a second.
+    """
+    import signal
+    import threading
+    import time
+
+    armed = False
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            PR_SET_PDEATHSIG = 1
+            armed = ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0
+        except (OSError, AttributeError):
+            armed = False
+    if os.getppid() != parent_pid:  # the parent died before the signal was armed
+        os._exit(1)
+    if not armed:
+        def watch() -> None:
+            while os.getppid() == parent_pid:
+                time.sleep(1.0)
+            os._exit(1)
+
+        threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
 
 
 def default_workers() -> int:
@@ -101,7 +133,8 @@ def run_tasks(fn: Callable[..., Any], tasks: Sequence[Any], args: tuple = (), *,
             for i, t in enumerate(tasks):
                 yield done(i, fn(*args, t))
         else:
-            with ProcessPoolExecutor(max_workers=min(workers, len(tasks))) as pool:
+            with ProcessPoolExecutor(max_workers=min(workers, len(tasks)), initializer=_die_with_parent,
+                                     initargs=(os.getpid(),)) as pool:
                 futs = {pool.submit(fn, *args, t): i for i, t in enumerate(tasks)}
                 try:
                     for fut in as_completed(futs):

@@ -8,12 +8,14 @@ parallel runner (:mod:`highfi.runner`).
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
+from .domain import WORK_LIMITS
 from .params import ModelParams, ParameterError
 from .runner import default_workers, run_tasks
 
@@ -81,6 +83,20 @@ def grid_specs(temperatures_K: Sequence[float], speeds_rpm: Sequence[float],
             for t, c, f, n in itertools.product(temperatures_K, initial_clearances_mm, frictions, speeds_rpm)]
 
 
+def _check_specs(params: ModelParams, specs: Sequence[RunSpec]) -> None:
+    """Validate every distinct input value of ``specs`` here, in the parent (the runs'
+    own checks would only fire inside the workers, after the progress bar started)."""
+    from .assembly import operating_point
+
+    if not specs:
+        raise ParameterError("nothing to run: give at least one temperature and one speed")
+    first = specs[0]
+    for s in {(s.temperature_K, s.initial_clearance_mm, s.friction) for s in specs}:
+        operating_point(params, s[0], first.speed_rpm, s[1], s[2])
+    for n in {s.speed_rpm for s in specs}:
+        operating_point(params, first.temperature_K, n, first.initial_clearance_mm, first.friction)
+
+
 def run_many(params: ModelParams, specs: Iterable[RunSpec], workers: int | None = None,
              progress: bool = True, on_result: Callable[[RunSpec, dict], None] | None = None,
              desc: str = "runs") -> list[dict]:
@@ -139,6 +155,7 @@ def continuation_sweep(params: ModelParams, temperatures_K: Sequence[float], spe
     if len(speeds) < 3 and direction != "independent":
         raise ParameterError(f"a continuation sweep needs at least 3 speeds, got {len(speeds)}")
     base = grid_specs(temperatures_K, speeds, [initial_clearance_mm], list(frictions) or [None], duration_s, seed)
+    _check_specs(params, base)   # a bad input is one line before any progress bar
     if direction == "independent":
         rows = [dict(r, direction="independent") for r in run_many(params, base, workers, progress, desc="sweep")]
         return SweepResult(tuple(rows))
@@ -233,21 +250,31 @@ class SweepResult:
 
 
 def parse_range(text: str, min_points: int = 1, name: str = "range") -> list[float]:
-    """``"10000:40000:5000"`` → [10000, 15000, …, 40000] (inclusive); ``"1,2,3"`` → [1, 2, 3]."""
+    """``"10000:40000:5000"`` → [10000, 15000, …, 40000] (inclusive); ``"1,2,3"`` → [1, 2, 3].
+
+    At most ``WORK_LIMITS["speeds"]`` points (:data:`highfi.domain.WORK_LIMITS`)."""
     text = text.strip()
+    limit = WORK_LIMITS["speeds"]
     try:
-        if ":" in text:
-            parts = [float(x) for x in text.split(":")]
-            if len(parts) != 3 or parts[2] <= 0 or parts[1] < parts[0]:
-                raise ValueError
-            lo, hi, step = parts
-            n = int(round((hi - lo) / step))
-            vals = [lo + k * step for k in range(n + 1) if lo + k * step <= hi + 1e-9 * abs(step)]
-        else:
-            vals = [float(x) for x in text.split(",") if x.strip()]
+        parts = [float(x) for x in (text.split(":") if ":" in text else text.split(",")) if x.strip()]
     except ValueError:
-        raise ParameterError(f"cannot read {name} {text!r}: use START:STOP:STEP (STEP > 0, STOP ≥ START) "
-                             "or a comma-separated list") from None
+        parts = []
+    ranged = ":" in text
+    if not parts or not all(math.isfinite(x) for x in parts) or \
+            (ranged and (len(parts) != 3 or parts[2] <= 0 or parts[1] < parts[0])):
+        raise ParameterError(f"cannot read {name} {text[:60]!r}: use START:STOP:STEP (finite numbers, STEP > 0, "
+                             "STOP ≥ START) or a comma-separated list")
+    if ranged:
+        lo, hi, step = parts
+        n = int(round((hi - lo) / step)) + 1
+        if n > limit:
+            raise ParameterError(f"{name} {text!r} gives {n} points; at most {limit} (highfi.domain.WORK_LIMITS): "
+                                 "use a larger step")
+        vals = [lo + k * step for k in range(n) if lo + k * step <= hi + 1e-9 * abs(step)]
+    else:
+        vals = parts
+        if len(vals) > limit:
+            raise ParameterError(f"{name} gives {len(vals)} points; at most {limit} (highfi.domain.WORK_LIMITS)")
     if len(vals) < min_points:
         raise ParameterError(f"{name} {text!r} gives {len(vals)} point(s); at least {min_points} are needed")
     return vals

@@ -61,11 +61,18 @@ def inspect(
     if path.is_dir() and (path / "model_card.json").exists():
         from surrogate.persist import read_model_card
 
+        from surrogate.persist import REFERENCE_CARD_SHA256, load_model
+
+        load_model(path)   # every file's hash, not only the card's
         card = read_model_card(path)
         if as_json:
             _emit_json(card)
             return
         _print_nested(card)
+        digest = card["card_sha256"]
+        typer.echo(f"digest: {digest}" + ("  (the shipped reference surrogate)" if digest == REFERENCE_CARD_SHA256
+                                          else ""))
+        typer.echo(f"  check it later with --expect-digest {digest}")
         return
     from surrogate.campaign.store import read_dataset, summarize
 
@@ -114,7 +121,7 @@ def train(
 
     tg = [MAIN_TARGET] if targets == "main" else ALL_TARGETS if targets == "all" else [t.strip() for t in targets.split(",")]
     metrics = run_train(dataset, out, kind, tg, holdout, seed, command=command_line(),
-                        progress=lambda t: typer.echo(f"fitted {t}", err=True))
+                        progress=lambda m: typer.echo(m, err=True))
     if as_json:
         _emit_json(metrics)
         return
@@ -130,11 +137,12 @@ def train(
         typer.echo("reference gates: " + ("PASS" if g["pass"] else "FAIL: " + "; ".join(g["failures"])))
 
 
-def load_surrogate(model: Optional[Path]):
-    """The surrogate of a ``--model`` option (the shipped reference when None)."""
-    from surrogate.persist import load_model, load_reference
+def load_surrogate(model: Optional[Path], expect_digest: Optional[str] = None):
+    """The surrogate of a ``--model`` option (the shipped reference when None), refused
+    unless its card digest is ``--expect-digest`` when one is given."""
+    from surrogate.persist import load_model_checked
 
-    return load_reference() if model is None else load_model(model)
+    return load_model_checked(model, expect_digest)
 
 
 @app.command()
@@ -145,6 +153,9 @@ def query(
     input_file: Optional[Path] = typer.Option(None, "--input", help="Batch: CSV or Parquet with the three input columns."),
     output_file: Optional[Path] = typer.Option(None, "--output", help="Batch: predictions file (.parquet or .csv)."),
     model: Optional[Path] = typer.Option(None, "--model", help="Model directory (default: the shipped reference)."),
+    expect_digest: Optional[str] = typer.Option(None, "--expect-digest",
+                                                help="Refuse a model whose card digest is not this SHA-256 "
+                                                     "(fitadvisor inspect MODEL prints it)."),
     confidence: float = typer.Option(0.95, "--confidence", help="Interval confidence level."),
     all_targets: bool = typer.Option(False, "--all-targets", help="Also peak velocity, harmonics, contact fraction.", metavar=""),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object (or array for a batch).", metavar=""),
@@ -158,7 +169,7 @@ def query(
         if input_file is None:
             raise UserError("--output writes batch predictions: give --input FILE too")
         check_output_path(output_file, "--output", (".parquet", ".csv"), not_same_as=input_file)
-    sur = load_surrogate(model)
+    sur = load_surrogate(model, expect_digest)
     if input_file is not None:
         if not input_file.is_file():
             raise UserError(f"input file not found: {input_file}")

@@ -143,7 +143,8 @@ class VibrationSurrogate:
 
     def fit(self, data: pd.DataFrame, progress=None, design_bounds: dict | None = None,
             warm_start: "VibrationSurrogate | None" = None) -> "VibrationSurrogate":
-        """Fit on dataset rows (successful runs only are used). ``design_bounds`` (the
+        """Fit on dataset rows (successful runs only are used). ``progress(message)`` is
+        told before each target and at the end (a fit takes minutes). ``design_bounds`` (the
         campaign design's box, from the dataset metadata) sets the domain's bounds.
         ``warm_start`` (a GP surrogate of the same targets): keep its kernel
         hyper-parameters and only condition on the new data (the retraining pipeline's
@@ -173,6 +174,9 @@ class VibrationSurrogate:
             if warm_start is not None and self.kind == "gp" and getattr(warm_start, "kind", None) == "gp" \
                     and target in getattr(warm_start, "estimators_", {}):
                 kw["kernel_theta"] = tuple(float(x) for x in warm_start.estimators_[target].theta)
+            if progress:
+                progress(f"{target}: fitting a {self.kind.upper()} on {len(ok)} runs "
+                         f"({k + 1}/{len(self.targets)}, {time.perf_counter() - t0:.0f} s so far)")
             est = make_estimator(self.kind, self.random_state + k, **kw)
             y = to_latent(target, ok[target].to_numpy(float))
             with warnings.catch_warnings():
@@ -183,9 +187,10 @@ class VibrationSurrogate:
                 # are published for the main target only, so only it tabulates the variance)
                 est.tabulate(*box, with_variance=target == MAIN_TARGET)
             self.estimators_[target] = est
-            if progress:
-                progress(target)
         self.fit_seconds_ = time.perf_counter() - t0
+        if progress:
+            progress(f"fitted {len(self.targets)} target(s) in {self.fit_seconds_:.0f} s; "
+                     "critical speeds of each contact regime…")
         # the critical speeds of each contact regime over the speed domain, stored with the
         # model so the advisor need not linearise the bearing again (highfi.modes)
         from highfi.modes import campbell_speeds_rpm, regime_crossings_cached

@@ -39,6 +39,15 @@ MODEL_SCHEMA_VERSION = 1
 CARD = "model_card.json"
 CRITICAL_SPEEDS = "critical_speeds.json"
 PICKLE_SUFFIXES = {".pkl", ".pickle", ".joblib", ".pt", ".pth", ".bin"}
+#: The card digest (``card_sha256``) of the shipped reference surrogate, pinned in the code:
+#: the card lists the SHA-256 of every file of the directory, so this one value covers every
+#: byte of it. :func:`load_reference` refuses a reference directory with any other digest —
+#: a card edited and re-digested (tampering), not only a corrupt one. Regenerating the
+#: shipped model means updating this value (``fitadvisor inspect data/reference_surrogate``
+#: prints it; tests/test_hardening.py checks the two agree). Threat model: docs/architecture.md.
+REFERENCE_CARD_SHA256 = "b5c26956c664f6331d28d10c207ae4261db76b25897bc232271909fd03a5c169"
+#: A model card is a few tens of kB (the shipped one: 20 kB); 16 MB is far above any real one.
+MAX_CARD_BYTES = 16 * 2 ** 20
 
 
 class ModelFileError(ParameterError):
@@ -82,6 +91,61 @@ def _exchange(a: Path, b: Path) -> bool:
     return rc == 0
 
 
+class ModelOutError(ParameterError):
+    """A model output path holds something that is not a model directory fitadvisor wrote."""
+
+
+def check_model_out(out_dir: str | Path, option: str = "--out") -> Path:
+    """Where a model directory may be written without deleting anything the user owns: a
+    path that does not exist yet, an empty folder, or a model directory that fitadvisor
+    wrote — its card of this schema and nothing but the files the card lists. Anything
+    else (a regular file, a link, a folder of other files, a model folder with extra files)
+    is refused with one line naming what is there.
+
+    Raises
+    ------
+    ModelOutError
+        ``out_dir`` holds something else.
+    """
+    from highfi.io import OutputPathError, output_target
+
+    out = Path(out_dir)
+    try:
+        output_target(out)
+    except OutputPathError as exc:
+        raise ModelOutError(f"{option} {exc}") from None
+    for q in out.parents:
+        if os.path.lexists(q):
+            if not q.is_dir():
+                raise ModelOutError(f"{option} {out}: {q} is a file, not a folder")
+            break
+    if not os.path.lexists(out):
+        return out
+    if out.is_symlink():
+        raise ModelOutError(f"{option} {out} is a symbolic link; give the model directory itself (nothing was changed)")
+    if not out.is_dir():
+        raise ModelOutError(f"{option} {out} is a file, not a model directory: refusing to replace it "
+                            "(give a new folder name)")
+    present = sorted(p.name for p in out.iterdir())
+    if not present:
+        return out
+    card_path = out / CARD
+    try:
+        card = json.loads(card_path.read_text(encoding="utf-8")) if card_path.is_file() else None
+    except (OSError, ValueError, RecursionError):
+        card = None
+    if not isinstance(card, dict) or card.get("schema") != MODEL_SCHEMA or not isinstance(card.get("files"), dict):
+        shown = ", ".join(present[:3]) + (f" and {len(present) - 3} more" if len(present) > 3 else "")
+        raise ModelOutError(f"{option} {out} is a folder that is not a fitadvisor model directory (it holds {shown}): "
+                            "refusing to replace it; give a new or empty folder")
+    foreign = [n for n in present if n != CARD and n not in card["files"]]
+    if foreign or any((out / n).is_dir() for n in present):
+        shown = ", ".join(foreign[:3] or [n for n in present if (out / n).is_dir()][:3])
+        raise ModelOutError(f"{option} {out} is a model directory that also holds files fitadvisor did not write "
+                            f"({shown}): refusing to replace it; move them away or give another folder")
+    return out
+
+
 def recover(model_dir: str | Path) -> None:
     """If a non-atomic promotion was killed between its two renames, put the old model back."""
     d = Path(model_dir)
@@ -110,10 +174,18 @@ def _load_arrays(path: Path) -> dict:
 
 def save_model(model, out_dir: str | Path, metrics: dict | None = None, extra: dict | None = None) -> Path:
     """Write ``model`` (a fitted :class:`surrogate.model.VibrationSurrogate`) to ``out_dir``
-    atomically: everything goes to a temporary sibling folder that then replaces ``out_dir``."""
-    out = Path(out_dir)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    atomically: everything goes to a temporary sibling folder that then replaces ``out_dir``.
+
+    ``out_dir`` must be new, empty, or a model directory fitadvisor wrote
+    (:func:`check_model_out`): nothing the user owns is replaced. Temporaries a killed save
+    left beside it are removed first."""
+    from highfi.io import clean_stale_temporaries, ensure_folder, temp_prefix
+
+    recover(out_dir)  # a promotion killed between its two renames: the old model back first
+    out = check_model_out(out_dir, "model directory")
+    ensure_folder(out.parent)
+    clean_stale_temporaries(out)
+    tmp = Path(tempfile.mkdtemp(prefix=temp_prefix(out), dir=out.parent))
     try:
         files, estimators = {}, {}
         for target, est in model.estimators_.items():
@@ -196,10 +268,15 @@ def read_model_card(model_dir: str | Path) -> dict:
     path = d / CARD
     if not path.is_file():
         raise ModelFileError(f"{d} is not a fitadvisor model directory (no {CARD})")
+    if path.stat().st_size > MAX_CARD_BYTES:
+        raise ModelFileError(f"{path} is {path.stat().st_size} bytes, larger than any model card "
+                             f"({MAX_CARD_BYTES} at most); refusing to load")
     try:
         card = json.loads(path.read_text(encoding="utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise ModelFileError(f"{path} is not valid JSON ({exc})") from None
+        raise ModelFileError(f"{path} is not valid JSON ({str(exc)[:120]})") from None
+    except RecursionError:
+        raise ModelFileError(f"{path} is nested deeper than any model card; refusing to load") from None
     if not isinstance(card, dict) or card.get("schema") != MODEL_SCHEMA:
         raise ModelFileError(f"{path}: schema {card.get('schema') if isinstance(card, dict) else None!r} is not {MODEL_SCHEMA}")
     if card.get("schema_version") != MODEL_SCHEMA_VERSION:
@@ -208,10 +285,46 @@ def read_model_card(model_dir: str | Path) -> dict:
     if card.get("card_sha256") != _card_digest(card):
         raise ModelFileError(f"{path} was edited after it was written (its content does not match card_sha256); "
                              "refusing to load — retrain or restore the model")
+    _check_card_structure(card, path)
+    return card
+
+
+def _check_card_structure(card: dict, path: Path) -> None:
+    """The card's entries have the types a loader relies on (checked after the digest: a
+    card whose digest was recomputed over a wrong structure is refused, not a traceback)."""
+    def bad(what: str):
+        return ModelFileError(f"{path}: {what}; refusing to load")
+
     for key in ("files", "estimators", "training", "params", "kind", "targets"):
         if key not in card:
-            raise ModelFileError(f"{path} lacks the {key!r} entry; refusing to load")
-    return card
+            raise bad(f"the card lacks the {key!r} entry")
+    if card["kind"] not in ("gp", "nn"):
+        raise bad(f"kind {str(card['kind'])[:40]!r} is neither 'gp' nor 'nn'")
+    files, est, targets = card["files"], card["estimators"], card["targets"]
+    if not isinstance(files, dict) or not all(isinstance(k, str) and isinstance(v, str) and len(v) == 64
+                                              for k, v in files.items()):
+        raise bad("'files' is not a table of file names and SHA-256 digests")
+    if not isinstance(targets, list) or not targets or not all(isinstance(t, str) for t in targets):
+        raise bad("'targets' is not a non-empty list of names")
+    if not isinstance(est, dict) or sorted(est) != sorted(targets):
+        raise bad("'estimators' does not hold one entry per target")
+    for t, info in est.items():
+        if not isinstance(info, dict) or not isinstance(info.get("file"), str) or not isinstance(info.get("meta"), dict):
+            raise bad(f"the estimator of {t[:40]!r} lacks its file name or its metadata")
+    training = card["training"]
+    if not isinstance(training, dict) or isinstance(training.get("rows"), bool) \
+            or not isinstance(training.get("rows"), int) or training["rows"] < 1 \
+            or not isinstance(training.get("dataset_hash"), str):
+        raise bad("'training' lacks a positive whole number of rows or the dataset hash")
+    if not isinstance(card["params"], dict):
+        raise bad("'params' is not a table of parameters")
+    for key in ("metrics", "selection"):
+        if card.get(key) is not None and not isinstance(card[key], dict):
+            raise bad(f"{key!r} is not a table")
+    if not isinstance(card.get("extra_inputs", []), list) or not all(isinstance(x, str) for x in card.get("extra_inputs", [])):
+        raise bad("'extra_inputs' is not a list of names")
+    if isinstance(card.get("random_state", 0), bool) or not isinstance(card.get("random_state", 0), int):
+        raise bad("'random_state' is not a whole number")
 
 
 def _check_files(d: Path, card: dict) -> None:
@@ -272,12 +385,12 @@ def load_model(model_dir: str | Path):
                 model.estimators_[target] = MLPEnsemble.from_state({"arrays": arrays, "tensors": tensors}, info["meta"])
         dom = _load_arrays(d / "domain.safetensors")
         model.domain_ = Domain(dom["lower"], dom["upper"], dom["x_train_scaled"], float(dom["max_distance"][0]))
+        if CRITICAL_SPEEDS in card["files"]:
+            model.critical_speeds_ = json.loads((d / CRITICAL_SPEEDS).read_text(encoding="utf-8"))
     except ModelFileError:
         raise
-    except Exception as exc:
-        raise ModelFileError(f"{d}: cannot rebuild the model ({type(exc).__name__}: {exc})") from None
-    if CRITICAL_SPEEDS in card["files"]:
-        model.critical_speeds_ = json.loads((d / CRITICAL_SPEEDS).read_text(encoding="utf-8"))
+    except Exception as exc:   # a structure the card's checks let through: refused, never a traceback
+        raise ModelFileError(f"{d}: cannot rebuild the model ({type(exc).__name__}: {str(exc)[:200]})") from None
     model.n_train_ = card["training"]["rows"]
     model.train_hash_ = card["training"]["dataset_hash"]
     model.selection_ = card.get("selection")
@@ -304,9 +417,37 @@ def holdout_dataset_path() -> Path:
     return Path(str(files("fitadvisor_data") / "holdout_dataset.parquet"))
 
 
+def check_digest(card: dict, expected: str, where: str) -> None:
+    """Refuse a model whose card digest is not ``expected`` (a full SHA-256, 64 hex digits)."""
+    exp = str(expected).strip().lower()
+    if exp.startswith("sha256:"):
+        exp = exp[len("sha256:"):]
+    if len(exp) != 64 or any(c not in "0123456789abcdef" for c in exp):
+        raise ParameterError(f"expected digest {str(expected)[:80]!r} is not a SHA-256 (64 hex digits; "
+                             "fitadvisor inspect MODEL prints it)")
+    if card.get("card_sha256") != exp:
+        raise ModelFileError(f"{where}: model digest {card.get('card_sha256')} is not the expected {exp}; "
+                             "refusing to load (another or a modified model)")
+
+
+def load_model_checked(model_dir: str | Path | None = None, expect_digest: str | None = None):
+    """The model of ``model_dir`` (the shipped reference when None), refused unless its
+    card digest is ``expect_digest`` when one is given."""
+    model = load_reference() if model_dir is None else load_model(model_dir)
+    if expect_digest is not None:
+        check_digest(model.card_, expect_digest, "the shipped reference" if model_dir is None else str(model_dir))
+    return model
+
+
 def load_reference():
-    """The shipped reference surrogate (trained on the shipped reference dataset)."""
+    """The shipped reference surrogate (trained on the shipped reference dataset), refused
+    unless its card digest is the one pinned in this package (:data:`REFERENCE_CARD_SHA256`)."""
     d = reference_model_dir()
     if not (d / CARD).is_file():
         raise ModelFileError(f"the reference surrogate is missing from the installation ({d}); reinstall fitadvisor")
-    return load_model(d)
+    model = load_model(d)
+    if model.card_.get("card_sha256") != REFERENCE_CARD_SHA256:
+        raise ModelFileError(f"the shipped reference surrogate in {d} is not the one this fitadvisor was released "
+                             f"with (digest {model.card_.get('card_sha256')}, pinned {REFERENCE_CARD_SHA256}); "
+                             "reinstall fitadvisor")
+    return model

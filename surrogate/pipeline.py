@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import datetime as dt
 import json
-import shutil
 from pathlib import Path
 
 from highfi.io import atomic_write_text
@@ -31,20 +30,56 @@ from highfi.version import code_version
 REGRESSION_TOLERANCE = {"ci": 0.10, "full": 0.05}
 
 
+def _file_sha256(path: Path) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def _working_copy(src: Path, work: Path, name: str) -> Path:
+    """``work/name``, a copy of ``src`` that is known to come from it.
+
+    ``origins.json`` records, per copy, the source's path and SHA-256 and the copy's state.
+    The entry says ``copying`` before the copy starts and ``ready`` only after the atomic
+    rename, so a kill at any instant leaves a state a rerun reads right: a copy not marked
+    ``ready`` for this very source (same content hash) is made again, never reused — a copy
+    of another dataset cannot be promoted under this one's name.
+    """
+    from highfi.io import atomic_copy, atomic_write_text, clean_stale_temporaries
+
+    dst = work / name
+    origins_file = work / "origins.json"
+    try:
+        origins = json.loads(origins_file.read_text(encoding="utf-8")) if origins_file.is_file() else {}
+    except (ValueError, OSError):
+        origins = {}   # unreadable: every copy is made again
+    if not isinstance(origins, dict):
+        origins = {}
+    clean_stale_temporaries(dst)
+    digest = _file_sha256(src)
+    entry = origins.get(name)
+    if dst.is_file() and isinstance(entry, dict) and entry.get("sha256") == digest and entry.get("state") == "ready":
+        return dst
+    origins[name] = {"source": str(src.resolve()), "sha256": digest, "state": "copying"}
+    atomic_write_text(origins_file, json.dumps(origins, indent=2))
+    atomic_copy(src, dst)   # the source itself is never modified
+    origins[name]["state"] = "ready"
+    atomic_write_text(origins_file, json.dumps(origins, indent=2))
+    return dst
+
+
 def _fresh_dataset(src: Path, work: Path, name: str, log) -> Path:
-    """Working copy of ``src`` in ``work``; regenerated when its physics code is stale."""
+    """Working copy of ``src`` in ``work`` (:func:`_working_copy`), resumed with its own
+    design; regenerated from scratch when its physics code is stale."""
     from surrogate.campaign.run import run_campaign
     from surrogate.campaign.design import design_from_spec
     from surrogate.campaign.store import read_dataset
 
-    dst = work / name
-    origins_file = work / "origins.json"
-    origins = json.loads(origins_file.read_text()) if origins_file.is_file() else {}
-    if not dst.exists() or origins.get(name) != str(src.resolve()):
-        work.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(src, dst)  # the source itself is never modified
-        origins[name] = str(src.resolve())
-        atomic_write_text(origins_file, json.dumps(origins, indent=2))
+    dst = _working_copy(src, work, name)
     _, meta = read_dataset(dst)
     design = design_from_spec(meta["design"])
     params = ModelParams.from_dict(meta["params"])
@@ -85,7 +120,7 @@ def train_candidate(data_path: str | Path, current, budget: str, log=print):
         targets = [MAIN_TARGET, *targets]
     log(f"training candidate: kind {kind}, {len(targets)} target(s), "
         f"{'warm start' if budget == 'ci' else 'fresh hyper-parameter search'}")
-    return fit_surrogate(data_path, kind, targets, warm_start=current if budget == "ci" else None)
+    return fit_surrogate(data_path, kind, targets, warm_start=current if budget == "ci" else None, progress=log)
 
 
 def judge(candidate, current, holdout, budget: str) -> tuple[dict, dict, bool, list[str]]:
@@ -107,20 +142,28 @@ def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_ou
                  holdout: str | Path | None = None, work_dir: str | Path = "pipeline-work", log=print) -> dict:
     """Run the pipeline; returns the metrics dict (``promoted`` says what happened)."""
     from highfi.params import ParameterError
-    from surrogate.persist import (CARD, holdout_dataset_path, load_model, load_reference, reference_dataset_path,
-                                   save_model)
+    from highfi.io import ensure_folder
+    from surrogate.persist import (CARD, check_model_out, holdout_dataset_path, load_model, load_reference,
+                                   reference_dataset_path, save_model)
     from surrogate.campaign.store import read_dataset
 
     if budget not in REGRESSION_TOLERANCE:
         raise ParameterError(f"budget {budget!r}; allowed: {', '.join(REGRESSION_TOLERANCE)}")
-    work = Path(work_dir)
-    work.mkdir(parents=True, exist_ok=True)
+    work = ensure_folder(work_dir, "--work-dir")
     model_out = Path(model_out) if model_out is not None else work / "model"
+    check_model_out(model_out, "--model-out")   # before any work: never replaces what the user owns
     src = Path(dataset) if dataset is not None else reference_dataset_path()
     if not src.is_file():
         raise ParameterError(f"dataset not found: {src}")
-    data_path = _fresh_dataset(src, work, "dataset.parquet", log)
     hold_src = Path(holdout) if holdout is not None else holdout_dataset_path()
+    if not hold_src.is_file():
+        raise ParameterError(f"hold-out dataset not found: {hold_src}")
+    started = dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")
+    # metrics.json says what is true at every instant: a run that is killed leaves "running"
+    # (or "promoting"), never the previous run's verdict
+    _write_state(work, {"state": "running", "budget": budget, "started": started, "code_version": code_version(),
+                        "promoted": False, "model_out": str(model_out)})
+    data_path = _fresh_dataset(src, work, "dataset.parquet", log)
     hold_path = _fresh_dataset(hold_src, work, "holdout.parquet", log)
     data, _ = read_dataset(data_path)
     hold, _ = read_dataset(hold_path)
@@ -128,9 +171,11 @@ def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_ou
     current = load_model(model_out) if (model_out / CARD).is_file() else load_reference()
     current_where = str(model_out) if (model_out / CARD).is_file() else "shipped reference"
     cand = train_candidate(data_path, current, budget, log)
+    log(f"scoring the candidate and the current model on {len(hold)} hold-out runs")
     cand_scores, cur_scores, ok, fails = judge(cand, current, hold, budget)
     metrics = {
-        "budget": budget, "time": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
+        "state": "done", "budget": budget, "started": started,
+        "time": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds"),
         "code_version": code_version(), "dataset": str(data_path), "dataset_rows": int(len(data)),
         "holdout": str(hold_path), "candidate": {k: v for k, v in cand_scores.items() if k != "by_region"},
         "current": {"where": current_where, **{k: v for k, v in cur_scores.items() if k != "by_region"}},
@@ -138,10 +183,13 @@ def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_ou
         "promoted": False, "model_out": str(model_out),
     }
     if ok:
-        save_model(cand, model_out, {"held_out": cand_scores, "holdout": str(hold_path)},
+        _write_state(work, {**metrics, "state": "promoting"})
+        save_model(cand, model_out, {"held_out": cand_scores, "holdout": str(hold_path),
+                                     "reference_gates": {"pass": True, "failures": [],
+                                                         "by": f"fitadvisor pipeline --budget {budget}"}},
                    {"command": f"fitadvisor pipeline --budget {budget}"})
         metrics["promoted"] = True
-    atomic_write_text(work / "metrics.json", json.dumps(metrics, indent=2, default=float))
+    _write_state(work, metrics)
     c, r = metrics["candidate"], metrics["current"]
     lines = [f"# Retraining pipeline ({budget} budget)", "",
              f"{'PROMOTED to ' + str(model_out) if ok else 'NOT promoted: ' + '; '.join(fails)}", "",
@@ -152,3 +200,12 @@ def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_ou
     atomic_write_text(work / "summary.md", "\n".join(lines) + "\n")
     log("\n".join(lines))
     return metrics
+
+
+def _write_state(work: Path, metrics: dict) -> None:
+    """``work/metrics.json``, atomically; ``summary.md`` of an earlier run is marked stale
+    while this one has not finished."""
+    atomic_write_text(work / "metrics.json", json.dumps(metrics, indent=2, default=float))
+    if metrics.get("state") != "done" and (work / "summary.md").is_file():
+        atomic_write_text(work / "summary.md", f"# Retraining pipeline: {metrics['state']} (started "
+                                               f"{metrics.get('started')}); this summary is written when it ends\n")

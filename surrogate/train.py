@@ -9,14 +9,16 @@ from highfi.params import ModelParams
 from .campaign import store
 from .evaluate import baseline_scores, evaluate, passes_gates
 from .model import MAIN_TARGET, fit_surrogate
-from .persist import save_model
+from .persist import check_model_out, save_model
 
 
 def train(dataset: str | Path, out: str | Path, kind: str = "gp", targets: Sequence[str] = (MAIN_TARGET,),
           holdout: str | Path | None = None, random_state: int = 0, with_baseline: bool = True,
           command: str | None = None, progress=None) -> dict:
     """Fit on ``dataset``, score on ``holdout`` (another design), save to ``out``; returns
-    the metrics that also go into the model card."""
+    the metrics that also go into the model card. ``out`` is checked before any work: it
+    must be new, empty, or a model directory fitadvisor wrote (:func:`check_model_out`)."""
+    check_model_out(out, "--out")
     data, meta = store.read_dataset(dataset)
     params = ModelParams.from_dict(meta["params"])
     model = fit_surrogate(dataset, kind, targets, params, random_state, progress=progress)

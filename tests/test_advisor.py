@@ -191,7 +191,7 @@ def test_window_holds_over_the_whole_tolerance_band(default_advice):
 def test_gate_failed_model_is_refused():
     with pytest.raises(ParameterError, match="quality gates"):
         advise(AdviceRequest(), SyntheticSurrogate(gates_pass=False))
-    a = advise(AdviceRequest(allow_failed_model=True), SyntheticSurrogate(gates_pass=False))
+    a = advise(AdviceRequest(allow_ungated=True), SyntheticSurrogate(gates_pass=False))
     assert a["model"]["gates_passed"] is False
 
 

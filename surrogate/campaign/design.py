@@ -16,7 +16,7 @@ from typing import Mapping
 import numpy as np
 import pandas as pd
 
-from highfi.domain import DESIGN_BOUNDS, MODEL_LIMITS
+from highfi.domain import DESIGN_BOUNDS, MODEL_LIMITS, WORK_LIMITS
 from highfi.params import ParameterError
 
 #: Variables a design may vary, with their hard limits (what the high-fi model accepts,
@@ -108,6 +108,12 @@ class LatinHypercube(_Design):
     block_size: int = 512
     kind: str = field(default="lhs", init=False)
 
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if isinstance(self.block_size, bool) or int(self.block_size) != self.block_size or self.block_size < 1:
+            raise ParameterError(f"LHS block size {self.block_size!r} must be a whole number ≥ 1")
+        object.__setattr__(self, "block_size", int(self.block_size))
+
     def unit(self, n: int) -> np.ndarray:
         blocks = []
         for k in range(math.ceil(n / self.block_size)):
@@ -132,10 +138,25 @@ class FullGrid(_Design):
     levels: int = 5
     kind: str = field(default="grid", init=False)
 
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if isinstance(self.levels, bool) or int(self.levels) != self.levels or self.levels < 2:
+            raise ParameterError(f"grid levels {self.levels!r} must be a whole number ≥ 2 (the two ends of each range)")
+        object.__setattr__(self, "levels", int(self.levels))
+
+    @property
+    def size(self) -> int:
+        """levels^d: every point of the grid."""
+        return self.levels ** len(self.bounds)
+
     def unit(self, n: int | None = None) -> np.ndarray:
         axes = [np.linspace(0.0, 1.0, self.levels)] * len(self.bounds)
-        pts = np.array(list(itertools.product(*axes)))
-        return pts if n is None else pts[:n]
+        count = self.size if n is None else min(int(n), self.size)
+        if count > WORK_LIMITS["runs"]:   # never built: levels^d points may not fit in memory
+            raise ParameterError(f"a grid of {self.levels} levels over {len(self.bounds)} variables has {self.size} "
+                                 f"points; at most {WORK_LIMITS['runs']} runs (highfi.domain.WORK_LIMITS): ask for "
+                                 "fewer --runs or --levels")
+        return np.array(list(itertools.islice(itertools.product(*axes), count))).reshape(count, len(self.bounds))
 
     def __call__(self, n: int | None = None) -> pd.DataFrame:
         return self._scale(self.unit(n))
@@ -179,8 +200,11 @@ class PointSet(_Design):
 
 
 def _check_n(n) -> int:
-    if int(n) != n or n < 1:
+    if isinstance(n, bool) or int(n) != n or n < 1:
         raise ParameterError(f"number of runs must be a positive integer, got {n!r}")
+    if n > WORK_LIMITS["runs"]:
+        raise ParameterError(f"{int(n)} runs: at most {WORK_LIMITS['runs']} in one campaign "
+                             "(highfi.domain.WORK_LIMITS); extend the campaign in steps")
     return int(n)
 
 

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from highfi.io import ensure_folder, output_target
 from highfi.params import ModelParams, ParameterError
 from highfi.runner import DaskBackend, default_workers, run_tasks
 from highfi.version import code_version
@@ -160,6 +161,7 @@ def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelPar
     """
     params = params or ModelParams()
     path = store.resolve_path(out)
+    output_target(path)   # a link loop or a file in the way: one line before any work
     workers = default_workers() if workers is None else int(workers)
     if workers < 1:
         raise ParameterError(f"workers = {workers} must be ≥ 1")
@@ -179,7 +181,7 @@ def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelPar
     done_ids = set(existing["run_id"])
     todo = rows[~rows["run_id"].isin(done_ids)]
     skipped = len(rows) - len(todo)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    ensure_folder(path.parent, "--out")
     store.write_dataset(path, existing, meta)  # claim the path early: a foreign file fails before any work
 
     t0 = time.perf_counter()

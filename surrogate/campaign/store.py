@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -54,7 +55,7 @@ def resolve_path(out: str | Path) -> Path:
     p = Path(out)
     if p.suffix == ".parquet":
         return p
-    if p.exists() and not p.is_dir():
+    if os.path.lexists(p) and not p.is_dir():
         raise DatasetError(f"{p} exists and is not a directory or a .parquet file")
     return p / "dataset.parquet"
 
@@ -87,8 +88,10 @@ def read_dataset(path: str | Path) -> tuple[pd.DataFrame, dict]:
                            "it was left untouched — choose another path")
     try:
         meta = json.loads(raw)
-    except json.JSONDecodeError:
-        raise DatasetError(f"{p}: dataset metadata is corrupt; the file was left untouched") from None
+    except (ValueError, RecursionError):   # bad JSON or UTF-8, or nested past the parser's depth
+        meta = None
+    if not isinstance(meta, dict):
+        raise DatasetError(f"{p}: dataset metadata is corrupt; the file was left untouched")
     if meta.get("kind") != DATASET_KIND or meta.get("schema_version") != SCHEMA_VERSION:
         raise DatasetError(f"{p}: dataset schema {meta.get('kind')!r} v{meta.get('schema_version')} is not "
                            f"{DATASET_KIND} v{SCHEMA_VERSION}")

@@ -1,0 +1,445 @@
+"""Trust (issue #21): nothing the user owns is deleted, a kill never mixes datasets, workers
+die with their parent, no input gives a traceback, the HTTP edges answer in the published
+shape, a model's provenance is checked, and a model never judged is not advice."""
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from advisor.cli import main
+
+HOLDOUT = Path(__file__).resolve().parents[1] / "data" / "holdout_dataset.parquet"
+
+
+def _one_line_exit_2(capsys, args, needle):
+    assert main(args) == 2, args
+    err = capsys.readouterr().err
+    assert needle in err, err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    return err
+
+
+# ------------------------------------------------------------------ 2. what the user owns
+@pytest.fixture(scope="module")
+def small_dataset(tmp_path_factory):
+    """A 12-run fitadvisor dataset (the first rows of the shipped hold-out set)."""
+    from surrogate.campaign.store import read_dataset, write_dataset
+
+    df, meta = read_dataset(HOLDOUT)
+    path = tmp_path_factory.mktemp("ds") / "small.parquet"
+    write_dataset(path, df.head(12), meta)
+    return path
+
+
+def test_train_refuses_a_folder_that_is_not_a_model_and_keeps_it(tmp_path, capsys, small_dataset):
+    v = tmp_path / "v"
+    (v / "sub").mkdir(parents=True)
+    (v / "important.txt").write_text("precious")
+    _one_line_exit_2(capsys, ["train", "--dataset", str(small_dataset), "--out", str(v)], "not a fitadvisor model")
+    assert (v / "important.txt").read_text() == "precious" and (v / "sub").is_dir()
+
+
+def test_train_refuses_a_regular_file_and_its_own_input(tmp_path, capsys, small_dataset):
+    f = tmp_path / "notes.txt"
+    f.write_text("mine")
+    _one_line_exit_2(capsys, ["train", "--dataset", str(small_dataset), "--out", str(f)], "is a file")
+    assert f.read_text() == "mine" and [p.name for p in tmp_path.iterdir()] == ["notes.txt"]
+    before = small_dataset.read_bytes()
+    _one_line_exit_2(capsys, ["train", "--dataset", str(small_dataset), "--out", str(small_dataset)], "is a file")
+    assert small_dataset.read_bytes() == before
+
+
+def test_model_directory_with_a_foreign_file_is_not_replaced(tmp_path, capsys, small_dataset):
+    out = tmp_path / "m"
+    assert main(["train", "--dataset", str(small_dataset), "--out", str(out)]) == 0
+    capsys.readouterr()
+    card = (out / "model_card.json").read_bytes()
+    assert main(["train", "--dataset", str(small_dataset), "--out", str(out), "--seed", "1"]) == 0   # its own: replaced
+    capsys.readouterr()
+    assert (out / "model_card.json").read_bytes() != card
+    (out / "my_notes.md").write_text("keep me")
+    _one_line_exit_2(capsys, ["train", "--dataset", str(small_dataset), "--out", str(out)], "my_notes.md")
+    assert (out / "my_notes.md").read_text() == "keep me"
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert main(["train", "--dataset", str(small_dataset), "--out", str(empty)]) == 0   # an empty folder is fine
+    assert (empty / "model_card.json").is_file()
+
+
+def test_pipeline_and_refine_check_their_model_out_before_any_work(tmp_path, capsys):
+    f = tmp_path / "precious.bin"
+    f.write_bytes(b"\x00mine")
+    _one_line_exit_2(capsys, ["pipeline", "--work-dir", str(tmp_path / "w"), "--model-out", str(f)], "is a file")
+    _one_line_exit_2(capsys, ["refine", "--budget", "1", "--work-dir", str(tmp_path / "r"), "--model-out", str(f)],
+                     "is a file")
+    assert f.read_bytes() == b"\x00mine"
+
+
+def test_export_ross_never_overwrites_its_config(tmp_path, capsys):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[dynamics]\nrotor_mass_kg = 3.0\n")
+    _one_line_exit_2(capsys, ["export-ross", "--temperature-K", "300", "--speed-rpm", "20000", "--config", str(cfg),
+                              "--out", str(cfg)], "input file")
+    assert cfg.read_text() == "[dynamics]\nrotor_mass_kg = 3.0\n"
+
+
+def test_dataset_written_through_a_symlink_keeps_the_link(tmp_path, capsys):
+    real = tmp_path / "store" / "real.parquet"
+    real.parent.mkdir()
+    link = tmp_path / "link.parquet"
+    link.symlink_to(real)
+    def args(runs):
+        return ["dataset", "--design", "grid", "--levels", "2", "--runs", str(runs), "--duration-s", "0.02",
+                "--workers", "1", "--bounds", "temperature_K=300:301", "speed_rpm=18000:18001",
+                "initial_clearance_mm=0.01:0.02", "--out", str(link)]
+    assert main(args(1)) == 0
+    assert link.is_symlink() and real.is_file()
+    assert main(args(2)) == 0   # resumed through the link
+    assert link.is_symlink()
+    from surrogate.campaign.store import read_dataset
+
+    assert len(read_dataset(real)[0]) == 2
+
+
+def test_symlink_loops_and_files_in_the_way_are_one_line(tmp_path, capsys, small_dataset):
+    loop = tmp_path / "loop"
+    loop.symlink_to(loop)
+    blocker = tmp_path / "F"
+    blocker.write_text("x")
+    cases = [
+        (["dataset", "--runs", "2", "--out", str(loop / "d.parquet")], "loop"),
+        (["dataset", "--runs", "2", "--out", str(blocker / "d.parquet")], "not a folder"),
+        (["clearance", "--temperature-K", "300", "--plot", str(loop)], "loop"),
+        (["train", "--dataset", str(small_dataset), "--out", str(blocker / "m")], "not a folder"),
+        (["train", "--dataset", str(small_dataset), "--out", str(loop)], "loop"),
+        (["replicate", "--quick", "--out", str(blocker)], "not a folder"),
+        (["pipeline", "--work-dir", str(blocker)], "not a folder"),
+        (["sweep", "--speed-rpm", "10000:20000:5000", "--out", str(loop)], "loop"),
+    ]
+    for args, needle in cases:
+        _one_line_exit_2(capsys, args, needle)
+    assert blocker.read_text() == "x"
+
+
+# ------------------------------------------------------------------ 3. the pipeline's work folder
+def _dataset_copy(src, dst):
+    shutil.copyfile(src, dst)
+    return dst
+
+
+def test_a_kill_between_copy_and_record_cannot_promote_the_other_dataset(tmp_path, monkeypatch, small_dataset):
+    """Work folder with a ready copy of A; copying B is killed after the copy and before
+    the record says 'ready': a rerun with A must copy A again, not reuse B."""
+    import highfi.io as hio
+    import surrogate.pipeline as pl
+
+    a = _dataset_copy(small_dataset, tmp_path / "a.parquet")
+    b = _dataset_copy(HOLDOUT, tmp_path / "b.parquet")
+    work = tmp_path / "work"
+    work.mkdir()
+    assert pl._working_copy(a, work, "dataset.parquet").read_bytes() == a.read_bytes()
+
+    real_copy = hio.atomic_copy
+
+    def copy_then_die(src, dst):
+        real_copy(src, dst)
+        raise KeyboardInterrupt   # the kill: after the copy, before "ready" is recorded
+
+    monkeypatch.setattr(hio, "atomic_copy", copy_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        pl._working_copy(b, work, "dataset.parquet")
+    assert (work / "dataset.parquet").read_bytes() == b.read_bytes()
+    monkeypatch.setattr(hio, "atomic_copy", real_copy)
+    assert pl._working_copy(a, work, "dataset.parquet").read_bytes() == a.read_bytes()
+    origins = json.loads((work / "origins.json").read_text())
+    assert origins["dataset.parquet"]["state"] == "ready"
+
+
+def test_a_kill_halfway_through_the_copy_leaves_the_old_copy_and_a_rerun_works(tmp_path, monkeypatch, small_dataset):
+    import highfi.io as hio
+    import surrogate.pipeline as pl
+
+    work = tmp_path / "work"
+    work.mkdir()
+    first = pl._working_copy(small_dataset, work, "dataset.parquet").read_bytes()
+
+    def half_then_die(src, dst):
+        Path(dst).write_bytes(Path(src).read_bytes()[:1000])
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("shutil.copyfile", half_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        pl._working_copy(HOLDOUT, work, "dataset.parquet")
+    monkeypatch.undo()
+    assert (work / "dataset.parquet").read_bytes() == first   # atomic: the old copy, whole
+    # a temporary a killed process left (its pid is gone) is cleaned by the next run
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    stale = work / f".dataset.parquet.tmp-{int(dead.stdout)}-abc.tmp"
+    stale.write_bytes(b"partial")
+    assert pl._working_copy(HOLDOUT, work, "dataset.parquet").read_bytes() == HOLDOUT.read_bytes()
+    assert not stale.exists()
+    del hio
+
+
+def test_stale_model_temporaries_are_cleaned_and_live_ones_kept(tmp_path):
+    from highfi.io import clean_stale_temporaries
+
+    dead = int(subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                              text=True).stdout)
+    target = tmp_path / "model"
+    stale, live, mine = (tmp_path / f".model.tmp-{dead}-x1", tmp_path / f".model.tmp-{os.getpid()}-x2",
+                         tmp_path / ".model.notes")
+    for d in (stale, live, mine):
+        d.mkdir()
+    assert clean_stale_temporaries(target) == [stale]
+    assert live.is_dir() and mine.is_dir()
+
+
+def test_metrics_json_says_running_while_a_run_is_in_progress(tmp_path, monkeypatch):
+    """Killed after the start, metrics.json must not keep the previous run's verdict."""
+    import surrogate.pipeline as pl
+
+    work = tmp_path / "w"
+    work.mkdir()
+    (work / "metrics.json").write_text(json.dumps({"state": "done", "promoted": True}))
+    (work / "summary.md").write_text("# old: PROMOTED\n")
+
+    def die(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pl, "_fresh_dataset", die)
+    with pytest.raises(KeyboardInterrupt):
+        pl.run_pipeline("ci", work_dir=work, log=lambda m: None)
+    m = json.loads((work / "metrics.json").read_text())
+    assert m["state"] == "running" and m["promoted"] is False
+    assert "PROMOTED" not in (work / "summary.md").read_text()
+
+
+# ------------------------------------------------------------------ 4. workers die with their parent
+_PARENT = r"""
+import time
+from highfi.runner import run_tasks
+for _ in run_tasks(time.sleep, [60.0, 60.0, 60.0], workers=2, progress=False):
+    pass
+"""
+
+
+def test_workers_die_when_their_parent_is_killed():
+    psutil = pytest.importorskip("psutil")
+    proc = subprocess.Popen([sys.executable, "-c", _PARENT])
+    try:
+        deadline = time.monotonic() + 60
+        kids = []
+        while time.monotonic() < deadline and len(kids) < 2:
+            time.sleep(0.2)
+            kids = [k for k in psutil.Process(proc.pid).children() if "python" in k.name().lower()]
+        assert len(kids) >= 2, kids
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        gone, alive = psutil.wait_procs(kids, timeout=10)
+        assert not alive, [k.pid for k in alive]
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
+# ------------------------------------------------------------------ 5. no traceback, ever
+@pytest.mark.parametrize("args,needle", [
+    (["dataset", "--design", "grid", "--levels", "0", "--out", "{tmp}/d.parquet"], "levels"),
+    (["dataset", "--design", "grid", "--levels", "1", "--out", "{tmp}/d.parquet"], "levels"),
+    (["dataset", "--block-size", "0", "--runs", "2", "--out", "{tmp}/d.parquet"], "block size"),
+    (["dataset", "--runs", "10000000", "--out", "{tmp}/d.parquet"], "at most"),
+    (["dataset", "--design", "grid", "--levels", "1000", "--runs", "300000", "--out", "{tmp}/d.parquet"], "at most"),
+    (["sweep", "--speed-rpm", "10000:40000:0.001"], "at most 1000"),
+    (["sweep", "--speed-rpm", "10000:nan:100"], "cannot read"),
+    (["modes", "--temperature-K", "300", "--speed-rpm", "10000:40000:0.0001"], "at most 1000"),
+    (["simulate", "--temperature-K", "300", "--speed-rpm", "18000", "--config", "{tmp}/heavy.toml"],
+     "no static equilibrium"),
+])
+def test_bad_input_is_one_line(tmp_path, capsys, args, needle):
+    (tmp_path / "heavy.toml").write_text("[dynamics]\nrotor_mass_kg = 4500\n")
+    _one_line_exit_2(capsys, [a.replace("{tmp}", str(tmp_path)) for a in args], needle)
+    assert not (tmp_path / "d.parquet").exists()
+
+
+def test_grid_design_builds_only_the_points_asked_for():
+    from surrogate.campaign import make_design
+
+    d = make_design("grid", None, 0, levels=1000)   # 1e9 points in all
+    assert d.size == 10 ** 9 and len(d(4)) == 4
+
+
+def test_sweep_checks_its_input_before_any_progress(tmp_path, capsys):
+    _one_line_exit_2(capsys, ["sweep", "--speed-rpm", "10000:20000:5000", "--temperature-K", "5000"], "temperature")
+    assert "run" not in capsys.readouterr().err
+
+
+def _card_edit(model_dir, edit):
+    from surrogate.persist import _card_digest
+
+    p = model_dir / "model_card.json"
+    card = json.loads(p.read_text())
+    edit(card)
+    card["card_sha256"] = _card_digest(card)
+    p.write_text(json.dumps(card))
+
+
+@pytest.fixture()
+def model_dir(tmp_path):
+    from surrogate.persist import reference_model_dir
+
+    d = tmp_path / "model"
+    shutil.copytree(reference_model_dir(), d)
+    return d
+
+
+@pytest.mark.parametrize("edit,needle", [
+    (lambda c: c.update(estimators={}), "one entry per target"),
+    (lambda c: c["training"].update(rows="x"), "rows"),
+    (lambda c: c.update(files=[]), "files"),
+    (lambda c: c.update(kind="forest"), "kind"),
+    (lambda c: c.update(targets="rms_velocity_mm_s"), "targets"),
+    (lambda c: c["estimators"]["rms_velocity_mm_s"].update(meta=None), "metadata"),
+])
+def test_a_re_digested_card_of_the_wrong_structure_is_refused(model_dir, capsys, edit, needle):
+    _card_edit(model_dir, edit)
+    for cmd in (["inspect", str(model_dir)],
+                ["query", "--model", str(model_dir), "--temperature-K", "300", "--speed-rpm", "20000",
+                 "--initial-clearance-mm", "0.01"]):
+        _one_line_exit_2(capsys, cmd, needle)
+
+
+def test_a_deeply_nested_card_is_refused(model_dir, capsys):
+    (model_dir / "model_card.json").write_text("[" * 100000 + "]" * 100000)
+    for cmd in (["inspect", str(model_dir)], ["advise", "--model", str(model_dir), "--report", str(model_dir.parent / "r.html")],
+                ["query", "--model", str(model_dir), "--temperature-K", "300", "--speed-rpm", "20000",
+                 "--initial-clearance-mm", "0.01"]):
+        _one_line_exit_2(capsys, cmd, "nested")
+    from advisor.service import create_app
+    from surrogate.persist import ModelFileError
+
+    with pytest.raises(ModelFileError, match="nested"):
+        create_app(model_dir)
+
+
+def test_serve_on_a_busy_port_is_one_line(capsys):
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        port = s.getsockname()[1]
+        _one_line_exit_2(capsys, ["serve", "--port", str(port)], "already in use")
+
+
+# ------------------------------------------------------------------ 6. HTTP edges
+@pytest.fixture(scope="module")
+def client():
+    from fastapi.testclient import TestClient
+
+    from advisor.service import create_app
+
+    return TestClient(create_app())
+
+
+def test_deeply_nested_body_is_a_422_in_the_error_shape(client):
+    for body in (b"[" * 1000 + b"]" * 1000, b'{"points": ' + b"[" * 5000 + b"]" * 5000 + b"}"):
+        r = client.post("/predict", content=body, headers={"content-type": "application/json"})
+        assert r.status_code == 422, r.text
+        assert isinstance(r.json()["detail"], list) and r.json()["detail"][0]["message"]
+
+
+def test_no_redoc_and_no_external_host_in_the_docs(client):
+    assert client.get("/redoc").status_code == 404
+    page = client.get("/docs").text
+    assert "cdn" not in page.lower() and "https://" not in page
+
+
+def test_every_200_is_published_with_a_schema(client):
+    spec = client.get("/openapi.json").json()
+    for path, ops in spec["paths"].items():
+        for method, op in ops.items():
+            schema = op["responses"]["200"]["content"]["application/json"]["schema"]
+            assert schema, (method, path)
+    comps = spec["components"]["schemas"]
+    assert {"Prediction", "BatchPredictions", "HealthResponse", "AdviceResponse", "ClearanceRecord"} <= set(comps)
+    assert "vibration_mm_s" in comps["Prediction"]["required"]
+
+
+def test_single_point_outside_the_domain_says_so(client):
+    r = client.post("/predict", json={"temperature_K": 900.0, "speed_rpm": 27000.0, "initial_clearance_mm": 0.005})
+    assert r.status_code == 200 and r.json()["in_domain"] is False
+    r = client.post("/predict", json={"temperature_K": 450.0, "speed_rpm": 27000.0, "initial_clearance_mm": 0.005})
+    assert r.json()["in_domain"] is True
+
+
+# ------------------------------------------------------------------ 7. provenance
+def test_the_pinned_digest_is_the_shipped_card():
+    from surrogate.persist import REFERENCE_CARD_SHA256, load_reference, read_model_card, reference_model_dir
+
+    assert read_model_card(reference_model_dir())["card_sha256"] == REFERENCE_CARD_SHA256
+    assert load_reference().card_["card_sha256"] == REFERENCE_CARD_SHA256
+
+
+def test_a_re_digested_y_mean_is_tampering_and_is_caught(model_dir, capsys, monkeypatch):
+    """Edit the GP's y_mean in the card and recompute card_sha256: the integrity check
+    passes, the answer changes, and the pinned or expected digest refuses it."""
+    import surrogate.persist as sp
+    from surrogate.persist import REFERENCE_CARD_SHA256, load_model
+
+    def shift(card):
+        meta = card["estimators"]["rms_velocity_mm_s"]["meta"]
+        meta["y_mean"] = float(meta["y_mean"]) + 1.0
+    _card_edit(model_dir, shift)
+    honest = sp.load_reference().predict(450, 27000, 0.005)["vibration_mm_s"]
+    tampered = load_model(model_dir).predict(450, 27000, 0.005)["vibration_mm_s"]
+    assert tampered > 2 * honest   # the integrity check alone lets it through
+    q = ["query", "--temperature-K", "450", "--speed-rpm", "27000", "--initial-clearance-mm", "0.005"]
+    _one_line_exit_2(capsys, [*q, "--model", str(model_dir), "--expect-digest", REFERENCE_CARD_SHA256],
+                     "is not the expected")
+    _one_line_exit_2(capsys, ["advise", "--model", str(model_dir), "--expect-digest", REFERENCE_CARD_SHA256,
+                              "--report", str(model_dir.parent / "r.html")], "is not the expected")
+    _one_line_exit_2(capsys, [*q, "--expect-digest", "abc"], "not a SHA-256")
+    assert main([*q, "--expect-digest", REFERENCE_CARD_SHA256]) == 0
+    monkeypatch.setattr(sp, "reference_model_dir", lambda: model_dir)   # the installed copy replaced
+    _one_line_exit_2(capsys, q, "not the one this fitadvisor was released with")
+
+
+def test_inspect_prints_the_digest(capsys):
+    from surrogate.persist import REFERENCE_CARD_SHA256, reference_model_dir
+
+    assert main(["inspect", str(reference_model_dir())]) == 0
+    out = capsys.readouterr().out
+    assert f"digest: {REFERENCE_CARD_SHA256}" in out and "shipped reference" in out
+
+
+# ------------------------------------------------------------------ 8. never judged → no advice
+def test_a_model_trained_without_holdout_is_not_advice(tmp_path, capsys, small_dataset):
+    out = tmp_path / "m"
+    assert main(["train", "--dataset", str(small_dataset), "--out", str(out)]) == 0
+    capsys.readouterr()
+    rep = str(tmp_path / "r.html")
+    _one_line_exit_2(capsys, ["advise", "--model", str(out), "--report", rep], "never judged")
+    assert not Path(rep).exists()
+    assert main(["advise", "--model", str(out), "--report", rep, "--json", "--allow-ungated"]) == 0
+    a = json.loads(capsys.readouterr().out)
+    assert a["recommendation"].startswith("UNGATED SURROGATE (never judged")
+    assert a["model"]["gates_passed"] is False and a["model"]["gate_status"] == "never judged"
+    assert "never judged" in Path(rep).read_text()
+
+
+def test_service_advise_refuses_an_ungated_model(tmp_path, small_dataset):
+    from fastapi.testclient import TestClient
+
+    from advisor.service import create_app
+
+    out = tmp_path / "m"
+    assert main(["train", "--dataset", str(small_dataset), "--out", str(out)]) == 0
+    r = TestClient(create_app(out)).post("/advise", json={})
+    assert r.status_code == 422 and "never judged" in r.json()["detail"][0]["message"]
