@@ -210,8 +210,10 @@ def test_infeasible_answer_looks_different_and_agrees_with_sensitivity(syn):
     t_req = prob.temps_all <= 600 + 1e-9
     rows = _limit_sensitivity(prob, admissible, t_req, prob.criterion, factors=(0.95 * lw / 1.2, 1.05 * lw / 1.2))
     assert not rows[0]["feasible"] and rows[1]["feasible"]
-    html = a.write_report  # the report marks it too
-    assert callable(html)
+    from advisor.report import render
+
+    page = render(a)  # the report marks it too: the status and the red banner
+    assert "NOT FEASIBLE" in page and "class='rec bad'" in page.replace('"', "'")
 
 
 def test_raising_the_ratio_never_narrows_the_window(syn):

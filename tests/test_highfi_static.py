@@ -8,7 +8,7 @@ from scipy.special import ellipe, ellipk
 
 from highfi import ModelParams
 from highfi import _kernels as K
-from highfi.geometry import curvature_sum_1_m, effective_modulus_Pa, groove_geometry, hertz_constant
+from highfi.geometry import curvature_sum_1_m, groove_geometry, hertz_constant
 from highfi.assembly import assemble, operating_point
 
 
@@ -34,7 +34,8 @@ def exact_hertz_constant(inv_rx, inv_ry, e_eff):
 def test_hertz_constant_against_exact_elliptic_solution(params, race):
     b = params.bearing
     inv_rx, inv_ry, _ = curvature_sum_1_m(b, race)
-    exact = exact_hertz_constant(inv_rx, inv_ry, effective_modulus_Pa(params.ball_material, params.ring_material))
+    # E′ of Si3N4 on Si3N4 by hand: 2 / (2 (1 − 0.27²) / 310 GPa) = 334.376 GPa (not the module's)
+    exact = exact_hertz_constant(inv_rx, inv_ry, 310e9 / (1 - 0.27 ** 2))
     approx = hertz_constant(b, race, params.ball_material, params.ring_material)
     # Hamrock–Brewe quote a few per cent for their approximations of k, ℰ and ℱ
     assert approx == pytest.approx(exact, rel=0.03)
@@ -91,7 +92,7 @@ def test_outer_ring_rests_on_bore_bottom(params, share):
     asm = assemble(p, op)
     q = asm.equilibrium.q
     g, dyn = p.loads.gravity_m_s2, p.dynamics
-    m_ring = asm.p[K.P_MO]
+    m_ring = 0.045166   # the 7009C's Si3N4 outer ring (kg): a 51.6 g cylinder less the groove (test_by_hand)
     m_balls = p.bearing.ball_count * asm.p[K.P_MB]
     # the balls' tangential weight component is taken by the kinematic cage: half their weight
     load_down = (1 - share) * (p.loads.radial_load_N + dyn.rotor_mass_kg * g) + (m_ring + 0.5 * m_balls) * g

@@ -97,7 +97,10 @@ def test_regimes_and_bonded_is_stiffer(params):
 def test_campbell_critical_speeds_and_contract(params):
     cb = campbell(params, temperatures_K=[100.0, 600.0], speeds_rpm=list(range(10000, 40001, 2000)))
     at600 = cb.critical_speeds_rpm(600.0)
-    assert len(at600) == 2 and at600[0] == pytest.approx(18900, rel=0.02) and at600[1] == pytest.approx(29900, rel=0.02)
+    # by hand: the floating ring's rotor modes, √(k/m) with m = 3 kg rotor + 45 g ring + half
+    # the 17 balls of 1.437 g = 3.0574 kg: 18918 rpm (k_y 1.2e7 N/m), 29912 rpm (k_z 3e7 N/m)
+    hand = [60 * math.sqrt(k / 3.0574) / (2 * math.pi) for k in (1.2e7, 3e7)]
+    assert len(at600) == 2 and at600 == pytest.approx(hand, rel=0.005)
     for c in cb.critical_speeds:  # each crossing sits on the 1× line
         assert c.frequency_Hz == pytest.approx(c.speed_rpm / 60, rel=0.02)
     d = cb.to_dict()

@@ -161,6 +161,27 @@ def test_a_kill_between_copy_and_record_cannot_promote_the_other_dataset(tmp_pat
     assert origins["dataset.parquet"]["state"] == "ready"
 
 
+def test_a_kill_before_the_copy_is_not_taken_for_the_copy(tmp_path, monkeypatch, small_dataset):
+    """Killed after recording that B is being copied and before the copy: the folder still
+    holds A's copy; a rerun with B must copy B, not take A's copy for B's."""
+    import highfi.io as hio
+    import surrogate.pipeline as pl
+
+    work = tmp_path / "work"
+    work.mkdir()
+    a = pl._working_copy(small_dataset, work, "dataset.parquet").read_bytes()
+
+    def die(src, dst):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(hio, "atomic_copy", die)
+    with pytest.raises(KeyboardInterrupt):
+        pl._working_copy(HOLDOUT, work, "dataset.parquet")
+    monkeypatch.undo()
+    assert (work / "dataset.parquet").read_bytes() == a
+    assert pl._working_copy(HOLDOUT, work, "dataset.parquet").read_bytes() == HOLDOUT.read_bytes()
+
+
 def test_a_kill_halfway_through_the_copy_leaves_the_old_copy_and_a_rerun_works(tmp_path, monkeypatch, small_dataset):
     import highfi.io as hio
     import surrogate.pipeline as pl
@@ -385,6 +406,15 @@ def test_the_pinned_digest_is_the_shipped_card():
 
     assert read_model_card(reference_model_dir())["card_sha256"] == REFERENCE_CARD_SHA256
     assert load_reference().card_["card_sha256"] == REFERENCE_CARD_SHA256
+
+
+def test_a_flipped_weight_byte_is_refused(model_dir, capsys):
+    w = model_dir / "domain.safetensors"
+    data = bytearray(w.read_bytes())
+    data[-1] ^= 0x01
+    w.write_bytes(bytes(data))
+    _one_line_exit_2(capsys, ["query", "--model", str(model_dir), "--temperature-K", "300", "--speed-rpm", "20000",
+                              "--initial-clearance-mm", "0.01"], "does not match the hash")
 
 
 def test_a_re_digested_y_mean_is_tampering_and_is_caught(model_dir, capsys, monkeypatch):

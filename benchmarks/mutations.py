@@ -1,0 +1,214 @@
+"""Hand mutation testing: does the test suite catch the bugs it exists for?
+
+Each mutation below changes one thing in a copy of the tree (never the checkout itself),
+runs the tests named for it, and counts it *killed* when they fail. A survivor is a
+behaviour no test pins down. The list is the record (issue #21, item 9): rerun it after a
+change, add a mutation with every bug found.
+
+    python benchmarks/mutations.py                 # all, table on stdout + benchmarks/mutations.md
+    python benchmarks/mutations.py --only api-     # the ones whose id starts so
+
+Mutations of the hashed physics modules change the code version; their tests are chosen
+so that they fail on the behaviour, not on a stale dataset.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@dataclass(frozen=True)
+class Mutation:
+    id: str
+    file: str
+    old: str = ""          # text replaced (must occur exactly once) …
+    new: str = ""
+    json_edit: tuple = ()  # … or a JSON edit: (path of keys/indices, new value)
+    tests: tuple = field(default_factory=tuple)
+    why: str = ""
+
+
+def _iso(range_index, cls, lo, hi):
+    return (("ranges_mm", range_index, "holes", cls), [lo, hi])
+
+
+T_HAND = "tests/test_by_hand.py"
+T_TRUST = "tests/test_trust.py"
+MUTATIONS = [
+    # ISO 286 (advisor/iso286.json)
+    Mutation("iso-D-EI-100to80", "advisor/iso286.json", json_edit=_iso(0, "D8", 80, 126),
+             tests=(T_HAND + "::test_every_shipped_hole_class_against_iso_286_by_hand",), why="fundamental deviation D"),
+    Mutation("iso-IT8-46to40", "advisor/iso286.json", json_edit=_iso(1, "H8", 0, 40),
+             tests=(T_HAND + "::test_every_shipped_hole_class_against_iso_286_by_hand",), why="IT8 over 65–80"),
+    Mutation("iso-R7-80-100", "advisor/iso286.json", json_edit=_iso(2, "R7", -71, -36),
+             tests=(T_HAND + "::test_every_shipped_hole_class_against_iso_286_by_hand",), why="Δ of R7"),
+    Mutation("iso-J6-80", "advisor/iso286.json", json_edit=_iso(2, "J6", -6, 13),
+             tests=(T_HAND + "::test_every_shipped_hole_class_against_iso_286_by_hand",), why="tabulated J6"),
+    Mutation("iso-h5-80", "advisor/iso286.json", json_edit=(("ranges_mm", 2, "shafts", "h5"), [-13, 0]),
+             tests=(T_HAND + "::test_every_shipped_hole_class_against_iso_286_by_hand",), why="h5 = IT5 over 80"),
+    # API 684 margins (advisor/critical.py)
+    Mutation("api-cap-16to15", "advisor/critical.py", "min(16.0, base)", "min(15.0, base)",
+             tests=(T_HAND + "::test_api684_margins_at_their_bounds",)),
+    Mutation("api-af-2.5to3", "advisor/critical.py", "if af < 2.5:", "if af < 3.0:",
+             tests=(T_HAND + "::test_api684_margins_at_their_bounds",)),
+    Mutation("api-cap-26to25", "advisor/critical.py", "min(26.0, 10.0 + base)", "min(25.0, 10.0 + base)",
+             tests=(T_HAND + "::test_api684_margins_at_their_bounds",)),
+    Mutation("api-above-10to9", "advisor/critical.py", "min(26.0, 10.0 + base)", "min(26.0, 9.0 + base)",
+             tests=(T_HAND + "::test_api684_margins_at_their_bounds",)),
+    Mutation("api-slope-17to16", "advisor/critical.py", "base = 17.0 * (1.0", "base = 16.0 * (1.0",
+             tests=(T_HAND + "::test_api684_margins_at_their_bounds",)),
+    # masses, modes, regimes
+    Mutation("modes-ring-mass-x2", "highfi/modes.py", "[p[kern.P_MO]] * 3", "[2 * p[kern.P_MO]] * 3",
+             tests=(T_HAND + "::test_masses_by_hand",)),
+    Mutation("assembly-ring-mass-x2", "highfi/assembly.py", "p[K.P_MO] = b.outer_ring_mass_kg(params.ring_material)",
+             "p[K.P_MO] = 2 * b.outer_ring_mass_kg(params.ring_material)", tests=(T_HAND + "::test_masses_by_hand",)),
+    Mutation("floating-delta-not-half", "highfi/modes.py", "0.5 * clearance_m > dyn.unbalance_kg_m",
+             "clearance_m > dyn.unbalance_kg_m", tests=(T_HAND + "::test_floating_rule_at_twice_the_mass_eccentricity",)),
+    Mutation("floating-always-lifts", "highfi/modes.py", "lifts = dyn.unbalance_kg_m * omega ** 2 > w_ring",
+             "lifts = True", tests=(T_HAND + "::test_floating_rule_at_twice_the_mass_eccentricity",)),
+    # quality gates, noise, acquisition
+    Mutation("gate-coverage-lo", "surrogate/evaluate.py", "COVERAGE_RANGE = (0.90, 0.98)",
+             "COVERAGE_RANGE = (0.89, 0.98)", tests=(T_HAND + "::test_gate_boundaries",)),
+    Mutation("gate-coverage-hi", "surrogate/evaluate.py", "COVERAGE_RANGE = (0.90, 0.98)",
+             "COVERAGE_RANGE = (0.90, 0.99)", tests=(T_HAND + "::test_gate_boundaries",)),
+    Mutation("gate-r2", "surrogate/evaluate.py", "R2_MIN = 0.95", "R2_MIN = 0.94", tests=(T_HAND + "::test_gate_boundaries",)),
+    Mutation("latent-sd-with-noise", "surrogate/gp_posterior.py",
+             "return mean, np.sqrt(np.clip(var - self.white, 0.0, None)) * self.y_scale",
+             "return mean, np.sqrt(var + self.local_noise_var(Xs)) * self.y_scale",
+             tests=(T_HAND + "::test_latent_sd_leaves_the_run_noise_out",)),
+    Mutation("refine-edge-smallest-sd", "advisor/refine.py", "idx = select(edges, sd, n_edge, box)",
+             "idx = select(edges, -sd, n_edge, box)", tests=(T_HAND + "::test_edge_picks_take_the_largest_latent_sd",)),
+    Mutation("refine-edge-share", "advisor/refine.py", "EDGE_SHARE = 0.25", "EDGE_SHARE = 0.5",
+             tests=(T_HAND + "::test_edge_picks_take_the_largest_latent_sd",)),
+    # model files and provenance
+    Mutation("persist-no-file-hash", "surrogate/persist.py", "if _sha256(f) != digest:", "if False:",
+             tests=(T_TRUST + "::test_a_flipped_weight_byte_is_refused",)),
+    Mutation("persist-no-card-digest", "surrogate/persist.py", 'if card.get("card_sha256") != _card_digest(card):',
+             "if False:", tests=("tests/test_hardening.py::test_any_edit_of_a_model_directory_is_refused",)),
+    Mutation("persist-no-pin", "surrogate/persist.py", 'if model.card_.get("card_sha256") != REFERENCE_CARD_SHA256:',
+             "if False:", tests=(T_TRUST + "::test_a_re_digested_y_mean_is_tampering_and_is_caught",)),
+    Mutation("persist-no-structure-check", "surrogate/persist.py", "    _check_card_structure(card, path)\n", "",
+             tests=(T_TRUST + "::test_a_re_digested_card_of_the_wrong_structure_is_refused",)),
+    Mutation("model-out-foreign-files", "surrogate/persist.py",
+             "    if foreign or any((out / n).is_dir() for n in present):", "    if False:",
+             tests=(T_TRUST + "::test_model_directory_with_a_foreign_file_is_not_replaced",)),
+    Mutation("model-out-any-folder", "surrogate/persist.py",
+             'if not isinstance(card, dict) or card.get("schema") != MODEL_SCHEMA or not isinstance(card.get("files"), dict):',
+             "if False:", tests=(T_TRUST + "::test_train_refuses_a_folder_that_is_not_a_model_and_keeps_it",)),
+    Mutation("ungated-passes", "advisor/advise.py",
+             'return {"gates_passed": False, "gate_status": "never judged",',
+             'return {"gates_passed": True, "gate_status": "never judged",',
+             tests=(T_TRUST + "::test_a_model_trained_without_holdout_is_not_advice",)),
+    # files and processes
+    Mutation("origins-no-state", "surrogate/pipeline.py", ' and entry.get("state") == "ready":', ":",
+             tests=(T_TRUST + "::test_a_kill_before_the_copy_is_not_taken_for_the_copy",)),
+    Mutation("origins-no-hash", "surrogate/pipeline.py", 'entry.get("sha256") == digest and ', "",
+             tests=(T_TRUST + "::test_a_kill_between_copy_and_record_cannot_promote_the_other_dataset",)),
+    Mutation("link-replaced", "highfi/io.py", "        return Path(os.path.realpath(p))\n", "",
+             tests=(T_TRUST + "::test_dataset_written_through_a_symlink_keeps_the_link",)),
+    Mutation("workers-orphaned", "highfi/runner.py", "initializer=_die_with_parent,", "initializer=None,",
+             tests=(T_TRUST + "::test_workers_die_when_their_parent_is_killed",)),
+    Mutation("speeds-unlimited", "highfi/domain.py", '"speeds": 1000,', '"speeds": 10 ** 9,',
+             tests=(T_TRUST + "::test_bad_input_is_one_line",)),
+    Mutation("service-nested-500", "advisor/service.py", "except (ValueError, RecursionError):   # not JSON",
+             "except ValueError:   # not JSON", tests=(T_TRUST + "::test_deeply_nested_body_is_a_422_in_the_error_shape",)),
+    # physics
+    Mutation("harmonic-amplitude-half", "highfi/metrics.py", "amps = 2.0 * np.abs((x * w) @ phasors.T) / w.sum()",
+             "amps = np.abs((x * w) @ phasors.T) / w.sum()",
+             tests=("tests/test_highfi_dynamics.py::test_harmonics_of_synthetic_signal",)),
+    Mutation("clearance-ring-growth-sign", "highfi/thermal.py",
+             "return d0 + pedestal_growth_m(temperature_K, params) - ring_growth_m(t_ring, params)",
+             "return d0 + pedestal_growth_m(temperature_K, params) + ring_growth_m(t_ring, params)",
+             tests=("tests/test_thermal.py",)),
+    Mutation("criterion-ratio-10to5", "advisor/criterion.py", "DEFAULT_VIBRATION_RATIO = 10.0",
+             "DEFAULT_VIBRATION_RATIO = 5.0", tests=("tests/test_advisor.py",)),
+]
+
+
+def _copy_tree(dst: Path) -> None:
+    files = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True).stdout.split(b"\0")
+    for f in filter(None, files):
+        src = ROOT / f.decode()
+        if src.is_file():
+            (dst / f.decode()).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dst / f.decode())
+    for f in ("tests/test_by_hand.py", "tests/test_trust.py", "benchmarks/mutations.py"):   # untracked while new
+        if (ROOT / f).is_file() and not (dst / f).exists():
+            shutil.copy2(ROOT / f, dst / f)
+
+
+def _apply(tree: Path, m: Mutation) -> str:
+    path = tree / m.file
+    original = path.read_text(encoding="utf-8")
+    if m.json_edit:
+        keys, value = m.json_edit
+        data = json.loads(original)
+        node = data
+        for k in keys[:-1]:
+            node = node[k]
+        node[keys[-1]] = value
+        path.write_text(json.dumps(data, indent=1), encoding="utf-8")
+    else:
+        n = original.count(m.old)
+        if n != 1:
+            raise SystemExit(f"mutation {m.id}: the text to replace occurs {n} times in {m.file}")
+        path.write_text(original.replace(m.old, m.new), encoding="utf-8")
+    return original
+
+
+def run(only: str = "", timeout_s: float = 600.0) -> list[dict]:
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="fitadvisor-mutants-") as tmp:
+        tree = Path(tmp)
+        _copy_tree(tree)
+        for m in MUTATIONS:
+            if only and not m.id.startswith(only):
+                continue
+            original = _apply(tree, m)
+            t0 = time.perf_counter()
+            try:
+                # the copy comes first on sys.path (python -m pytest from its root), so the
+                # mutated modules are the ones imported
+                proc = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
+                                       *m.tests], cwd=tree, capture_output=True, text=True, timeout=timeout_s)
+                killed = proc.returncode != 0
+                last = (proc.stdout.strip().splitlines() or [""])[-1]
+            except subprocess.TimeoutExpired:
+                killed, last = True, f"timeout after {timeout_s:g} s"
+            finally:
+                (tree / m.file).write_text(original, encoding="utf-8")
+            rows.append({"id": m.id, "file": m.file, "killed": killed, "seconds": round(time.perf_counter() - t0, 1),
+                         "tests": " ".join(m.tests), "result": last[:100]})
+            print(f"{'KILLED ' if killed else 'SURVIVED'}  {m.id:<28} {rows[-1]['seconds']:>6} s  {last[:70]}",
+                  flush=True)
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", default="", help="run the mutations whose id starts with this")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "mutations.md"), help="Markdown table of the results")
+    args = ap.parse_args()
+    rows = run(args.only)
+    killed = sum(r["killed"] for r in rows)
+    lines = ["# Mutation testing (benchmarks/mutations.py)", "",
+             f"{killed} of {len(rows)} mutants killed ({100 * killed / max(len(rows), 1):.0f} %), "
+             f"command `python benchmarks/mutations.py{' --only ' + args.only if args.only else ''}`.", "",
+             "| mutation | file | result | s | tests |", "|---|---|---|---|---|"]
+    lines += [f"| {r['id']} | `{r['file']}` | {'killed' if r['killed'] else '**survived**'} | {r['seconds']} | "
+              f"`{r['tests']}` |" for r in rows]
+    Path(args.out).write_text("\n".join(lines) + "\n", encoding="utf-8")
+    print(f"\n{killed} of {len(rows)} killed; table in {args.out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,220 @@
+"""Answers worked out by hand or typed from the standards, never read from the code under
+test — the tests that mutation testing showed missing (issue #21, item 9; the mutations
+and their results: benchmarks/mutations.py, benchmarks/mutations.md)."""
+import math
+
+import numpy as np
+import pytest
+
+from highfi import ModelParams
+
+# ------------------------------------------------------------------ ISO 286
+#: ISO 286-1:2010 Table 1, standard tolerance grades (µm) over 50 up to 80 mm and over 80 up
+#: to 120 mm.
+IT = {(50, 80): {5: 13, 6: 19, 7: 30, 8: 46, 9: 74, 10: 120, 11: 190},
+      (80, 120): {5: 15, 6: 22, 7: 35, 8: 54, 9: 87, 10: 140, 11: 220}}
+#: ISO 286-1 Table 2: fundamental deviations of holes, EI for C…H (µm) per range.
+EI = {"C": {(50, 65): 140, (65, 80): 150, (80, 100): 170},
+      "D": {(50, 65): 100, (65, 80): 100, (80, 100): 120},
+      "E": {(50, 65): 60, (65, 80): 60, (80, 100): 72},
+      "F": {(50, 65): 30, (65, 80): 30, (80, 100): 36},
+      "G": {(50, 65): 10, (65, 80): 10, (80, 100): 12},
+      "H": {(50, 65): 0, (65, 80): 0, (80, 100): 0}}
+#: ISO 286-1 Table 3: ES of K, M, N (grades ≤ 8) and P, R, S (grades ≤ 7) before Δ (µm).
+ES_BASE = {"K": {(50, 65): -2, (65, 80): -2, (80, 100): -3},
+           "M": {(50, 65): -11, (65, 80): -11, (80, 100): -13},
+           "N": {(50, 65): -20, (65, 80): -20, (80, 100): -23},
+           "P": {(50, 65): -32, (65, 80): -32, (80, 100): -37},
+           "R": {(50, 65): -41, (65, 80): -43, (80, 100): -51},
+           "S": {(50, 65): -53, (65, 80): -59, (80, 100): -71}}
+#: Δ of ISO 286-1 Table 3 (µm) by grade, over 50 up to 80 and over 80 up to 120 mm.
+DELTA = {(50, 80): {6: 6, 7: 11, 8: 16}, (80, 120): {6: 7, 7: 13, 8: 19}}
+#: J6, J7 are tabulated, not derived (ISO 286-2 Table 10): (EI, ES).
+J = {("J6", 50): (-6, 13), ("J7", 50): (-12, 18), ("J6", 80): (-6, 16), ("J7", 80): (-13, 22)}
+RANGES = [(50, 65), (65, 80), (80, 100)]
+
+
+def _it_range(r):
+    return (50, 80) if r[1] <= 80 else (80, 120)
+
+
+def _hand_limits(cls: str, r) -> tuple[float, float]:
+    letter, grade = cls.rstrip("0123456789"), int(cls.lstrip("ABCDEFGHJKMNPRSZ"))
+    it = IT[_it_range(r)][grade]
+    if letter in EI:
+        return EI[letter][r], EI[letter][r] + it
+    if letter == "JS":
+        return -it / 2, it / 2
+    if letter == "J":
+        return J[(cls, 50 if r[1] <= 80 else 80)]
+    es = ES_BASE[letter][r] + DELTA[_it_range(r)][grade]
+    return es - it, es
+
+
+@pytest.mark.parametrize("r", RANGES)
+def test_every_shipped_hole_class_against_iso_286_by_hand(r):
+    from advisor.fits import iso286_table
+
+    table = next(x for x in iso286_table()["ranges_mm"] if (x["over"], x["up_to"]) == r)
+    assert len(table["holes"]) >= 37
+    for cls, (lo, hi) in table["holes"].items():
+        assert (lo, hi) == pytest.approx(_hand_limits(cls, r)), cls
+        if not cls.startswith("J"):
+            assert hi - lo == IT[_it_range(r)][int(cls.lstrip("ABCDEFGHJKMNPRSZ"))], cls   # ES − EI = IT
+    assert table["shafts"]["h5"] == [-IT[_it_range(r)][5], 0] and table["shafts"]["h6"] == [-IT[_it_range(r)][6], 0]
+
+
+def test_limit_deviations_read_the_right_range():
+    from advisor.fits import limit_deviations_um
+
+    assert limit_deviations_um("C6", 75.0) == pytest.approx((150, 169))    # 65–80
+    assert limit_deviations_um("C6", 65.0) == pytest.approx((140, 159))    # 65 is "up to and including" 65
+    assert limit_deviations_um("R7", 90.0) == pytest.approx((-73, -38))
+
+
+# ------------------------------------------------------------------ API 684 margins
+@pytest.mark.parametrize("af,below,above", [
+    (2.49, 0.0, 0.0),                  # AF < 2.5: critically damped enough, no margin
+    (2.5, 0.0, 10.0),                  # 17·(1 − 1/1) = 0
+    (2.7, 17 * (1 - 1 / 1.2), 10 + 17 * (1 - 1 / 1.2)),
+    (3.5, 8.5, 18.5),                  # 17·(1 − 1/2)
+    (1e6, 16.0, 26.0),                 # the caps
+    (12.0, 16.0, 26.0),                # 17·(1 − 1/10.5) = 15.38 → 25.38 above
+])
+def test_api684_margins_at_their_bounds(af, below, above):
+    from advisor.critical import api684_margin_pct
+
+    if af == 12.0:
+        below, above = 17 * (1 - 1 / 10.5), 10 + 17 * (1 - 1 / 10.5)
+    assert api684_margin_pct(af, True) == pytest.approx(below)
+    assert api684_margin_pct(af, False) == pytest.approx(above)
+
+
+# ------------------------------------------------------------------ masses and modes
+def test_masses_by_hand(params):
+    """Outer ring: at most the hollow cylinder from the 75 mm outside diameter to the
+    65.9 mm land (2 × 4.55 mm wall), 16 mm wide, 3200 kg/m³ = 51.6 g; the groove takes a
+    few grams (so > 70 % of it). Ball: π/6 · 9.5³ mm³ · 3200 kg/m³ = 1.4366 g. Rotor with
+    inner ring: 3 kg."""
+    from highfi import _kernels as kern
+    from highfi.assembly import assemble, operating_point
+    from highfi.modes import _masses
+
+    cylinder = 3200 * math.pi / 4 * (0.075 ** 2 - 0.0659 ** 2) * 0.016
+    assert cylinder == pytest.approx(0.05156, rel=1e-3)
+    ball = 3200 * math.pi / 6 * 0.0095 ** 3
+    asm = assemble(params, operating_point(params, 300.0, 18000.0))
+    for p in (asm.p,):
+        assert 0.7 * cylinder < p[kern.P_MO] < cylinder
+        assert p[kern.P_MB] == pytest.approx(ball, rel=1e-9)
+        assert p[kern.P_MI] == pytest.approx(3.0)
+    m = _masses(asm.p, 17)
+    assert m.shape == (6 + 34,)
+    assert np.allclose(m[:3], 3.0) and np.all((0.7 * cylinder < m[3:6]) & (m[3:6] < cylinder))
+    assert np.allclose(m[6:], ball, rtol=1e-9)
+
+
+def test_floating_critical_speeds_by_hand(params):
+    """Floating ring: the rotor modes are the supports on rotor + ring + half the balls,
+    3 + 0.045 + 17 × 1.437/2 g = 3.0574 kg: √(1.2e7/3.0574)/2π = 315.3 Hz = 18 918 rpm and
+    √(3e7/3.0574)/2π = 498.5 Hz = 29 912 rpm (the 1× crossings)."""
+    from highfi.modes import campbell
+
+    m = 3.0574
+    hand = [60 * math.sqrt(k / m) / (2 * math.pi) for k in (1.2e7, 3e7)]
+    assert hand == pytest.approx([18918, 29912], abs=2)
+    res = campbell(params, temperatures_K=[600.0], speeds_rpm=list(range(10000, 40001, 1000)))
+    got = sorted(c.speed_rpm for c in res.critical_speeds if c.temperature_K == 600.0)
+    assert got == pytest.approx(hand, rel=0.005)
+
+
+@pytest.mark.parametrize("regime", ["floating", "resting"])
+def test_every_mode_is_damped_at_600K(params, regime):
+    from highfi.modes import modal_analysis
+
+    r = modal_analysis(params, temperature_K=600.0, speed_rpm=20000.0, regime=regime)
+    assert r.modes and all(m.damping_ratio > 0 for m in r.modes), [(m.name, m.damping_ratio) for m in r.modes]
+
+
+def test_floating_rule_at_twice_the_mass_eccentricity(params):
+    """The ring floats when δ/2 exceeds U/m: δ = 2U/m ± 5 µm either side (at a speed
+    where the unbalance lifts it)."""
+    from highfi.modes import ring_floats
+
+    d = params.dynamics
+    edge = 2 * d.unbalance_kg_m / d.rotor_mass_kg   # 50.9 µm
+    assert edge == pytest.approx(50.93e-6, rel=1e-3)
+    assert ring_floats(params, edge + 5e-6, 30000.0)
+    assert not ring_floats(params, edge - 5e-6, 30000.0)
+    # and the lift condition: U·Ω² against the static load through the ring
+    assert not ring_floats(params, 1e-3, 1000.0)
+
+
+# ------------------------------------------------------------------ gates and noise
+@pytest.mark.parametrize("r2,cov,ok", [
+    (0.951, 0.905, True), (0.949, 0.95, False), (0.96, 0.895, False), (0.96, 0.975, True), (0.96, 0.985, False),
+])
+def test_gate_boundaries(r2, cov, ok):
+    from surrogate.evaluate import passes_gates
+
+    assert passes_gates({"r2_log": r2, "coverage_95": cov})[0] is ok
+
+
+def test_latent_sd_leaves_the_run_noise_out():
+    from surrogate.model import MAIN_TARGET
+    from surrogate.persist import load_reference
+
+    m = load_reference()
+    est = m.estimators_[MAIN_TARGET]
+    X = m.features({"temperature_K": np.array([300.0, 450.0]), "speed_rpm": np.array([15000.0, 27000.0]),
+                    "initial_clearance_mm": np.array([0.01, 0.005])})
+    mu1, sd_total = est.predict(X, return_std=True)
+    mu2, sd_latent = est.predict(X, return_std=True, include_noise=False)
+    assert np.allclose(mu1, mu2)
+    assert np.all(sd_latent < sd_total)
+    # the difference is the white + local noise variance, in target units
+    Xs = (X - est.x_mean) / est.x_scale
+    noise = (est.white + est.local_noise_var(Xs)) * est.y_scale ** 2
+    assert np.all(noise > 0)
+    assert np.allclose(sd_total ** 2 - sd_latent ** 2, noise, rtol=1e-6)
+
+
+# ------------------------------------------------------------------ refine's edge picks
+def test_edge_picks_take_the_largest_latent_sd(monkeypatch):
+    """acquire(): the EDGE_SHARE of the budget at the window's edges goes to the points
+    of largest latent sd (a stub model whose sd is known: the temperature itself)."""
+    import advisor.refine as rf
+    from surrogate.model import MAIN_TARGET
+
+    edges = np.column_stack([np.linspace(100, 600, 40), np.full(40, 20000.0), np.linspace(0.0, 0.01, 40)])
+
+    class Est:
+        def predict(self, X, return_std=False, include_noise=True):
+            assert include_noise is False   # the acquisition's measure: latent sd only
+            return np.zeros(len(X)), X[:, 0].copy()
+
+    class Stub:
+        estimators_ = {MAIN_TARGET: Est()}
+
+        def features(self, q):
+            return np.column_stack([q["temperature_K"], q["speed_rpm"], q["initial_clearance_mm"]])
+
+    box = np.array([[100.0, 600.0], [9000.0, 40000.0], [-0.25, 0.25]])
+    monkeypatch.setattr(rf, "_box", lambda model, advice: box)
+    monkeypatch.setattr(rf, "edge_pool", lambda model, advice, seed, box=None: edges)
+    monkeypatch.setattr(rf, "candidate_pool", lambda model, advice, seed, box=None: edges[:0])
+    monkeypatch.setattr(rf, "straddle_scores", lambda model, pts, criterion: np.zeros(len(pts)))
+    pts, _ = rf.acquire(Stub(), None, None, budget=8, seed=0)
+    n_edge = int(round(rf.EDGE_SHARE * 8))
+    assert n_edge == 2 and len(pts) == n_edge
+    assert np.all(pts[:, 0] > 500.0), pts   # the hottest, largest-sd edge points
+
+
+def test_module_masses_use_the_ball_count(params):
+    from highfi.modes import _masses
+    from highfi import _kernels as kern
+
+    p = np.zeros(kern.N_P if hasattr(kern, "N_P") else 64)
+    p[kern.P_MI], p[kern.P_MO], p[kern.P_MB] = 3.0, 0.05, 0.001
+    m = _masses(p, 5)
+    assert list(m) == [3.0] * 3 + [0.05] * 3 + [0.001] * 10
