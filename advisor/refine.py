@@ -36,6 +36,8 @@ for identifying function threshold boundaries", NIPS 2005 (the straddle heuristi
 """
 from __future__ import annotations
 
+import dataclasses
+
 import datetime as dt
 import json
 from dataclasses import dataclass, field
@@ -311,7 +313,9 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
     check_model_out(model_out, "--model-out")   # new, empty, or a model directory fitadvisor wrote
     ensure_folder(work, "work directory")
 
-    before = advise(req, model)
+    # the current model's advice decides where to run, it is not handed to anyone: a model
+    # never judged (or failed) may be refined — the candidate must pass the gates either way
+    before = advise(dataclasses.replace(req, allow_ungated=True), model)
     criterion = resolve_criterion(model, np.asarray(before.data["grid"]["speed_bins_rpm"], float),
                                   req.vibration_limit_mm_s, req.vibration_ratio, req.machine_class, req.zone_boundary)
     pts, scores = acquire(model, before, criterion, budget, seed)
@@ -337,7 +341,7 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
         save_model(cand, model_out, {"dataset": str(comb_path), "dataset_rows": n_rows, "holdout": str(hold_path),
                                      "held_out": cand_scores, "reference_gates": {"pass": True, "failures": []}},
                    {"command": command})
-        after = _summary(advise(req, cand))
+        after = _summary(advise(req, load_model(model_out)))   # the promoted model as saved, gates and all
     b = _summary(before)
     keep = ("r2_log", "rmse_log", "coverage_95")
     res = RefineResult(budget, [dict(zip(INPUT_NAMES, map(float, p))) | {"straddle_score": float(s)}

@@ -111,7 +111,8 @@ def main() -> int:
     t_start = time.perf_counter()
     reference = load_reference()
     data, meta = read_dataset(reference_dataset_path())
-    req = AdviceRequest()
+    # the advice of in-memory models that were never saved with a gate record: compared, not handed out
+    req = AdviceRequest(allow_ungated=True)
     work = Path(tempfile.mkdtemp(prefix="al-bench-"))
     if args.base_runs:
         from surrogate.campaign.store import write_dataset

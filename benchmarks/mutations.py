@@ -118,7 +118,7 @@ MUTATIONS = [
     Mutation("workers-orphaned", "highfi/runner.py", "initializer=_die_with_parent,", "initializer=None,",
              tests=(T_TRUST + "::test_workers_die_when_their_parent_is_killed",)),
     Mutation("speeds-unlimited", "highfi/domain.py", '"speeds": 1000,', '"speeds": 10 ** 9,',
-             tests=(T_TRUST + "::test_bad_input_is_one_line",)),
+             tests=(T_TRUST + "::test_speed_lists_are_limited",)),
     Mutation("service-nested-500", "advisor/service.py", "except (ValueError, RecursionError):   # not JSON",
              "except ValueError:   # not JSON", tests=(T_TRUST + "::test_deeply_nested_body_is_a_422_in_the_error_shape",)),
     # physics

@@ -46,6 +46,39 @@ def _die_with_parent(parent_pid: int) -> None:
         threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
 
 
+class heartbeat:
+    """Context manager: while its block runs, call ``log(f"{label}: {elapsed} s …")`` every
+    ``every_s`` seconds (a daemon thread), so a long step with no progress of its own (a GP
+    fit, a posterior tabulation) is never silent for minutes. ``log=None`` does nothing."""
+
+    def __init__(self, log, label: str, every_s: float = 20.0):
+        import threading
+
+        self.log, self.label, self.every_s = log, label, float(every_s)
+        self._stop = threading.Event()
+        self._thread = None
+
+    def __enter__(self) -> "heartbeat":
+        import threading
+        import time
+
+        if self.log is not None:
+            t0 = time.monotonic()
+
+            def beat() -> None:
+                while not self._stop.wait(self.every_s):
+                    self.log(f"{self.label}: {time.monotonic() - t0:.0f} s …")
+
+            self._thread = threading.Thread(target=beat, name="heartbeat", daemon=True)
+            self._thread.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=1.0)
+
+
 def default_workers() -> int:
     """Worker processes to use by default: the cores this process may run on."""
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))

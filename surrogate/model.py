@@ -149,6 +149,8 @@ class VibrationSurrogate:
         ``warm_start`` (a GP surrogate of the same targets): keep its kernel
         hyper-parameters and only condition on the new data (the retraining pipeline's
         ``ci`` budget: seconds instead of minutes)."""
+        from highfi.runner import heartbeat
+
         from .campaign import store
 
         ok = store.successful(data)
@@ -179,13 +181,13 @@ class VibrationSurrogate:
                          f"({k + 1}/{len(self.targets)}, {time.perf_counter() - t0:.0f} s so far)")
             est = make_estimator(self.kind, self.random_state + k, **kw)
             y = to_latent(target, ok[target].to_numpy(float))
-            with warnings.catch_warnings():
+            with heartbeat(progress, f"{target}: still fitting"), warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # sklearn's ConvergenceWarning on bounds
                 est.fit(X, y, sample_noise_var=noise if target == MAIN_TARGET else None)
-            if box is not None:
-                # the fast path: the posterior on a grid over the active features (intervals
-                # are published for the main target only, so only it tabulates the variance)
-                est.tabulate(*box, with_variance=target == MAIN_TARGET)
+                if box is not None:
+                    # the fast path: the posterior on a grid over the active features (intervals
+                    # are published for the main target only, so only it tabulates the variance)
+                    est.tabulate(*box, with_variance=target == MAIN_TARGET)
             self.estimators_[target] = est
         self.fit_seconds_ = time.perf_counter() - t0
         if progress:

@@ -289,6 +289,13 @@ def test_bad_input_is_one_line(tmp_path, capsys, args, needle):
     assert not (tmp_path / "d.parquet").exists()
 
 
+def test_speed_lists_are_limited(capsys):
+    """1501 speeds (a 20 rpm step) is past the limit of 1000 (WORK_LIMITS): one line, no run."""
+    _one_line_exit_2(capsys, ["modes", "--temperature-K", "300", "--speed-rpm", "10000:40000:20"], "at most 1000")
+    _one_line_exit_2(capsys, ["sweep", "--speed-rpm", ",".join(str(10000 + 20 * k) for k in range(1001))],
+                     "at most 1000")
+
+
 def test_grid_design_builds_only_the_points_asked_for():
     from surrogate.campaign import make_design
 
