@@ -313,7 +313,7 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
     model = model or load_reference()
     trust = model_trust(model)
     if not trust["gates_passed"] and not req.allow_ungated:
-        raise ParameterError(f"the surrogate {'was never judged by' if trust['gate_status'] == 'never judged' else 'failed'} "
+        raise UngatedModelError(f"the surrogate {'was never judged by' if trust['gate_status'] == 'never judged' else 'failed'} "
                              "its quality gates (" + "; ".join(trust["gate_failures"]) + "): refusing to advise from it; "
                              "train it with --holdout or through fitadvisor pipeline, or pass --allow-ungated")
     if params is not None and params.to_dict() != model.params.to_dict():
@@ -391,6 +391,11 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
     if verify and design.feasible:
         advice = advice.with_verification(verify_with_highfi(advice, model))
     return advice
+
+
+class UngatedModelError(ParameterError):
+    """The surrogate has not passed its quality gates (never judged, or failed), and the
+    request did not say ``allow_ungated``."""
 
 
 def model_trust(model) -> dict:

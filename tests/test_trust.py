@@ -383,6 +383,24 @@ def test_deeply_nested_body_is_a_422_in_the_error_shape(client):
         assert isinstance(r.json()["detail"], list) and r.json()["detail"][0]["message"]
 
 
+def test_a_chunked_body_over_the_limit_is_a_413_error_body(client):
+    """No Content-Length (chunked upload): the size is counted as the body streams in."""
+    from advisor.service import MAX_BODY_BYTES
+
+    def chunks():
+        for _ in range(MAX_BODY_BYTES // 65536 + 2):
+            yield b" " * 65536
+
+    for path in ("/predict", "/clearance"):
+        r = client.post(path, content=chunks(), headers={"content-type": "application/json"})
+        assert r.status_code == 413, (path, r.text)
+        assert "exceeds" in r.json()["detail"][0]["message"]
+    ok = client.post("/predict", content=iter([b'{"temperature_K": 450, "speed_rpm": 27000, ',
+                                                b'"initial_clearance_mm": 0.005}']),
+                     headers={"content-type": "application/json"})
+    assert ok.status_code == 200 and ok.json()["in_domain"] is True
+
+
 def test_no_redoc_and_no_external_host_in_the_docs(client):
     assert client.get("/redoc").status_code == 404
     page = client.get("/docs").text
@@ -480,3 +498,4 @@ def test_service_advise_refuses_an_ungated_model(tmp_path, small_dataset):
     assert main(["train", "--dataset", str(small_dataset), "--out", str(out)]) == 0
     r = TestClient(create_app(out)).post("/advise", json={})
     assert r.status_code == 422 and "never judged" in r.json()["detail"][0]["message"]
+    assert r.json()["detail"][0]["field"] == "model"

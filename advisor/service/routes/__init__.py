@@ -1,0 +1,1 @@
+"""One module per endpoint, each an ``APIRouter`` with one documented handler."""

@@ -1,0 +1,41 @@
+"""``POST /advise``: the design advice, as ``fitadvisor advise --json``, through a bounded
+queue (429 with ``Retry-After`` beyond it)."""
+from __future__ import annotations
+
+import anyio
+from fastapi import APIRouter, Request
+
+from highfi.jsonsafe import clean
+
+from ..limits import ADVISE_RETRY_AFTER_S
+from ..schemas import AdviceResponse, AdviseRequest, error_response, error_responses
+from ..state import service_state
+
+router = APIRouter()
+
+
+def compute_advice(model, body: AdviseRequest, allow_ungated: bool) -> dict:
+    """The advice of one request (runs in the advice thread)."""
+    from advisor.advise import AdviceRequest, advise as run_advise
+
+    req = AdviceRequest(temperature_range_K=body.temperature_range_K, speed_range_rpm=body.speed_range_rpm,
+                        required_speed_rpm=body.required_speed_rpm, vibration_ratio=body.vibration_ratio,
+                        vibration_limit_mm_s=body.vibration_limit_mm_s, machine_class=body.machine_class,
+                        assembly_temperature_K=body.assembly_temperature_K, confidence=body.confidence,
+                        margin_pct=body.margin_pct, allow_ungated=allow_ungated)
+    return clean(run_advise(req, model).to_dict())
+
+
+@router.post("/advise", response_model=AdviceResponse, responses=error_responses(400, 413, 422, 429))
+async def advise(body: AdviseRequest, request: Request):
+    """Recommend the fit and the speed window(s); a model that has not passed its quality
+    gates is refused (422, field ``model``) unless the server was started with
+    ``--allow-ungated``."""
+    s = service_state(request)
+    if not s.admission.admit():
+        return error_response(429, f"{s.admission.admitted} advice requests in progress or queued; retry later",
+                              headers={"Retry-After": str(ADVISE_RETRY_AFTER_S)})
+    try:
+        return await anyio.to_thread.run_sync(compute_advice, s.model, body, s.allow_ungated, limiter=s.advise_pool)
+    finally:
+        s.admission.release()

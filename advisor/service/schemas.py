@@ -1,0 +1,239 @@
+"""The service's published shapes: request bodies (strict numbers, domain bounds from
+:data:`highfi.domain.MODEL_LIMITS`), success responses (every 200 has one) and the one
+error body, :class:`ErrorBody`, with the helpers that build it."""
+from __future__ import annotations
+
+import json
+from typing import Annotated, Optional, Union
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, TypeAdapter, model_validator
+
+from highfi.domain import ADVICE_DEFAULTS, MODEL_LIMITS
+from highfi.jsonsafe import clean
+
+
+def _json_number(v):
+    """Strict numbers: a JSON number (int or float), never ``true`` or ``"27_000"``."""
+    if isinstance(v, (bool, str)) or v is None:
+        raise ValueError("must be a JSON number")
+    return v
+
+
+_Num = BeforeValidator(_json_number)
+
+
+def _num(name: str, **kw):
+    r = MODEL_LIMITS[name]
+    bounds = {"ge" if r.low_inclusive else "gt": r.low, "le": r.high}
+    bounds.update(kw)
+    return Annotated[float, Field(allow_inf_nan=False, description=f"{r.description} ({r.unit})", **bounds), _Num]
+
+
+def _bounded(**kw):
+    # Field before the validator: pydantic then publishes the bounds as minimum/maximum
+    return Annotated[float, Field(allow_inf_nan=False, **kw), _Num]
+
+
+Temperature = _num("temperature_K")
+Speed = _num("speed_rpm")
+Clearance = _num("initial_clearance_mm")
+#: Interval confidence: above 0.999999 the normal quantile (4.9σ) says nothing a GP fitted
+#: on a few thousand runs can back, and at 1 − 1e-16 it is not even representable.
+Confidence = _bounded(gt=0.5, le=0.999999)
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class Point(_Strict):
+    """One operating point in user units (K, rpm, mm)."""
+
+    temperature_K: Temperature
+    speed_rpm: Speed
+    initial_clearance_mm: Clearance
+
+
+class Batch(_Strict):
+    """A batch of points (at most ``MAX_BATCH``) and the interval confidence."""
+
+    points: list[Point]
+    confidence: Confidence = 0.95
+
+
+class PointRequest(Point):
+    """One point and the interval confidence (the single-point /predict body)."""
+
+    confidence: Confidence = 0.95
+
+
+#: The /predict body: one point or a batch. Validated in the worker thread (see
+#: ``_predict_raw``), so its schema is published by hand from the same adapter.
+PREDICT_BODY = TypeAdapter(Union[Batch, PointRequest])
+_PREDICT_SCHEMA = PREDICT_BODY.json_schema(ref_template="#/components/schemas/{model}")
+PREDICT_SCHEMA_DEFS = _PREDICT_SCHEMA.pop("$defs", {})
+PREDICT_OPENAPI = {"requestBody": {"required": True, "content": {"application/json": {"schema": _PREDICT_SCHEMA}}}}
+
+
+class ClearanceRequest(_Strict):
+    """The /clearance body: one or more temperatures, optional δ0 and ring temperature."""
+
+    temperature_K: Union[Temperature, list[Temperature]]
+    initial_clearance_mm: Optional[Clearance] = None
+    ring_temperature_K: Optional[Temperature] = None
+
+
+class AdviseRequest(_Strict):
+    """The /advise body: the same inputs as ``fitadvisor advise`` (units in the names)."""
+
+    temperature_range_K: tuple[Temperature, Temperature] = ADVICE_DEFAULTS["temperature_range_K"]
+    speed_range_rpm: tuple[Speed, Speed] = ADVICE_DEFAULTS["speed_range_rpm"]
+    required_speed_rpm: Optional[tuple[Speed, Speed]] = None
+    vibration_ratio: Optional[_bounded(ge=1.0, le=1000.0)] = None
+    vibration_limit_mm_s: Optional[_bounded(gt=0.0, le=1e4)] = None
+    machine_class: Optional[str] = None
+    assembly_temperature_K: _bounded(ge=200.0, le=400.0) = ADVICE_DEFAULTS["assembly_temperature_K"]
+    confidence: _bounded(ge=0.5, le=0.999) = 0.95
+    margin_pct: Optional[_bounded(ge=0.0, le=50.0)] = None
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        for name in ("temperature_range_K", "speed_range_rpm", "required_speed_rpm"):
+            v = getattr(self, name)
+            if v is not None and v[0] > v[1]:
+                raise ValueError(f"{name}: low ({v[0]:g}) must not exceed high ({v[1]:g})")
+        return self
+
+
+# ------------------------------------------------------------------ success responses
+# Every 200 is published with its shape, so a client (or a schema fuzzer) can check it.
+class _Open(BaseModel):
+    """A response that may carry more keys than the ones listed (extra keys allowed)."""
+
+    model_config = ConfigDict(extra="allow")
+
+
+class HealthResponse(BaseModel):
+    """The /health answer: liveness, the loaded model and the advice queue."""
+
+    status: str
+    model_kind: str
+    training_rows: int
+    model_digest: Optional[str] = Field(None, description="card_sha256 of the loaded model")
+    uptime_s: float
+    advise_in_flight: int
+
+
+class ModelCardResponse(_Open):
+    """The model card (``fitadvisor inspect MODEL --json``) without the estimators' state."""
+
+    schema_: str = Field(alias="schema")
+    kind: str
+    targets: list[str]
+    card_sha256: str
+
+
+class Prediction(_Open):
+    """One what-if answer (query keys; more targets may follow)."""
+
+    temperature_K: float
+    speed_rpm: float
+    initial_clearance_mm: float
+    vibration_mm_s: Optional[float]
+    lower_mm_s: Optional[float]
+    upper_mm_s: Optional[float]
+    in_domain: bool
+    confidence: Optional[float] = None
+
+
+class BatchPredictions(BaseModel):
+    """The /predict answer to a batch: one prediction per point, in order."""
+
+    predictions: list[Prediction]
+    confidence: float
+
+
+class ClearanceRecord(_Open):
+    """δ(T) at one temperature (mm), its parts, and the Lamé stresses when interfering."""
+
+    temperature_K: float
+    clearance_mm: float
+    pedestal_growth_mm: float
+    ring_growth_mm: float
+    interference: bool
+
+
+class AdviceResponse(_Open):
+    """The advice (``fitadvisor advise --json``): the contract keys; more follow."""
+
+    recommendation: str
+    feasible: bool
+    initial_clearance_mm: Optional[float]
+    speed_window_rpm: Optional[list[Optional[float]]]
+    max_temperature_K: Optional[float]
+    critical_speeds_rpm: list
+    binding_constraints: list[str]
+    assembly_temperature_K: float
+    iso_fit: Optional[dict]
+    clearance_band_mm: Optional[dict]
+    temperature_bands: list
+
+
+#: The /predict 200 body (rendered in the worker thread, so published by hand like its input).
+_PREDICT_RESPONSE = TypeAdapter(Union[BatchPredictions, Prediction]).json_schema(
+    ref_template="#/components/schemas/{model}", mode="serialization")
+PREDICT_RESPONSE_DEFS = _PREDICT_RESPONSE.pop("$defs", {})
+PREDICT_RESPONSE_SCHEMA = _PREDICT_RESPONSE
+
+
+class ErrorItem(BaseModel):
+    """One problem of a request: the field, the message, the allowed range if any."""
+
+    field: str
+    message: str
+    allowed: Optional[str] = None
+
+
+class ErrorBody(BaseModel):
+    """The body of every error response."""
+
+    detail: list[ErrorItem]
+
+
+def error_response(status: int, message: str, field: str = "body", headers: dict | None = None):
+    """An :class:`ErrorBody` response with one item."""
+    from fastapi.responses import JSONResponse
+
+    return JSONResponse({"detail": [{"field": field, "message": message}]}, status_code=status, headers=headers)
+
+
+def error_responses(*codes: int) -> dict:
+    """The ``responses=`` of a route: :class:`ErrorBody` published for each status."""
+    text = {400: "malformed request", 413: "request too large", 422: "invalid input (field and allowed range)",
+            429: "advice queue full: retry after Retry-After seconds"}
+    return {c: {"model": ErrorBody, "description": text[c]} for c in codes}
+
+
+def invalid_response(errors: list, raw: bytes | None = None):
+    """The 422 :class:`ErrorBody` of pydantic errors: the field, the message and the allowed
+    range. For the /predict union (``raw`` given) only the errors of the shape the client
+    sent (a point or a batch)."""
+    from fastapi.responses import JSONResponse
+
+    if raw is not None:
+        try:
+            sent = json.loads(raw or b"null")
+        except (ValueError, RecursionError):   # not JSON, or nested past the parser's depth
+            sent = None
+        member = "Batch" if isinstance(sent, dict) and "points" in sent else "PointRequest"
+        mine = [e for e in errors if member in [str(x) for x in e.get("loc", ())]]
+        errors = mine or errors
+    out = []
+    for e in errors:
+        loc = [str(x) for x in e.get("loc", ()) if x not in ("body", "Batch", "PointRequest")
+               and not str(x).startswith(("function-", "union["))]
+        ctx = e.get("ctx") or {}
+        allowed = ", ".join(f"{k} {v}" for k, v in ctx.items() if k in ("gt", "ge", "lt", "le"))
+        out.append({"field": ".".join(loc) or "body", "message": str(e.get("msg", "invalid")),
+                    **({"allowed": allowed} if allowed else {})})
+    return JSONResponse(clean({"detail": out}), status_code=422)
