@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from advisor.advise import AdviceRequest, _runs, advise, fit_state, temperature_bands
+from advisor.advise import AdviceRequest, advise, fit_state, temperature_bands
+from advisor.bands import runs as _runs
 from advisor.critical import api684_margin_pct
 from advisor.fits import (candidate_fits, clearance_at_mm, initial_from_assembly_mm, iso_fit, limit_deviations_um,
                           thermal_part_mm)
@@ -202,7 +203,7 @@ def test_infeasible_answer_looks_different_and_agrees_with_sensitivity(syn):
     lw = a["relaxation"]["lowest_workable_criterion"]
     assert lw > 1.2
     # the sensitivity table agrees: no window below the lowest workable value, one at 2× it
-    from advisor.advise import _limit_sensitivity
+    from advisor.diagnose import limit_sensitivity as _limit_sensitivity
 
     prob = a.problem
     admissible = np.array([c["admissible"] for c in a["candidate_fits"] if c["fit"] in

@@ -6,7 +6,6 @@ import math
 import numpy as np
 import pytest
 
-from highfi import ModelParams
 
 # ------------------------------------------------------------------ ISO 286
 #: ISO 286-1:2010 Table 1, standard tolerance grades (µm) over 50 up to 80 mm and over 80 up

@@ -1,5 +1,4 @@
 """scikit-learn's estimator checks over the surrogate regressors."""
-import pytest
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from surrogate.ensemble import MLPEnsemble

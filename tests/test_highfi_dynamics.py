@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import highfi.simulation as hs
-from highfi import ModelParams, ParameterError, SimulationError, simulate
+from highfi import ParameterError, SimulationError, simulate
 from highfi import _kernels as K
 from highfi.metrics import harmonic_amplitudes, track_coverage
 from highfi.assembly import assemble, operating_point

@@ -3,7 +3,6 @@ import hashlib
 import json
 from pathlib import Path
 
-import pytest
 
 from surrogate.pipeline import gates, run_pipeline
 from surrogate.persist import reference_dataset_path, reference_model_dir

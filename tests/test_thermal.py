@@ -1,11 +1,10 @@
-import math
 
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
 from highfi import ModelParams, ParameterError, clearance_table, fit_clearance_m, lame_fit
-from highfi.params import Material, Pedestal, Thermal
+from highfi.params import Material
 
 
 def test_clearance_article_values(params):

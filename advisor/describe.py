@@ -1,0 +1,194 @@
+"""The advice's JSON (the contract keys of docs/architecture.md) from a solved problem: the
+request echoed, the candidate fits, the chosen fit's keys and table, the window, its
+critical speeds with their API 684 margins, the binding constraints and the sentence."""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .bands import HoldSearch, best_partial, edge_reason, fit_binding
+from .candidates import FitCandidate, fit_state
+from .critical import api684_margin_pct
+from .fits import clearance_at_mm
+from .optimize import Solution
+from .problem import Problem, window_rpm
+from .sentence import sentence
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a solved request hands to :func:`describe`.
+
+    Attributes
+    ----------
+    prob : Problem
+        The discretised problem (mapped candidates only).
+    design : Solution
+        The window described: the full range's, or the best relaxed one.
+    t_mask : ndarray of bool
+        The temperatures ``design`` holds for.
+    listing : list of (FitCandidate, bool, tuple)
+        Every candidate fit with its admissibility and (ok, reasons, worst state).
+    admissible : ndarray of bool
+        Admissibility of the mapped candidates.
+    rejected : list of dict
+        Fits outside the surrogate's clearance domain.
+    req, rv : AdviceRequest, Resolved
+        The request and its validated ranges.
+    bands : list of dict
+        Windows per temperature band.
+    binding : list of str
+        Why the full range has no single window (empty when it has).
+    relaxation : dict
+        The relaxed design, when there is one.
+    feasible_full : bool
+        Whether one window serves the whole range.
+    trust : dict
+        The model's gate record (:func:`advisor.request.model_trust`).
+    model : VibrationSurrogate
+        The surrogate.
+    hold : HoldSearch
+        The "window holds up to" search.
+    """
+
+    prob: Problem
+    design: Solution
+    t_mask: np.ndarray
+    listing: list
+    admissible: np.ndarray
+    rejected: list
+    req: object
+    rv: object
+    bands: list
+    binding: list
+    relaxation: dict
+    feasible_full: bool
+    trust: dict
+    model: object
+    hold: HoldSearch
+
+
+def jsonable(d):
+    """``d`` as plain JSON types (tuples → lists, anything else → str)."""
+    import json
+
+    return json.loads(json.dumps(d, default=lambda o: list(o) if isinstance(o, tuple) else str(o)))
+
+
+def fit_keys(prob: Problem, cand: FitCandidate, req, t_min, t_max) -> dict:
+    """The fit's contract keys: δ0 (mm at T0), the ISO classes, the clearance bands, the
+    fit table (stresses and internal-clearance loss at T_min / assembly / T_max)."""
+    p = prob.params
+    lo, hi = cand.initial_band_mm
+
+    def band(T):
+        return {"low": round(float(clearance_at_mm(p, lo, T)), 6), "high": round(float(clearance_at_mm(p, hi, T)), 6)}
+
+    rows = []
+    for label, T in (("T_min", t_min), ("assembly", req.assembly_temperature_K), ("T_max", t_max)):
+        tight = fit_state(p, lo, [T])
+        rows.append({"where": label, "temperature_K": float(T), **{f"clearance_{k}_mm": v for k, v in band(T).items()},
+                     "ring_compressive_stress_MPa": tight["ring_compressive_stress_MPa"],
+                     "pedestal_von_mises_MPa": tight["pedestal_von_mises_MPa"],
+                     "internal_clearance_loss_um": tight["internal_clearance_loss_um"]})
+    return {"initial_clearance_mm": round(cand.nominal_initial_mm, 6), "initial_clearance_band_mm": [round(lo, 6),
+                                                                                              round(hi, 6)],
+            "iso_fit": cand.fit.to_dict(),
+            "assembly_clearance_mm": round(cand.fit.nominal_mm, 6),
+            "clearance_band_mm": {"assembly": band(req.assembly_temperature_K), "T_min": band(t_min), "T_max": band(t_max)},
+            "fit_table": rows}
+
+
+def _common_keys(o: Outcome) -> dict:
+    """Keys every advice carries, feasible or not."""
+    t_lo, t_hi = o.rv.temperature_range_K
+    prob, req, model = o.prob, o.req, o.model
+    return {
+        "feasible": bool(o.feasible_full), "temperature_range_K": [t_lo, t_hi],
+        "speed_range_rpm": list(o.rv.speed_range_rpm),
+        "required_speed_rpm": list(o.rv.required_speed_rpm) if o.rv.required_speed_rpm else None,
+        "assembly_temperature_K": float(req.assembly_temperature_K), "confidence": req.confidence,
+        "initial_temperature_K": float(prob.params.thermal.initial_temperature_K),
+        "vibration_criterion": prob.criterion.to_dict(), "request": jsonable(asdict(req)),
+        "temperature_bands": o.bands, "relaxation": o.relaxation, "rejected_fits": o.rejected,
+        "model": {"kind": model.kind, "training_rows": int(model.n_train_),
+                  "code_version": getattr(model, "card_", {}).get("code_version"), **o.trust},
+        "grid": {"speed_bins_rpm": prob.bins.tolist(), "temperatures_K": prob.temps_all.tolist(),
+                 "sample_clearances_mm": prob.sample_clearances.tolist()},
+        "candidate_fits": [{"fit": c.fit.label, "bore": c.fit.bore_class, "ring": c.fit.ring_class,
+                            "assembly_band_mm": list(c.fit.assembly_band_mm), "initial_band_mm": list(c.initial_band_mm),
+                            "admissible": bool(a), "why_not": ", ".join(info[1]), **info[2]}
+                           for c, a, info in o.listing],
+    }
+
+
+def _critical_rows(o: Outcome, idx, lo_rpm: float, hi_rpm: float) -> tuple[list[dict], list[dict]]:
+    """Each critical speed of the fit's clearances and temperatures once, and its API 684
+    separation margin from the window (required and actual, %)."""
+    prob, req = o.prob, o.req
+    crit_rows, margins, seen = [], [], set()
+    for k in np.flatnonzero(o.t_mask):
+        for s in idx:
+            for cs in prob.crit[s][k]:
+                key = (float(prob.temps_all[k]), round(cs.speed_rpm), cs.mode)
+                if key in seen:
+                    continue
+                seen.add(key)
+                below = cs.speed_rpm < lo_rpm
+                need = req.margin_pct if req.margin_pct is not None else api684_margin_pct(cs.amplification_factor, below)
+                actual = (lo_rpm / cs.speed_rpm - 1) * 100 if below else (1 - hi_rpm / cs.speed_rpm) * 100
+                crit_rows.append({"temperature_K": key[0], **cs.to_dict()})
+                margins.append({"temperature_K": key[0], "critical_speed_rpm": cs.speed_rpm, "mode": cs.mode,
+                                "side": "below window" if below else "above window",
+                                "required_margin_pct": round(need, 1), "actual_margin_pct": round(actual, 1)})
+    return crit_rows, margins
+
+
+def _window_keys(o: Outcome) -> dict:
+    """The chosen fit and window: its keys, critical speeds, margins, binding constraints."""
+    prob, t_mask = o.prob, o.t_mask
+    f, (i, j) = o.design.clearance_index, o.design.window
+    cand = prob.candidates[f]
+    lo_rpm, hi_rpm = window_rpm(prob, (i, j))
+    idx = prob.sample_index(cand)
+    sel = (prob.fine >= lo_rpm) & (prob.fine <= hi_rpm)
+    med = prob.vmap.median_mm_s[idx][:, sel][:, :, t_mask]
+    up = prob.vmap.upper_mm_s[idx][:, sel][:, :, t_mask]
+    t_first, t_last = float(prob.temps_all[t_mask][0]), float(prob.temps_all[t_mask][-1])
+    crit_rows, margins = _critical_rows(o, idx, lo_rpm, hi_rpm)
+    binding = o.binding
+    if o.feasible_full:
+        binding = [fb for fb in [fit_binding(cand, o.listing)] if fb]
+        binding.append("window low edge: " + edge_reason(prob, f, t_mask, i - 1, "low"))
+        binding.append("window high edge: " + edge_reason(prob, f, t_mask, j + 1, "high"))
+    return {
+        **fit_keys(prob, cand, o.req, t_first, t_last),
+        "speed_window_rpm": [lo_rpm, hi_rpm],
+        "design_temperature_range_K": [t_first, t_last],
+        # the highest temperature the window holds (fit admissible, window usable) from T_min up
+        "max_temperature_K": o.hold.up_to(cand, (i, j), t_last),
+        "critical_speeds_rpm": crit_rows,
+        "separation_margins": margins,
+        "predicted_max_vibration_mm_s": float(med.max()),
+        "predicted_max_upper_mm_s": float(up.max()),
+        "vibration_limit_in_window_mm_s": [float(x) for x in prob.criterion.limits([lo_rpm, hi_rpm])],
+        "binding_constraints": binding,
+        "in_domain": bool(prob.vmap.in_domain[idx][:, sel][:, :, t_mask].all()),
+    }
+
+
+def describe(o: Outcome) -> dict:
+    """The advice as a JSON-ready dict, its ``recommendation`` sentence included."""
+    out = _common_keys(o)
+    if o.design.feasible:
+        out.update(_window_keys(o))
+    else:
+        out.update({"initial_clearance_mm": None, "speed_window_rpm": None, "max_temperature_K": None,
+                    "critical_speeds_rpm": [], "predicted_max_vibration_mm_s": None, "iso_fit": None,
+                    "clearance_band_mm": None, "binding_constraints": o.binding})
+        if o.bands and o.admissible.any():
+            f = best_partial(o.prob, o.admissible, o.t_mask)
+            out.update(fit_keys(o.prob, o.prob.candidates[f], o.req, *o.rv.temperature_range_K))
+    out["recommendation"] = sentence(out)
+    return out

@@ -1,0 +1,85 @@
+"""Why no single window serves the whole range, the best relaxed design, the lowest
+workable criterion and the window's sensitivity to the criterion's value."""
+from __future__ import annotations
+
+import numpy as np
+
+from .candidates import admissibility
+from .criterion import Criterion
+from .optimize import Solution, solve_brute_force, solve_milp
+from .problem import Problem, window_rpm
+
+
+def diagnose(prob: Problem, admissible, adm_info, t_req, required, req):
+    """Why no single window serves the whole range, and the best relaxed design
+    (``adm_info``: the admissibility of every candidate fit, for the reasons)."""
+    binding = []
+    if not admissible.any():
+        binding.append("fit_admissibility (" + "; ".join(sorted({w for a in adm_info for w in a[1]})) + ")")
+        return binding, {}, Solution(False, None, None, -np.inf), t_req
+    vib_only = prob.bin_ok(prob.fine_ok(t_req, use_margin=False)) & admissible[:, None]
+    marg_only = prob.bin_ok(prob.fine_ok(t_req, use_limit=False)) & admissible[:, None]
+    both = prob.bin_ok(prob.fine_ok(t_req)) & admissible[:, None]
+    if not vib_only.any():
+        binding.append("vibration_limit")
+    if not marg_only.any():
+        binding.append("critical_speed_margin")
+    if vib_only.any() and marg_only.any() and not both.any():
+        binding.append("vibration_limit + critical_speed_margin together")
+    if required is not None and both.any():
+        binding.append("required_speed_range")
+    relax: dict = {}
+    design, t_design = Solution(False, None, None, -np.inf), t_req
+    if required is not None and both.any():
+        free = solve_milp(prob.bin_ok(prob.fine_ok(t_req)), admissible, prob.bin_cost(t_req), None)
+        if free.feasible:
+            relax["widest_window_without_required_range_rpm"] = window_rpm(prob, free.window)
+            relax["relaxed_by"] = "required speed range dropped"
+            return binding, relax, free, t_req
+    # highest T_max with one window (and the fit admissible up to it)
+    best_t = None
+    for k in np.flatnonzero(t_req):
+        mask = t_req & (prob.temps_all <= prob.temps_all[k] + 1e-9)
+        adm_k = np.array([admissibility(prob.params, c, prob.temps_all[mask], req)[0] for c in prob.candidates])
+        s = solve_brute_force(prob.bin_ok(prob.fine_ok(mask)), adm_k, prob.bin_cost(mask), required)
+        if not s.feasible:
+            break
+        best_t, design, t_design = float(prob.temps_all[k]), s, mask
+    relax["highest_feasible_T_max_K"] = best_t
+    if best_t is not None:
+        relax["relaxed_by"] = f"T_max lowered to {best_t:g} K"
+    # the smallest criterion value that admits a window at all (margins kept): the same
+    # search as the limit-sensitivity table, so the two always agree
+    relax["lowest_workable_criterion"] = lowest_workable(prob, admissible, t_req)
+    return binding, relax, design, t_design
+
+
+def lowest_workable(prob: Problem, admissible, t_req) -> float | None:
+    """Smallest criterion value (ratio or mm/s) for which a window of ≥ 1 bin exists."""
+    marg = prob.bin_ok(prob.fine_ok(t_req, use_limit=False)) & admissible[:, None]
+    if not marg.any():
+        return None
+    idx = np.searchsorted(prob.fine, prob.bins)
+    lim = prob.criterion.limits(prob.bins)
+    need = np.full(marg.shape, np.inf)
+    for f, c in enumerate(prob.candidates):
+        if not admissible[f]:
+            continue
+        s = prob.sample_index(c)
+        up = prob.vmap.upper_mm_s[s][:, idx][:, :, t_req].max(axis=(0, 2))
+        need[f] = np.where(marg[f], up / lim * prob.criterion.value, np.inf)
+    return float(np.min(need))
+
+
+def limit_sensitivity(prob: Problem, admissible, t_req, criterion: Criterion, factors=(0.5, 1.0, 2.0, 5.0)) -> list[dict]:
+    """The best single window for a few multiples of the criterion (same map, brute force)."""
+    rows = []
+    for f in factors:
+        crit = criterion.with_value(criterion.value * f)
+        sol = solve_brute_force(prob.bin_ok(prob.fine_ok(t_req, crit)), admissible, prob.bin_cost(t_req))
+        row = {"criterion_value": round(crit.value, 3), "kind": crit.kind, "feasible": sol.feasible}
+        if sol.feasible:
+            lo, hi = window_rpm(prob, sol.window)
+            row.update(fit=prob.candidates[sol.clearance_index].fit.label, speed_window_rpm=[lo, hi], width_rpm=hi - lo)
+        rows.append(row)
+    return rows

@@ -1,0 +1,83 @@
+"""The discretised problem the optimisation and every description read (:class:`Problem`):
+candidates, speed and temperature grids, the surrogate's vibration map, the critical
+speeds and their API 684 exclusion zones, and what is usable at each (fit, speed bin).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .candidates import FitCandidate
+from .critical import exclusion_zone_rpm
+from .criterion import Criterion
+from .optimize import Solution, solve_milp
+
+
+@dataclass
+class Problem:
+    """Everything the optimisation and its descriptions read: candidates, grids, the map,
+    critical speeds and the usability of every (sample clearance, speed, temperature)."""
+
+    params: object
+    candidates: list[FitCandidate]
+    sample_clearances: np.ndarray
+    fine: np.ndarray
+    bins: np.ndarray
+    temps_all: np.ndarray
+    vmap: object
+    criterion: Criterion
+    crit: list                   # [sample][t] → list[CriticalSpeed]
+    margin_pct: float | None
+    step: float
+    limit_fine: np.ndarray = field(init=False)
+    clear_of_criticals: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.limit_fine = self.criterion.limits(self.fine)
+        self.clear_of_criticals = np.ones(self.vmap.upper_mm_s.shape, bool)
+        for i in range(len(self.sample_clearances)):
+            for k in range(len(self.temps_all)):
+                for cs in self.crit[i][k]:
+                    lo, hi = exclusion_zone_rpm(cs, self.margin_pct)
+                    self.clear_of_criticals[i, :, k] &= ~((self.fine >= lo) & (self.fine <= hi))
+
+    def sample_index(self, cand: FitCandidate) -> np.ndarray:
+        return np.searchsorted(self.sample_clearances, np.round(cand.samples_mm, 6))
+
+    def fine_ok(self, t_mask, criterion: Criterion | None = None, use_limit: bool = True,
+                use_margin: bool = True) -> np.ndarray:
+        """[fit, fine speed] usable at every temperature of ``t_mask`` for every clearance of the band."""
+        limit = self.limit_fine if criterion is None else criterion.limits(self.fine)
+        ok_s = np.ones((len(self.sample_clearances), len(self.fine)), bool)
+        if use_limit:
+            ok_s &= np.all(self.vmap.upper_mm_s[:, :, t_mask] <= limit[None, :, None], axis=2)
+        if use_margin:
+            ok_s &= np.all(self.clear_of_criticals[:, :, t_mask], axis=2)
+        return np.array([ok_s[self.sample_index(c)].all(axis=0) for c in self.candidates]).reshape(
+            len(self.candidates), len(self.fine))
+
+    def bin_ok(self, fine_ok: np.ndarray) -> np.ndarray:
+        """A bin is usable if every fine speed within ± half a bin step is."""
+        out = np.zeros((fine_ok.shape[0], len(self.bins)), bool)
+        for s, centre in enumerate(self.bins):
+            sel = (self.fine >= centre - self.step / 2 - 1e-9) & (self.fine <= centre + self.step / 2 + 1e-9)
+            out[:, s] = fine_ok[:, sel].all(axis=1)
+        return out
+
+    def bin_cost(self, t_mask) -> np.ndarray:
+        """[fit, bin] worst upper bound over the band and the temperatures (tie-breaker)."""
+        idx = np.searchsorted(self.fine, self.bins)
+        up = np.max(self.vmap.upper_mm_s[:, idx][:, :, t_mask], axis=2)
+        return np.array([up[self.sample_index(c)].max(axis=0) for c in self.candidates])
+
+
+def window_rpm(prob: Problem, window) -> list[float]:
+    """The (low, high) bin indices of a window as speeds (rpm)."""
+    return [float(prob.bins[window[0]]), float(prob.bins[window[1]])]
+
+
+def solve(prob: Problem, t_mask, admissible, required, criterion=None) -> Solution:
+    """The widest window over the fits for the temperatures of ``t_mask`` (MILP)."""
+    ok = prob.bin_ok(prob.fine_ok(t_mask, criterion))
+    return solve_milp(ok, admissible, prob.bin_cost(t_mask), required)
