@@ -29,6 +29,7 @@ class Advice:
 
     @classmethod
     def from_dict(cls, data: dict, _map=None) -> "Advice":
+        """An advice from its JSON dict (``_map``: the solved problem, for the figures)."""
         missing = [k for k in CONTRACT_KEYS if k not in data]
         if missing:
             raise ValueError(f"advice lacks contract keys {missing}")
@@ -37,26 +38,32 @@ class Advice:
     # the answer -----------------------------------------------------------------------
     @property
     def feasible(self) -> bool:
+        """Whether one window serves the whole temperature range."""
         return bool(self.data["feasible"])
 
     @property
     def recommendation(self) -> str:
+        """The one-sentence recommendation."""
         return self.data["recommendation"]
 
     @property
     def speed_window_rpm(self):
+        """The speed window [low, high] (rpm), or None."""
         return self.data["speed_window_rpm"]
 
     @property
     def initial_clearance_mm(self):
+        """δ0 at T0 of the recommended fit's nominal clearance (mm), or None."""
         return self.data["initial_clearance_mm"]
 
     @property
     def iso_fit(self):
+        """The recommended ISO 286 fit (bore and ring classes, limit deviations), or None."""
         return self.data["iso_fit"]
 
     @property
     def temperature_bands(self) -> list[dict]:
+        """Windows per temperature band (when one window cannot serve the range)."""
         return self.data["temperature_bands"]
 
     def __getitem__(self, key: str):

@@ -35,6 +35,7 @@ class FitCandidate:
 
     @property
     def nominal_initial_mm(self) -> float:
+        """δ0 at T0 of the band's middle (mm)."""
         return 0.5 * (self.initial_band_mm[0] + self.initial_band_mm[1])
 
 

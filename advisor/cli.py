@@ -271,6 +271,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def run() -> None:  # pragma: no cover
+    """Console-script entry point (``fitadvisor``): :func:`main`'s status as the exit code."""
     sys.exit(main())
 
 

@@ -60,18 +60,21 @@ class Criterion:
     speeds_rpm: tuple[float, ...] | None = None
 
     def limits(self, speeds_rpm) -> np.ndarray:
+        """The limit (mm/s) at each speed of ``speeds_rpm``."""
         s = np.asarray(speeds_rpm, float)
         if self.kind != "relative":
             return np.full(s.shape, self.value)
         return self.value * np.interp(s, self.speeds_rpm, self.reference_mm_s)
 
     def describe(self) -> str:
+        """The criterion in words, as the sentence prints it."""
         if self.kind == "relative":
             return (f"≤ {self.value:g}× the ring velocity of a tight ring at the same speed "
                     f"({20 * np.log10(self.value):+.0f} dB; {self.source})")
         return f"≤ {self.value:g} mm/s ({self.source})"
 
     def to_dict(self) -> dict:
+        """JSON-ready criterion (kind, value, description, source)."""
         d = {"kind": self.kind, "value": self.value, "source": self.source, "description": self.describe()}
         if self.kind == "relative":
             d["reference"] = {"initial_clearance_mm": REFERENCE_CLEARANCE_MM,

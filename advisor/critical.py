@@ -60,6 +60,7 @@ class CriticalSpeed:
     bore_limited: bool = False
 
     def to_dict(self) -> dict:
+        """JSON-ready fields of the critical speed."""
         return {"speed_rpm": float(self.speed_rpm), "amplification_factor": round(float(self.amplification_factor), 2),
                 "mode": self.mode, "regime": self.regime, "af_source": self.af_source,
                 "bore_limited": bool(self.bore_limited)}
@@ -83,6 +84,7 @@ class RegimeCrossings:
     bonded: tuple[CriticalSpeed, ...]
 
     def to_dict(self) -> dict:
+        """JSON-ready crossings of each contact regime."""
         return {k: [c.to_dict() for c in getattr(self, k)] for k in ("floating", "resting", "bonded")}
 
 

@@ -74,9 +74,11 @@ class IsoFit:
 
     @property
     def label(self) -> str:
+        """The fit as a designer writes it, e.g. ``bore Ø75 C6, ring Ø75 h5``."""
         return f"bore Ø{self.diameter_mm:g} {self.bore_class}, ring Ø{self.diameter_mm:g} {self.ring_class}"
 
     def to_dict(self) -> dict:
+        """JSON-ready fit: classes, limit deviations (µm) and the clearance band (mm)."""
         return {"bore": self.bore_class, "ring": self.ring_class, "diameter_mm": self.diameter_mm,
                 "assembly_band_mm": list(self.assembly_band_mm), "label": self.label}
 

@@ -26,14 +26,13 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Solution:
+    """The optimiser's answer: feasible or not, the chosen fit's index, the window (first and last
+    speed bin, inclusive) and the objective."""
+
     feasible: bool
     clearance_index: int | None
     window: tuple[int, int] | None  # first and last bin (inclusive)
     objective: float
-
-    @property
-    def width_bins(self) -> int:
-        return 0 if self.window is None else self.window[1] - self.window[0] + 1
 
 
 def _tie_scale(cost: np.ndarray) -> float:

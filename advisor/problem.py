@@ -43,6 +43,7 @@ class Problem:
                     self.clear_of_criticals[i, :, k] &= ~((self.fine >= lo) & (self.fine <= hi))
 
     def sample_index(self, cand: FitCandidate) -> np.ndarray:
+        """Indices, in ``sample_clearances``, of the clearances sampled across ``cand``'s band."""
         return np.searchsorted(self.sample_clearances, np.round(cand.samples_mm, 6))
 
     def fine_ok(self, t_mask, criterion: Criterion | None = None, use_limit: bool = True,

@@ -235,6 +235,7 @@ class RefineResult:
     changes: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
+        """JSON-ready result (what ``refine --json`` prints)."""
         return {"budget": self.budget, "points": self.points, "campaign": self.campaign,
                 "gates_passed": self.gates_passed, "gate_failures": self.gate_failures, "promoted": self.promoted,
                 "model_out": self.model_out, "dataset": self.dataset, "scores": self.scores,

@@ -12,7 +12,6 @@ Two layers:
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -35,12 +34,9 @@ class Range:
         return check_range(name or self.name, value, self.low, self.high, unit=self.unit,
                            low_inclusive=self.low_inclusive)
 
-    def contains(self, value: float) -> bool:
-        return math.isfinite(value) and (value >= self.low if self.low_inclusive else value > self.low) \
-            and value <= self.high
-
     @property
     def bounds(self) -> tuple[float, float]:
+        """(low, high)."""
         return (self.low, self.high)
 
 

@@ -88,6 +88,7 @@ class Mode:
     energy_fractions: dict = field(repr=False)
 
     def to_dict(self) -> dict:
+        """JSON-ready fields of the mode."""
         return {"name": self.name, "frequency_Hz": float(self.frequency_Hz),
                 "damping_ratio": float(self.damping_ratio),
                 "energy_fractions": {k: round(float(v), 4) for k, v in self.energy_fractions.items()}}
@@ -106,6 +107,7 @@ class ModalResult:
     ring_orbit_um: float
 
     def to_dict(self) -> dict:
+        """JSON-ready fields (modes as dicts)."""
         return {"temperature_K": self.temperature_K, "speed_rpm": self.speed_rpm, "clearance_mm": self.clearance_mm,
                 "regime": self.regime, "ring_orbit_um": self.ring_orbit_um,
                 "modes": [m.to_dict() for m in self.modes]}
@@ -321,7 +323,7 @@ def modal_analysis(params: ModelParams | None = None, *, temperature_K: float, s
 
 
 @dataclass(frozen=True)
-class CriticalSpeedRow:
+class ModalCrossing:
     """A crossing of a mode with an excitation line at one temperature.
 
     ``amplification_factor`` is the linear estimate Q = 1/(2ζ) (API 684); the advisor
@@ -343,6 +345,7 @@ class CriticalSpeedRow:
     bore_limited: bool
 
     def to_dict(self) -> dict:
+        """JSON-ready fields of the crossing."""
         return {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in self.__dict__.items()}
 
 
@@ -355,7 +358,7 @@ class CampbellResult:
     speeds_rpm: tuple[float, ...]
     orders: tuple[float, ...]
     rows: tuple[dict, ...]
-    critical_speeds: tuple[CriticalSpeedRow, ...]
+    critical_speeds: tuple[ModalCrossing, ...]
     first_modes: tuple[ModalResult, ...]
 
     def critical_speeds_rpm(self, temperature_K: float | None = None) -> list[float]:
@@ -371,6 +374,8 @@ class CampbellResult:
         return out
 
     def to_frame(self):
+        """The Campbell diagram as a long table (speed_rpm, temperature_K, mode, frequency_Hz,
+        damping_ratio)."""
         import pandas as pd
 
         return pd.DataFrame(list(self.rows))
@@ -432,7 +437,7 @@ def campbell(params: ModelParams | None = None, *, temperatures_K, speeds_rpm, i
     -------
     CampbellResult
         Rows (temperature_K, speed_rpm, mode, frequency_Hz, damping_ratio, regime) and the
-        critical speeds (:class:`CriticalSpeedRow`).
+        critical speeds (:class:`ModalCrossing`).
     """
     params = params or ModelParams()
     speeds = np.asarray([float(s) for s in speeds_rpm])
@@ -480,7 +485,7 @@ def campbell(params: ModelParams | None = None, *, temperatures_K, speeds_rpm, i
                     at = modal_analysis(params, temperature_K=T, speed_rpm=n_c, initial_clearance_mm=initial_clearance_mm,
                                         regime=results[i].regime, seed=seed)
                     play_um = 0.5 * at.clearance_mm * 1e3
-                    crit.append(CriticalSpeedRow(T, n_c, name, float(order), float(f[i] + w * (f[i + 1] - f[i])), zeta,
+                    crit.append(ModalCrossing(T, n_c, name, float(order), float(f[i] + w * (f[i + 1] - f[i])), zeta,
                                                  1.0 / (2.0 * max(zeta, 1e-6)), results[i].regime, at.ring_orbit_um,
                                                  play_um, bool(play_um > 0 and at.ring_orbit_um > play_um)))
     return CampbellResult(tuple(temps), tuple(float(s) for s in speeds), tuple(float(o) for o in orders), tuple(rows),
@@ -513,7 +518,7 @@ def regime_crossings(params: ModelParams | None = None, speeds_rpm=None, seed: i
     The floating modes do not depend on δ; the resting and bonded ones barely (Lamé shrink,
     rest penetration), so one Campbell diagram per regime at a representative clearance
     serves every clearance and temperature: {"floating": [...], "resting": [...],
-    "bonded": [...], "speeds_rpm": [...]}; rows are :class:`CriticalSpeedRow` dicts.
+    "bonded": [...], "speeds_rpm": [...]}; rows are :class:`ModalCrossing` dicts.
     """
     params = params or ModelParams()
     speeds = np.asarray(speeds_rpm, float)

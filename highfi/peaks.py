@@ -19,7 +19,11 @@ MIN_PROMINENCE_MM_S = 1.0
 
 
 @dataclass(frozen=True)
-class CriticalSpeed:
+class ResponsePeak:
+    """A peak of a response curve (RMS velocity vs speed) with its half-power band and
+    amplification factor — what a run-up shows, as opposed to the modal crossings of
+    :class:`highfi.modes.ModalCrossing` and the advisor's :class:`advisor.critical.CriticalSpeed`."""
+
     speed_rpm: float
     amplitude_mm_s: float
     prominence_mm_s: float
@@ -28,6 +32,7 @@ class CriticalSpeed:
     amplification_factor: float
 
     def to_dict(self) -> dict:
+        """JSON-ready fields of the peak."""
         return {k: float(v) for k, v in self.__dict__.items()}
 
 
@@ -80,7 +85,7 @@ def _half_power_crossing(speeds, amps, i_peak, level, step):
 
 
 def find_critical_speeds(speed_rpm, amplitude_mm_s, rel_prominence: float = REL_PROMINENCE,
-                         min_prominence_mm_s: float = MIN_PROMINENCE_MM_S) -> list[CriticalSpeed]:
+                         min_prominence_mm_s: float = MIN_PROMINENCE_MM_S) -> list[ResponsePeak]:
     """Critical speeds (rpm) of one vibration-vs-speed curve, by the module's prominence rule.
 
     ``speed_rpm`` must be increasing; NaN amplitudes (failed runs) are interpolated over.
@@ -104,5 +109,5 @@ def find_critical_speeds(speed_rpm, amplitude_mm_s, rel_prominence: float = REL_
         lo = _half_power_crossing(s, a, i, level, -1)
         hi = _half_power_crossing(s, a, i, level, +1)
         af = s[i] / max(hi - lo, 1e-9)
-        out.append(CriticalSpeed(float(s[i]), float(a[i]), float(prom), float(lo), float(hi), float(af)))
+        out.append(ResponsePeak(float(s[i]), float(a[i]), float(prom), float(lo), float(hi), float(af)))
     return out

@@ -58,6 +58,8 @@ SENSITIVITY = {"U ×0.5": {"dynamics.balance_grade_mm_s": 0.5}, "U ×2": {"dynam
 
 @dataclass(frozen=True)
 class Spec:
+    """One run of a replication study: operating point, friction, window (s) and ball-set seed."""
+
     temperature_K: float
     speed_rpm: float
     friction: float = 0.2
@@ -66,6 +68,7 @@ class Spec:
     seed: int = 0
 
     def key(self, params: ModelParams) -> str:
+        """Cache key of the run: the spec, the parameters and the physics code version."""
         blob = json.dumps({"spec": asdict(self), "params": params.to_dict(), "code": code_version()}, sort_keys=True)
         return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
@@ -158,12 +161,15 @@ def run_all(params: ModelParams, specs: list[Spec], cache: Path, workers: int | 
 # ----------------------------------------------------------------------------- findings
 @dataclass
 class Finding:
+    """One of the article's findings: its words, the evidence computed from the runs, PASS or FAIL."""
+
     id: str
     article: str
     evidence: str
     passed: bool
 
     def row(self) -> str:
+        """The finding as a row of the report's Markdown table."""
         return f"| {self.id} | {self.article} | {self.evidence} | **{'PASS' if self.passed else 'FAIL'}** |"
 
 
@@ -342,6 +348,7 @@ def speed_findings(results: dict, plan: dict, modal: dict) -> tuple[list[Finding
 
 
 def quick_plan(plan: dict) -> bool:
+    """Whether ``plan`` is the reduced (``--quick``) set of runs."""
     return len({s.speed_rpm for s in plan["speed"]}) < len(SPEED_GRID_RPM)
 
 

@@ -56,9 +56,11 @@ class BearingCoefficients:
 
     @property
     def frequency_rad_s(self) -> tuple[float, ...]:
+        """The speeds as angular frequencies (rad/s), ROSS's ``frequency``."""
         return tuple(n * 2 * math.pi / 60 for n in self.speeds_rpm)
 
     def to_dict(self) -> dict:
+        """JSON-ready coefficients (N/m, N·s/m) per speed."""
         d = {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
         d["frequency_rad_s"] = list(self.frequency_rad_s)
         return d

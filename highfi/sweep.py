@@ -188,6 +188,7 @@ class SweepResult:
     rows: tuple[dict, ...]
 
     def to_frame(self):
+        """The rows as a pandas DataFrame."""
         import pandas as pd
 
         return pd.DataFrame(list(self.rows))
@@ -227,6 +228,7 @@ class SweepResult:
         return out
 
     def to_dict(self) -> dict:
+        """JSON-ready rows, jumps and amplification factors."""
         return {"rows": [dict(r) for r in self.rows], "jumps": self.jumps(), "critical_speeds": self.critical_speeds()}
 
     def plot(self, ax=None, metric: str = "rms_velocity_mm_s"):

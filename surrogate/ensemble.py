@@ -48,6 +48,8 @@ class MLPEnsemble(RegressorMixin, BaseEstimator):
         self.random_state = random_state
 
     def fit(self, X, y, sample_noise_var=None):
+        """Train the ensemble members on features ``X`` and targets ``y`` (Gaussian negative log-
+        likelihood)."""
         import torch
 
         X, y = validate_data(self, X, y, y_numeric=True, dtype=float)
@@ -98,6 +100,7 @@ class MLPEnsemble(RegressorMixin, BaseEstimator):
         return mu, var
 
     def predict(self, X, return_std: bool = False):
+        """Mean (and, with ``return_std``, the sd of the mixture of members) at feature rows ``X``."""
         check_is_fitted(self, "members_")
         X = validate_data(self, X, dtype=float, reset=False)
         mu, var = self._member_outputs(X)
@@ -109,6 +112,7 @@ class MLPEnsemble(RegressorMixin, BaseEstimator):
 
     # -- persistence: safetensors state dicts + JSON ---------------------------------
     def state(self) -> tuple[dict, dict]:
+        """Arrays and tensors (safetensors) and metadata (model card) of the fitted ensemble."""
         check_is_fitted(self, "members_")
         tensors = {}
         for m, net in enumerate(self.members_):
@@ -121,6 +125,7 @@ class MLPEnsemble(RegressorMixin, BaseEstimator):
 
     @classmethod
     def from_state(cls, state: dict, meta: dict) -> "MLPEnsemble":
+        """The ensemble saved by :meth:`state`."""
         est = cls(**meta["params"])
         est.x_mean_, est.x_scale_ = state["arrays"]["x_mean"], state["arrays"]["x_scale"]
         est.y_mean_, est.y_scale_ = float(meta["y_mean"]), float(meta["y_scale"])

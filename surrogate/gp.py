@@ -63,6 +63,9 @@ class GPRegressor(RegressorMixin, BaseEstimator):
                 + WhiteKernel(1e-2, (1e-6, 1e1)))
 
     def fit(self, X, y, sample_noise_var=None):
+        """Search the kernel hyper-parameters (or keep ``kernel_theta``), prune inactive features
+        (ARD) if the leave-one-out error holds, and condition on ``X``, ``y`` with per-sample
+        noise ``sample_noise_var``."""
         X, y = validate_data(self, X, y, y_numeric=True, dtype=float)
         n, d = X.shape
         self.x_mean_ = X.mean(axis=0)
@@ -118,10 +121,12 @@ class GPRegressor(RegressorMixin, BaseEstimator):
 
     @property
     def active_(self) -> np.ndarray:
+        """Mask of the features the fitted GP depends on (after ARD pruning)."""
         return self.posterior_.active
 
     @property
     def pruning_(self) -> dict | None:
+        """What ARD pruning tried and kept (leave-one-out errors), for the model card."""
         return self.posterior_.pruning
 
     def tabulate(self, box_lower, box_upper, with_variance: bool = True) -> dict | None:
@@ -130,6 +135,8 @@ class GPRegressor(RegressorMixin, BaseEstimator):
         return self.posterior_.tabulate(box_lower, box_upper, with_variance)
 
     def local_noise_var(self, Xs) -> np.ndarray:
+        """Run-to-run noise variance near feature rows ``X`` (mean of the nearest training
+        points')."""
         return self.posterior_.local_noise_var(Xs)
 
     def predict(self, X, return_std: bool = False, include_noise: bool = True):

@@ -55,16 +55,29 @@ def matern(r: np.ndarray, nu: float, constant: float) -> np.ndarray:
 class GPPosterior:
     """A GP conditioned on scaled training data, with optional posterior grid.
 
-    Parameters (all in scaled units: features (x − x_mean)/x_scale, targets
-    (y − y_mean)/y_scale)
+    All arrays are in scaled units: features (x − x_mean)/x_scale, targets (y − y_mean)/y_scale.
+
+    Parameters
     ----------
-    x_mean, x_scale, y_mean, y_scale : the affine scalings of features and target.
-    theta : log hyper-parameters of the full kernel (constant, length scales, white noise),
+    x_mean, x_scale, y_mean, y_scale : array_like, float
+        The affine scalings of features and target.
+    theta : array_like
+        Log hyper-parameters of the full kernel (constant, length scales, white noise), in
         scikit-learn's order — a warm start reads them.
-    nu : Matérn smoothness. active : bool mask of the features the kernel uses (ARD pruning).
-    X_train, y_train : training data. jitter : per-sample noise variance added to the
-        diagonal (the sample noise + 1e-8). train_noise_var : per-sample noise variance
-        (heteroscedastic part of a fresh observation). noise_neighbours : k of its k-NN.
+    nu : float
+        Matérn smoothness.
+    active : array_like of bool
+        The features the kernel uses (ARD pruning).
+    X_train, y_train : array_like
+        Training data.
+    jitter : array_like
+        Per-sample noise variance added to the diagonal (the sample noise + 1e-8).
+    train_noise_var : array_like
+        Per-sample noise variance (the heteroscedastic part of a fresh observation).
+    noise_neighbours : int
+        k of the k-NN that spreads ``train_noise_var`` to new points.
+    grid : PosteriorGrid, optional
+        The tabulated posterior (the fast path).
     """
 
     CHUNK = 1024
@@ -97,6 +110,7 @@ class GPPosterior:
 
     @property
     def n_features(self) -> int:
+        """Number of feature columns the posterior takes."""
         return len(self.x_mean)
 
     # -- exact posterior --------------------------------------------------------------
@@ -126,6 +140,7 @@ class GPPosterior:
         return self._chol
 
     def prior_var(self) -> float:
+        """Prior variance of the latent function (scaled units)."""
         return self.constant + self.white
 
     def predict_exact(self, Xs: np.ndarray, return_var: bool = False):
@@ -235,8 +250,10 @@ class GPPosterior:
 
     # -- persistence: arrays + JSON (surrogate.persist) ---------------------------------
     def state(self) -> tuple[dict, dict]:
+        """Arrays (safetensors) and metadata (model card) that :meth:`from_state` rebuilds this
+        posterior from."""
         arrays = {"x_mean": self.x_mean, "x_scale": self.x_scale, "X_train_scaled": self.X_train,
-                  "y_train_scaled": self.y_train, "alpha_train": self.jitter, "train_noise_var": self.train_noise_var,
+                  "y_train_scaled": self.y_train, "jitter": self.jitter, "train_noise_var": self.train_noise_var,
                   "theta": self.theta, "active": self.active.astype(float)}
         if self.grid is not None:
             arrays.update(self.grid.to_arrays())
@@ -249,12 +266,16 @@ class GPPosterior:
 
     @classmethod
     def from_state(cls, arrays: dict, meta: dict) -> "GPPosterior":
+        """The posterior saved by :meth:`state` (arrays from safetensors, metadata from the
+        model card)."""
         d = int(meta["n_features_in"])
         params = meta.get("params", {})
         # models written before ARD pruning have no mask: every feature active
         active = np.asarray(arrays["active"]) > 0.5 if "active" in arrays else np.ones(d, bool)
+        # the per-sample jitter was saved as "alpha_train" before it got its own name
+        jitter = arrays["jitter"] if "jitter" in arrays else arrays["alpha_train"]
         return cls(arrays["x_mean"], arrays["x_scale"], meta["y_mean"], meta["y_scale"], arrays["theta"],
                    params.get("nu", 2.5), active, arrays["X_train_scaled"], arrays["y_train_scaled"],
-                   arrays["alpha_train"], arrays["train_noise_var"], params.get("noise_neighbours", 10),
+                   jitter, arrays["train_noise_var"], params.get("noise_neighbours", 10),
                    PosteriorGrid.from_arrays(arrays), meta.get("grid"), meta.get("pruning"),
                    params.get("random_state", 0), params)

@@ -37,6 +37,7 @@ DOMAIN_DISTANCE_FACTOR = 2.0
 
 
 def to_latent(target: str, y):
+    """Target values in the space the regressors model (log of velocities, logit of fractions)."""
     y = np.asarray(y, float)
     if target == "contact_fraction":
         c = np.clip(y, FRACTION_CLIP, 1 - FRACTION_CLIP)
@@ -45,6 +46,7 @@ def to_latent(target: str, y):
 
 
 def from_latent(target: str, z):
+    """Latent values back in target units (inverse of :func:`to_latent`)."""
     z = np.asarray(z, float)
     if target == "contact_fraction":
         return 1.0 / (1.0 + np.exp(-z))
@@ -61,6 +63,7 @@ def _z(confidence: float) -> float:
 
 
 def make_estimator(kind: str, random_state: int = 0, **kw):
+    """A regressor of ``kind`` (``gp`` or ``nn``) with the given random state and parameters."""
     if kind == "gp":
         from .gp import GPRegressor
 
@@ -74,6 +77,8 @@ def make_estimator(kind: str, random_state: int = 0, **kw):
 
 @dataclass
 class Domain:
+    """The training domain: the input box and the training points (scaled), for ``in_domain``."""
+
     lower: np.ndarray
     upper: np.ndarray
     x_train_scaled: np.ndarray
@@ -96,6 +101,7 @@ class Domain:
         return cls(lo, hi, Xs, float(DOMAIN_DISTANCE_FACTOR * np.percentile(d[:, 1], 95)))
 
     def check(self, X: np.ndarray) -> np.ndarray:
+        """Per row of ``X`` (inputs in user units): inside the box and near the training points."""
         from scipy.spatial import cKDTree
 
         span = np.where(self.upper > self.lower, self.upper - self.lower, 1.0)

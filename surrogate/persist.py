@@ -406,12 +406,14 @@ def reference_model_dir() -> Path:
 
 
 def reference_dataset_path() -> Path:
+    """The shipped reference dataset (package data ``fitadvisor_data``)."""
     from importlib.resources import files
 
     return Path(str(files("fitadvisor_data") / "reference_dataset.parquet"))
 
 
 def holdout_dataset_path() -> Path:
+    """The shipped hold-out dataset (another design, never trained on)."""
     from importlib.resources import files
 
     return Path(str(files("fitadvisor_data") / "holdout_dataset.parquet"))

@@ -73,6 +73,7 @@ class PosteriorGrid:
 
     @property
     def n_nodes(self) -> int:
+        """Number of grid nodes."""
         return int(self.mean.size)
 
     def covers(self, Xs: np.ndarray) -> np.ndarray:
@@ -105,6 +106,7 @@ class PosteriorGrid:
 
     # -- persistence: plain arrays (see surrogate.persist) ---------------------------
     def to_arrays(self, prefix: str = "grid.") -> dict:
+        """The grid as named arrays (saved with the model)."""
         out = {f"{prefix}active": np.asarray(self.active, float), f"{prefix}lower": self.lower,
                f"{prefix}step": self.step, f"{prefix}covered_lower": self.covered_lower,
                f"{prefix}covered_upper": self.covered_upper, f"{prefix}shape": np.asarray(self.mean.shape, float),
@@ -115,6 +117,7 @@ class PosteriorGrid:
 
     @classmethod
     def from_arrays(cls, arrays: dict, prefix: str = "grid.") -> "PosteriorGrid | None":
+        """The grid saved by :meth:`to_arrays` (None when the arrays hold none)."""
         if f"{prefix}mean" not in arrays:
             return None
         shape = tuple(int(s) for s in arrays[f"{prefix}shape"])

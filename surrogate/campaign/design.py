@@ -89,6 +89,7 @@ class Sobol(_Design):
     kind: str = field(default="sobol", init=False)
 
     def unit(self, n: int) -> np.ndarray:
+        """The first ``n`` points in the unit cube."""
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # balance warning for n not a power of 2
             from scipy.stats import qmc  # scipy.stats costs ≈ 1 s to import: only designs pay it
@@ -115,6 +116,7 @@ class LatinHypercube(_Design):
         object.__setattr__(self, "block_size", int(self.block_size))
 
     def unit(self, n: int) -> np.ndarray:
+        """The first ``n`` points in the unit cube (block by block)."""
         blocks = []
         for k in range(math.ceil(n / self.block_size)):
             rng = np.random.default_rng([self.seed, k])
@@ -127,6 +129,7 @@ class LatinHypercube(_Design):
         return self._scale(self.unit(_check_n(n)))
 
     def spec(self) -> dict:
+        """The design spec, with its block size."""
         return {**super().spec(), "block_size": self.block_size}
 
 
@@ -150,6 +153,7 @@ class FullGrid(_Design):
         return self.levels ** len(self.bounds)
 
     def unit(self, n: int | None = None) -> np.ndarray:
+        """The first ``n`` grid points in the unit cube (all when None)."""
         axes = [np.linspace(0.0, 1.0, self.levels)] * len(self.bounds)
         count = self.size if n is None else min(int(n), self.size)
         if count > WORK_LIMITS["runs"]:   # never built: levels^d points may not fit in memory
@@ -162,6 +166,7 @@ class FullGrid(_Design):
         return self._scale(self.unit(n))
 
     def spec(self) -> dict:
+        """The design spec, with its levels."""
         return {**super().spec(), "levels": self.levels}
 
 
@@ -187,6 +192,7 @@ class PointSet(_Design):
         object.__setattr__(self, "points", pts)
 
     def unit(self, n: int | None = None) -> np.ndarray:
+        """The points scaled to the unit cube of the bounds."""
         lo = np.array([b[0] for b in self.bounds.values()])
         hi = np.array([b[1] for b in self.bounds.values()])
         pts = np.array(self.points[:n] if n is not None else self.points)
@@ -196,6 +202,7 @@ class PointSet(_Design):
         return pd.DataFrame(np.array(self.points[:n] if n is not None else self.points), columns=self.names)
 
     def spec(self) -> dict:
+        """The design spec, with its points and provenance."""
         return {**super().spec(), "points": [list(p) for p in self.points], "provenance": dict(self.provenance)}
 
 
@@ -223,6 +230,7 @@ def make_design(kind: str, bounds=None, seed: int = 0, **kw) -> _Design:
 
 
 def design_from_spec(spec: Mapping) -> _Design:
+    """The design a dataset's stored spec describes (:meth:`_Design.spec` inverted)."""
     kw = {k: v for k, v in spec.items() if k in ("block_size", "levels", "points", "provenance")}
     if "points" in kw:
         kw["points"] = tuple(tuple(p) for p in kw["points"])

@@ -33,6 +33,9 @@ from .design import _Design
 
 @dataclass(frozen=True)
 class CampaignSummary:
+    """What a campaign did: runs made, failed and skipped (already in the file), and its wall time
+    (s)."""
+
     path: Path
     total: int
     done: int
@@ -42,13 +45,16 @@ class CampaignSummary:
 
     @property
     def runs_per_s(self) -> float:
+        """Runs made (or failed) per second of wall time."""
         return (self.done + self.failed) / self.wall_s if self.wall_s > 0 else float("nan")
 
     @property
     def runs_per_min(self) -> float:
+        """Runs per minute of wall time."""
         return 60.0 * self.runs_per_s
 
     def to_dict(self) -> dict:
+        """JSON-ready summary."""
         return {"path": str(self.path), "total": self.total, "done": self.done, "failed": self.failed,
                 "skipped": self.skipped, "wall_s": round(self.wall_s, 2), "runs_per_min": round(self.runs_per_min, 1),
                 "runs_per_s": round(self.runs_per_s, 2)}
@@ -58,6 +64,8 @@ _nullcontext = contextlib.nullcontext
 
 
 class RunTimeout(Exception):
+    """A run exceeded the per-run timeout (recorded as a failed row)."""
+
     pass
 
 

@@ -61,6 +61,7 @@ def resolve_path(out: str | Path) -> Path:
 
 
 def empty_frame() -> pd.DataFrame:
+    """A dataset frame with every column and no rows."""
     df = pd.DataFrame({c: pd.Series(dtype="float64") for c in ALL_COLUMNS})
     for c in ("run_id", "status", "error"):
         df[c] = df[c].astype("object")
