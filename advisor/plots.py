@@ -7,6 +7,15 @@ from .critical import exclusion_zone_rpm
 from .fits import clearance_at_mm
 
 
+def _label(ax, xlabel: str, ylabel: str, title: str):
+    """Axis labels (units in them), a small title and the legend, top left; returns ``ax``."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7, loc="upper left")
+    return ax
+
+
 def _axes(ax, size=(6.5, 4)):
     if ax is not None:
         return ax
@@ -62,11 +71,7 @@ def plot_critical_speed_map(advice, ax=None):
         ax.fill_between([], [], [], color="C2", alpha=0.35, label="window per temperature band")
     ax.set_xlim(prob.temps_all[0] - dT / 2, prob.temps_all[-1] + dT / 2)
     ax.set_ylim(prob.bins[0], prob.bins[-1])
-    ax.set_xlabel("temperature (K)")
-    ax.set_ylabel("speed (rpm)")
-    ax.set_title("critical-speed map and speed window", fontsize=9)
-    ax.legend(fontsize=7, loc="upper left")
-    return ax
+    return _label(ax, "temperature (K)", "speed (rpm)", "critical-speed map and speed window")
 
 
 def plot_clearance_band(advice, ax=None):
@@ -96,11 +101,8 @@ def plot_clearance_band(advice, ax=None):
     ax.axvspan(t0, t1, color="0.5", alpha=0.08)
     ax.axvline(d["assembly_temperature_K"], color="0.3", lw=0.8, ls=":")
     ax.set_ylim(bottom, top)
-    ax.set_xlabel("temperature (K)")
-    ax.set_ylabel("diametral fit clearance δ (mm)")
-    ax.set_title("clearance band of the fit (dotted: assembly temperature)", fontsize=9)
-    ax.legend(fontsize=7, loc="upper left")
-    return ax
+    return _label(ax, "temperature (K)", "diametral fit clearance δ (mm)",
+                  "clearance band of the fit (dotted: assembly temperature)")
 
 
 def plot_vibration_vs_speed(advice, ax=None):

@@ -90,7 +90,7 @@ MUTATIONS = [
     Mutation("refine-edge-share", "advisor/refine.py", "EDGE_SHARE = 0.25", "EDGE_SHARE = 0.5",
              tests=(T_HAND + "::test_edge_picks_take_the_largest_latent_sd",)),
     # model files and provenance
-    Mutation("persist-no-file-hash", "surrogate/persist.py", "if _sha256(f) != digest:", "if False:",
+    Mutation("persist-no-file-hash", "surrogate/persist.py", "if sha256_file(f) != digest:", "if False:",
              tests=(T_TRUST + "::test_a_flipped_weight_byte_is_refused",)),
     Mutation("persist-no-card-digest", "surrogate/persist.py", 'if card.get("card_sha256") != _card_digest(card):',
              "if False:", tests=("tests/test_hardening.py::test_any_edit_of_a_model_directory_is_refused",)),

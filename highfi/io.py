@@ -66,6 +66,17 @@ def ensure_folder(folder: str | Path, what: str = "output folder") -> Path:
     return d
 
 
+def sha256_file(path: str | Path) -> str:
+    """SHA-256 (hex) of a file's bytes, read in 1 MiB chunks."""
+    import hashlib
+
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
 def temp_prefix(target: Path) -> str:
     """Name prefix of a temporary beside ``target``: ``.NAME.tmp-PID-`` (the PID lets
     :func:`clean_stale_temporaries` tell a live write from one a kill left behind)."""

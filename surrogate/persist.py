@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from highfi.io import sha256_file
 from highfi.params import ModelParams, ParameterError
 from highfi.version import code_version
 
@@ -52,14 +53,6 @@ MAX_CARD_BYTES = 16 * 2 ** 20
 
 class ModelFileError(ParameterError):
     """A model directory is missing, corrupt, tampered with or of an unknown schema."""
-
-
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
 
 
 def _card_digest(card: dict) -> str:
@@ -212,7 +205,7 @@ def save_model(model, out_dir: str | Path, metrics: dict | None = None, extra: d
             (tmp / CRITICAL_SPEEDS).write_text(json.dumps(model.critical_speeds_, indent=1), encoding="utf-8")
             extra_files.append({"file": CRITICAL_SPEEDS})
         for f in list(estimators.values()) + [{"file": "domain.safetensors"}] + extra_files:
-            files[f["file"]] = _sha256(tmp / f["file"])
+            files[f["file"]] = sha256_file(tmp / f["file"])
         card = {
             "schema": MODEL_SCHEMA, "schema_version": MODEL_SCHEMA_VERSION, "kind": model.kind,
             "targets": model.targets, "inputs": ["temperature_K", "speed_rpm", "initial_clearance_mm"],
@@ -360,7 +353,7 @@ def load_model(model_dir: str | Path):
         f = d / name
         if not f.is_file():
             raise ModelFileError(f"{d}: weight file {name} is missing")
-        if _sha256(f) != digest:
+        if sha256_file(f) != digest:
             raise ModelFileError(f"{d}: {name} does not match the hash in the model card (tampered or corrupt); "
                                  "refusing to load")
     try:

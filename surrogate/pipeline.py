@@ -30,16 +30,6 @@ from highfi.version import code_version
 REGRESSION_TOLERANCE = {"ci": 0.10, "full": 0.05}
 
 
-def _file_sha256(path: Path) -> str:
-    import hashlib
-
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
 def _working_copy(src: Path, work: Path, name: str) -> Path:
     """``work/name``, a copy of ``src`` that is known to come from it.
 
@@ -49,7 +39,7 @@ def _working_copy(src: Path, work: Path, name: str) -> Path:
     ``ready`` for this very source (same content hash) is made again, never reused — a copy
     of another dataset cannot be promoted under this one's name.
     """
-    from highfi.io import atomic_copy, atomic_write_text, clean_stale_temporaries
+    from highfi.io import atomic_copy, atomic_write_text, clean_stale_temporaries, sha256_file
 
     dst = work / name
     origins_file = work / "origins.json"
@@ -60,7 +50,7 @@ def _working_copy(src: Path, work: Path, name: str) -> Path:
     if not isinstance(origins, dict):
         origins = {}
     clean_stale_temporaries(dst)
-    digest = _file_sha256(src)
+    digest = sha256_file(src)
     entry = origins.get(name)
     if dst.is_file() and isinstance(entry, dict) and entry.get("sha256") == digest and entry.get("state") == "ready":
         return dst
