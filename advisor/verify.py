@@ -29,7 +29,7 @@ def verify_with_highfi(advice, model, workers: int | None = None, sweep_step_rpm
     n_lo, n_hi = advice.data["speed_range_rpm"]
     sweep = list(np.arange(n_lo, n_hi + 1e-9, sweep_step_rpm))
     specs = [RunSpec(float(t), float(n), float(c)) for t, n, c in pts] + [RunSpec(float(t_hi), float(n), c_mid) for n in sweep]
-    rows = run_many(model.params, specs, workers, progress=False)
+    rows = run_many(model.params, specs, workers, progress=True, desc="verify (high-fidelity)")
     q = pd.DataFrame({"temperature_K": [s.temperature_K for s in specs], "speed_rpm": [s.speed_rpm for s in specs],
                       "initial_clearance_mm": [s.initial_clearance_mm for s in specs]})
     pred = model.predict_frame(q, advice.data["confidence"], warn=False)

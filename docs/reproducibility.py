@@ -81,7 +81,7 @@ def main() -> None:
     for name in ("generic", "seed1"):
         other = successful(read_dataset(work / f"{name}.parquet")[0]).set_index(key)
         # the shipped rows were made with seed 0 on this machine; "seed1" changes the balls
-        joined = base.join(other, rsuffix="_o", how="inner")
+        joined = base.merge(other, left_index=True, right_index=True, how="inner", suffixes=("", "_o"))
         r = np.log(joined["rms_velocity_mm_s_o"].to_numpy() / joined["rms_velocity_mm_s"].to_numpy())
         ratios[name] = (joined, r)
         regimes = {"bonded (δ ≤ 0)": joined["clearance_mm"] <= 0,
@@ -98,7 +98,7 @@ def main() -> None:
     fig, ax = plt.subplots(figsize=(6.5, 3.8))
     bins = np.linspace(-0.3, 0.3, 61)
     for name, label in (("generic", "numba target generic vs shipped (same ball set)"),
-                        ("seed1", "ball-set seed 1 vs shipped (same target)")):
+                        ("seed1", "ball-set seed 1 vs shipped (this machine)")):
         ax.hist(np.clip(ratios[name][1], -0.3, 0.3), bins=bins, histtype="step", lw=1.5, label=label)
     ax.set_xlabel("log ratio of the RMS velocity")
     ax.set_ylabel("runs")

@@ -132,7 +132,7 @@ def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_ou
                  holdout: str | Path | None = None, work_dir: str | Path = "pipeline-work", log=print) -> dict:
     """Run the pipeline; returns the metrics dict (``promoted`` says what happened)."""
     from highfi.params import ParameterError
-    from highfi.io import ensure_folder
+    from highfi.io import clean_stale_temporaries, ensure_folder
     from surrogate.persist import (CARD, check_model_out, holdout_dataset_path, load_model, load_reference,
                                    reference_dataset_path, save_model)
     from surrogate.campaign.store import read_dataset
@@ -142,6 +142,7 @@ def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_ou
     work = ensure_folder(work_dir, "--work-dir")
     model_out = Path(model_out) if model_out is not None else work / "model"
     check_model_out(model_out, "--model-out")   # before any work: never replaces what the user owns
+    clean_stale_temporaries(model_out)           # what a promotion killed midway left beside it
     src = Path(dataset) if dataset is not None else reference_dataset_path()
     if not src.is_file():
         raise ParameterError(f"dataset not found: {src}")

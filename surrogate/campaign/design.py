@@ -117,8 +117,15 @@ class LatinHypercube(_Design):
 
     def unit(self, n: int) -> np.ndarray:
         """The first ``n`` points in the unit cube (block by block)."""
+        import sys
+
+        from tqdm import tqdm
+
         blocks = []
-        for k in range(math.ceil(n / self.block_size)):
+        n_blocks = math.ceil(n / self.block_size)
+        # an optimised block costs ≈ 2.5 s (scipy's random-cd): a bar when that adds up
+        for k in tqdm(range(n_blocks), desc="LHS design blocks", unit="block", file=sys.stderr,
+                      disable=n_blocks < 8, dynamic_ncols=True):
             rng = np.random.default_rng([self.seed, k])
             from scipy.stats import qmc
 

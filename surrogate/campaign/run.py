@@ -179,11 +179,13 @@ def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelPar
         existing, meta = store.read_dataset(path)
         _check_compatible(meta, design, params, path, seed, duration_s)
         meta["n_runs"] = max(int(meta.get("n_runs", 0)), int(n_runs))
-        meta.setdefault("history", []).append({"time": now, "command": command, "n_runs": int(n_runs)})
+        meta.setdefault("history", []).append({"time": now, "command": command, "n_runs": int(n_runs),
+                                               "machine": machine_facts()})
     else:
         existing = store.empty_frame()
         meta = {"params": params.to_dict(), "design": design.spec(), "n_runs": int(n_runs), "seed": int(seed),
                 "duration_s": float(duration_s), "code_version": code_version(), "created": now,
+                "machine": machine_facts(),
                 "command": command or "surrogate.campaign.run_campaign(...)", "history": []}
     meta["code_version_last"] = code_version()
     done_ids = set(existing["run_id"])
@@ -235,6 +237,21 @@ def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelPar
         flush()
     summary = CampaignSummary(path, len(rows), n_ok, n_fail, skipped, time.perf_counter() - t0)
     return summary
+
+
+def machine_facts() -> dict:
+    """What the rows' rounding depends on (docs/calibration.md, "Reproducibility"): the CPU
+    that numba compiles for, and the numba target if one was forced."""
+    import os
+    import platform
+
+    try:
+        from llvmlite import binding
+
+        cpu = binding.get_host_cpu_name()
+    except Exception:  # pragma: no cover - llvmlite comes with numba
+        cpu = "unknown"
+    return {"platform": platform.machine(), "host_cpu": cpu, "numba_cpu_name": os.environ.get("NUMBA_CPU_NAME")}
 
 
 def command_line() -> str:
