@@ -270,9 +270,23 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def run() -> None:  # pragma: no cover
-    """Console-script entry point (``fitadvisor``): :func:`main`'s status as the exit code."""
-    sys.exit(main())
+def run() -> None:  # pragma: no cover - exercised through the console script (tests/test_trust.py)
+    """Console-script entry point (``fitadvisor``): :func:`main`'s status as the exit code.
+
+    :func:`main` lets a bug raise (the tests see it); here, at the user's terminal, a bug is
+    one line naming it and exit 70 (EX_SOFTWARE) — ``FITADVISOR_DEBUG=1`` shows the
+    traceback to report."""
+    import os
+
+    try:
+        code = main()
+    except Exception as exc:
+        if os.environ.get("FITADVISOR_DEBUG"):
+            raise
+        sys.stderr.write(f"fitadvisor: internal error ({type(exc).__name__}: {str(exc)[:300]}); this is a bug — "
+                         "rerun with FITADVISOR_DEBUG=1 for the traceback and report it with the command\n")
+        code = 70
+    sys.exit(code)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .findings import Finding, Readings, evaluate
 from .io import atomic_write, atomic_write_text
 from .params import ModelParams
-from .peaks import find_critical_speeds
 from .runner import run_tasks
 from .thermal import clearance_table
 from .version import code_version
@@ -159,20 +159,6 @@ def run_all(params: ModelParams, specs: list[Spec], cache: Path, workers: int | 
 
 
 # ----------------------------------------------------------------------------- findings
-@dataclass
-class Finding:
-    """One of the article's findings: its words, the evidence computed from the runs, PASS or FAIL."""
-
-    id: str
-    article: str
-    evidence: str
-    passed: bool
-
-    def row(self) -> str:
-        """The finding as a row of the report's Markdown table."""
-        return f"| {self.id} | {self.article} | {self.evidence} | **{'PASS' if self.passed else 'FAIL'}** |"
-
-
 def _rms(results, specs):
     return np.array([results[s]["metrics"]["rms_velocity_mm_s"] for s in specs])
 
@@ -235,116 +221,24 @@ def spectral_peaks_at_harmonics(r: dict, speed_rpm: float, n_peaks: int = 3) -> 
 
 def findings(results: dict, plan: dict[str, list[Spec]], params: ModelParams,
              modal_critical_speeds_rpm: dict | None = None) -> tuple[list[Finding], dict]:
-    """The article's findings (MODEL.md §5), each PASS/FAIL from the runs; ``modal_…`` are
-    the Campbell crossings (1×) at 300 and 600 K (:func:`highfi.modes.campbell`)."""
-    out: list[Finding] = []
-    extra: dict = {"modal_critical_speeds_rpm": modal_critical_speeds_rpm or {}}
-    tab = clearance_table([100.0, 300.0, 600.0], params)
-    d = tab.clearance_m * 1e3
-    out.append(Finding("1", "δ(T) = 0.003 mm at 100 K, 0.1515 mm at 300 K, ≈ 0.385 mm at 600 K",
-                       f"{d[0]:.4f} / {d[1]:.4f} / {d[2]:.4f} mm",
-                       abs(d[0] - 0.003) < 2e-4 and abs(d[1] - 0.1515) < 2e-4 and abs(d[2] - 0.385) < 1e-3))
-    g9, f9, H9 = _fig9_by_temperature(results, plan)
-    on = _ensemble_note(plan["fig9"])
-    peaks_ok, largest = [], []
-    for s, h in zip(f9, H9):
-        ok, top = spectral_peaks_at_harmonics(results[s], s.speed_rpm)
-        peaks_ok.append(ok)
-        largest.append(int(np.argmax(h)) + 1)
-    out.append(Finding("2a", "At 18000 rpm the spectrum peaks at f_r = 300 Hz and its harmonics; frequencies stay put",
-                       "three largest peaks within one bin of k·f_r at " +
-                       ", ".join(f"{s.temperature_K:g} K: {'yes' if o else 'no'}" for s, o in zip(f9, peaks_ok)),
-                       all(peaks_ok)))
-    extra["peaks_at_harmonics_by_T"] = {s.temperature_K: bool(o) for s, o in zip(f9, peaks_ok)}
-    out.append(Finding("2b", "f_r and 2f_r dominate", f"largest harmonic order by T{on}: " +
-                       ", ".join(f"{s.temperature_K:g} K: {k}×" for s, k in zip(f9, largest)),
-                       all(k in (1, 2) for k in largest)))
-    sums = [_ensemble([_harm(results, s).sum() for s in g]) for g in g9]
-    tot = np.array([m for m, _ in sums])
-    out.append(Finding("3a", "Harmonic amplitudes grow monotonically with T", f"sum of 1…6× amplitudes{on}: " +
-                       ", ".join(f"{s.temperature_K:g} K {m:.1f} ± {e:.1f}" for s, (m, e) in zip(f9, sums)) + " mm/s",
-                       bool(np.all(np.diff(tot) > 0))))
-    temps9 = [s.temperature_K for s in f9]
-    if {200.0, 300.0, 500.0, 600.0} <= set(temps9):
-        i = {t: k for k, t in enumerate(temps9)}
-        slow = tot[i[300.0]] - tot[i[200.0]]
-        fast = tot[i[600.0]] - tot[i[500.0]]
-        se = lambda a, b: float(np.hypot(sums[i[a]][1], sums[i[b]][1]))  # noqa: E731
-        out.append(Finding("3b", "… slowly up to 300 K, faster at 500–600 K",
-                           f"increase{on} 200→300 K {slow:.1f} ± {se(200.0, 300.0):.1f}, "
-                           f"500→600 K {fast:.1f} ± {se(500.0, 600.0):.1f} mm/s", bool(0 <= slow < fast)))
-    speed_found, peaks = speed_findings(results, plan, extra["modal_critical_speeds_rpm"])
-    out.extend(speed_found)
-    extra["response_peaks_rpm"] = peaks
-    cov = {g[0].temperature_K: float(np.mean([results[s]["metrics"]["track_coverage"] for s in g])) for g in g9}
-    t_small, t_large = min(cov), max(cov)
-    out.append(Finding("5a", "Small clearance: the track follows the bore (near a circle); large clearance: irregular, "
-                       "the ring covers less of the bore", f"track coverage at 18000 rpm{on}: " +
-                       ", ".join(f"{t:g} K {c:.2f}" for t, c in sorted(cov.items())), bool(cov[t_small] > cov[t_large])))
-    big = results[max(f9, key=lambda s: s.temperature_K)]
-    reach_top = float(np.max(big["track_z_um"])) / (0.5 * big["clearance_mm"] * 1e3)
-    out.append(Finding("5b", "Large clearance: the ring does not reach the top of the bore",
-                       f"at {t_large:g} K the highest point of the track is at {reach_top:.2f}·δ/2", bool(reach_top < 0.9)))
-    curves16 = _mean_curves(results, plan["fig16"])
-    on16 = _ensemble_note(plan["fig16"])
-    gaps, corr = {}, {}
-    for t in sorted({t for t, _ in curves16}):
-        (_, ra), (_, rb) = curves16[(t, 0.2)], curves16[(t, 0.0)]
-        gaps[t] = float(np.mean(np.abs(ra - rb) / rb) * 100)
-        corr[t] = float(np.corrcoef(ra, rb)[0, 1]) if len(ra) > 2 else 1.0
-    out.append(Finding("6a", "With f = 0 instead of 0.2 the trends stay similar",
-                       f"correlation of the two speed curves{on16}: " + ", ".join(f"{t:g} K {c:.2f}" for t, c in corr.items()),
-                       all(c > 0.8 for c in corr.values())))
-    g = list(gaps.values())
-    out.append(Finding("6b", "… and the gap between the two shrinks as T rises",
-                       f"mean |gap|{on16}: " + ", ".join(f"{t:g} K {v:.1f} %" for t, v in gaps.items()),
-                       bool(np.all(np.diff(g) < 0))))
-    f8 = sorted(plan["fig8"], key=lambda s: s.temperature_K)
-    h100, h300 = _harm(results, f8[0]), _harm(results, f8[1])
-    out.append(Finding("8", "24000 rpm: peaks near 400, 800, 1200 Hz; amplitudes rise from 100 K to 300 K",
-                       f"1…3× amplitudes 100 K {np.round(h100[:3], 2).tolist()} → 300 K {np.round(h300[:3], 2).tolist()} mm/s",
-                       bool(np.all(h300[:3] > h100[:3]))))
-    extra["gaps_pct"] = gaps
-    return out, extra
+    """The article's findings (MODEL.md §5), each PASS/FAIL from the runs by its rule in
+    :data:`highfi.findings.FINDINGS`; ``modal_…`` are the Campbell crossings (1×) at 300
+    and 600 K (:func:`highfi.modes.campbell`). Returns them and the numbers the report
+    shows beside them."""
+    readings = Readings(results, plan, params, modal_critical_speeds_rpm)
+    found = evaluate(readings)
+    extra = {"modal_critical_speeds_rpm": readings.modal,
+             "peaks_at_harmonics_by_T": {s.temperature_K: bool(o) for s, o in zip(readings.fig9[1],
+                                                                                   readings.peaks_at_harmonics)},
+             "response_peaks_rpm": readings.response_peaks, "gaps_pct": readings.friction[0]}
+    return found, extra
 
 
 def speed_findings(results: dict, plan: dict, modal: dict) -> tuple[list[Finding], dict]:
     """Findings 4a–4c from the speed study (runs from rest) and the modal critical speeds;
-    returns them and the response peaks {T: [rpm]}."""
-    out: list[Finding] = []
-    curves = speed_curves(results, plan)
-    r_lo, r_hi = curves[100.0]["rms"], curves[600.0]["rms"]
-    # "varies little" vs "pronounced changes": the spread over speed at 600 K is at least 5×
-    # the 100 K spread (an order-of-magnitude reading of the article's Figure 6)
-    out.append(Finding("4a", "At 100 K vibration varies little with speed; at 600 K it changes strongly",
-                       f"RMS spread over speed: 100 K {np.ptp(r_lo):.1f} mm/s, 600 K {np.ptp(r_hi):.1f} mm/s",
-                       bool(np.ptp(r_hi) >= 5 * np.ptp(r_lo))))
-    peaks = {t: [c.speed_rpm for c in find_critical_speeds(c_["speed"], c_["rms"])] for t, c_ in curves.items()}
-    if not quick_plan(plan):
-        near = lambda xs, a: any(abs(x - a) <= CRITICAL_MATCH_RPM for x in xs)  # noqa: E731
-        m600 = modal.get(600.0, [])
-        shown = [c for c in m600 if near(peaks[600.0], c)]
-        out.append(Finding("4b", "At 600 K pronounced peaks at critical speeds",
-                           f"modal critical speeds {np.round(m600).tolist()} rpm; response peaks (prominence rule) "
-                           f"{peaks[600.0]} rpm; critical speeds with a peak within ±{CRITICAL_MATCH_RPM:g}: "
-                           f"{np.round(shown).tolist()}", bool(shown)))
-        ok600 = [near(m600, a) and near(peaks[600.0], a) for a in ARTICLE_CRITICAL_RPM]
-        out.append(Finding("4c-600K", "At 600 K the peaks sit at the critical speeds ≈ 20000 and 30000 rpm",
-                           f"modal critical speeds {np.round(m600).tolist()}, response peaks {peaks[600.0]} rpm; "
-                           f"both within ±{CRITICAL_MATCH_RPM:g} of 20000 / 30000: {ok600}", all(ok600)))
-        c3 = curves[300.0]
-        m300 = modal.get(300.0, [])
-        dips = local_minima(c3["speed"], c3["rms"], c3["coverage"])
-        dip_ok = [near(m300, a) and any(abs(d - a) <= CRITICAL_MATCH_RPM and cov >= DIP_COVERAGE
-                                        for d, cov in dips) for a in ARTICLE_CRITICAL_RPM]
-        max_ok = [near(peaks[300.0], a) for a in ARTICLE_300K_MAXIMA_RPM]
-        out.append(Finding("4c-300K", "At 300 K the same critical speeds (≈ 20000/30000 rpm) show as dips where the "
-                           "track covers the clearance; the vibration peaks between them, at 15000 and 25000 rpm",
-                           f"modal critical speeds {np.round(m300).tolist()} rpm; dips (speed, coverage) "
-                           f"{[(d, round(c, 2)) for d, c in dips]}; peaks {peaks[300.0]}; dips at 20000/30000 with "
-                           f"coverage ≥ {DIP_COVERAGE:g}: {dip_ok}; peaks at 15000/25000: {max_ok}",
-                           all(dip_ok) and all(max_ok)))
-    return out, peaks
+    returns them and the response peaks {T: [rpm]} (the sensitivity study's reading)."""
+    readings = Readings(results, plan, None, modal)
+    return evaluate(readings, {"4a", "4b", "4c-600K", "4c-300K"}), readings.response_peaks
 
 
 def quick_plan(plan: dict) -> bool:

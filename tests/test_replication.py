@@ -112,7 +112,7 @@ NOT_REPRODUCED = {
     "4c-300K": "the modal critical speeds are the same (18900/29900 rpm), but the track covers the clearance only "
                "from ≈ 34000 rpm and the 300 K response rises monotonically with speed (U·Ω²): no dips, no "
                "maxima at 15000/25000 rpm",
-    "6b": "the friction gap (mean of 4 ball sets) is 14.2 % at 300 K, 15.5 % at 450 K, 12.3 % at 600 K: it "
+    "6b": "the friction gap (mean of 4 ball sets) is 14.5 % at 300 K, 15.0 % at 450 K, 12.3 % at 600 K (this machine; 14.2 / 15.5 / 12.3 on the previous one): it "
           "shrinks from 450 to 600 K but grows from 300 to 450 K",
 }
 
@@ -121,3 +121,20 @@ NOT_REPRODUCED = {
 def test_full_replication_not_reproduced(full, fid, request):
     request.applymarker(pytest.mark.xfail(strict=True, reason=NOT_REPRODUCED[fid]))
     assert full[fid]["passed"], full[fid]["evidence"]
+
+
+def test_findings_are_one_table_with_a_rule_and_a_figure_each():
+    """The findings are data (highfi.findings.FINDINGS): unique ids in MODEL.md's order,
+    each with its rule in words and a figure the committed report has."""
+    from pathlib import Path
+
+    from highfi.findings import FINDINGS
+
+    ids = [f.id for f in FINDINGS]
+    assert len(ids) == len(set(ids)) == 14
+    committed = Path(__file__).resolve().parents[1] / "docs" / "replication"
+    for f in FINDINGS:
+        assert len(f.rule) > 20, f.id
+        assert f.figure == "—" or (committed / f.figure).is_file(), (f.id, f.figure)
+    report = (committed / "report.md").read_text(encoding="utf-8")
+    assert [line.split("|")[1].strip() for line in report.splitlines() if line.startswith("| ") and "**" in line] == ids

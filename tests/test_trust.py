@@ -296,6 +296,20 @@ def test_speed_lists_are_limited(capsys):
                      "at most 1000")
 
 
+def test_a_bug_at_the_terminal_is_one_line_exit_70(tmp_path):
+    """The console script turns an unexpected exception into one line (exit 70); with
+    FITADVISOR_DEBUG=1 the traceback shows. (``main`` itself lets bugs raise: test_cli.)"""
+    code = ("import sys, advisor.cli as c\n"
+            "def boom(*a, **k): raise RuntimeError('a bug')\n"
+            "c.app = boom\nsys.argv = ['fitadvisor', 'clearance', '--temperature-K', '300']\nc.run()\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       env={k: v for k, v in os.environ.items() if k != "FITADVISOR_DEBUG"})
+    assert r.returncode == 70 and r.stderr.count("\n") == 1 and "internal error (RuntimeError: a bug)" in r.stderr
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       env={**os.environ, "FITADVISOR_DEBUG": "1"})
+    assert r.returncode == 1 and "Traceback" in r.stderr
+
+
 def test_grid_design_builds_only_the_points_asked_for():
     from surrogate.campaign import make_design
 
