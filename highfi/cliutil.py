@@ -88,22 +88,23 @@ def expand_multi_value_options(argv: list[str], names=MULTI_VALUE_OPTIONS) -> li
     return out
 
 
-def _first_existing(p: Path, option: str, start: Path | None = None) -> Path | None:
-    """The nearest existing folder at or above ``start`` (default ``p``'s parent); a file
-    in the way, or a symbolic-link loop, is a one-line error."""
+def _check_path_reachable(p: Path, option: str, start: Path | None = None) -> None:
+    """A file in the way at or above ``start`` (default ``p``'s parent), or a symbolic-link
+    loop at ``p``, is a one-line error."""
     from highfi.io import OutputPathError, output_target
 
     try:
         output_target(p)
     except OutputPathError as exc:
         raise UserError(f"{option} {exc}") from None
+    from highfi.io import file_in_the_way
+
     start = p.parent if start is None else start
-    for parent in [start, *start.parents]:
-        if os.path.lexists(parent):
-            if not parent.is_dir():
-                raise UserError(f"{option} {p}: {parent} is a file, not a folder")
-            return parent
-    return None
+    if os.path.lexists(start) and not start.is_dir():
+        raise UserError(f"{option} {p}: {start} is a file, not a folder")
+    blocker = file_in_the_way(start / "x")
+    if blocker is not None:
+        raise UserError(f"{option} {p}: {blocker} is a file, not a folder")
 
 
 def check_output_path(path: Path, option: str, suffixes: tuple[str, ...] | None = None,
@@ -115,7 +116,7 @@ def check_output_path(path: Path, option: str, suffixes: tuple[str, ...] | None 
     p = Path(path)
     if suffixes and p.suffix.lower() not in suffixes:
         raise UserError(f"{option} {p}: the file name must end in {' or '.join(suffixes)}")
-    _first_existing(p, option)
+    _check_path_reachable(p, option)
     if p.is_dir():
         raise UserError(f"{option} {p} is a folder; give a file name")
     inputs = not_same_as if isinstance(not_same_as, tuple) else (not_same_as,)
@@ -137,5 +138,5 @@ def check_output_dir(path: Path, option: str) -> Path:
     """An output folder: it may exist (as a folder) or be creatable (no file in the way,
     no symbolic-link loop)."""
     p = Path(path)
-    _first_existing(p, option, start=p)
+    _check_path_reachable(p, option, start=p)
     return p

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import errno
 import os
+import sys
 import tempfile
 from pathlib import Path
 from typing import Callable
@@ -48,6 +49,16 @@ def output_target(path: str | Path) -> Path:
     return p
 
 
+def file_in_the_way(path: str | Path) -> Path | None:
+    """The nearest existing entry at or above ``path``'s parent that is not a folder (a
+    file where a folder is needed), or None."""
+    p = Path(path)
+    for q in [p.parent, *p.parent.parents]:
+        if os.path.lexists(q):
+            return None if q.is_dir() else q
+    return None
+
+
 def ensure_folder(folder: str | Path, what: str = "output folder") -> Path:
     """Create ``folder`` (and its parents) unless it exists; a file or a link loop in the
     way is an :class:`OutputPathError`, not a traceback."""
@@ -55,10 +66,8 @@ def ensure_folder(folder: str | Path, what: str = "output folder") -> Path:
     try:
         d.mkdir(parents=True, exist_ok=True)
     except (FileExistsError, NotADirectoryError):
-        for q in [d, *d.parents]:
-            if os.path.lexists(q) and not q.is_dir():
-                raise OutputPathError(f"{what} {d}: {q} is a file, not a folder") from None
-        raise OutputPathError(f"{what} {d} cannot be created") from None
+        blocker = d if os.path.lexists(d) and not d.is_dir() else file_in_the_way(d)
+        raise OutputPathError(f"{what} {d}: {blocker or d} is a file, not a folder") from None
     except OSError as exc:
         if exc.errno == errno.ELOOP:
             raise OutputPathError(f"{what} {d}: the path is a symbolic-link loop") from None
@@ -83,7 +92,11 @@ def temp_prefix(target: Path) -> str:
     return f".{Path(target).name}.tmp-{os.getpid()}-"
 
 
-def _pid_alive(pid: int) -> bool:
+def pid_alive(pid: int) -> bool:
+    """Whether process ``pid`` exists (POSIX ``kill(pid, 0)``; on Windows, where signal 0
+    is CTRL_C_EVENT, every pid is taken as alive: nothing is cleaned there)."""
+    if sys.platform == "win32":  # pragma: no cover
+        return True
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -95,8 +108,11 @@ def _pid_alive(pid: int) -> bool:
 
 def clean_stale_temporaries(target: str | Path) -> list[Path]:
     """Remove the temporaries that a write of ``target`` killed midway left beside it:
-    only names this module makes (``.NAME.tmp-PID-…``, ``.NAME.old-PID``), only when that
-    process is gone. Returns what was removed."""
+    only the names fitadvisor's writers make (``.NAME.tmp-PID-…`` here and in
+    :mod:`surrogate.persist`, ``.NAME.old-PID`` of a model promotion), only when that
+    process is gone — and never an ``.old-PID`` folder while ``target`` is missing: that is
+    a stranded previous model, which ``surrogate.persist.recover`` puts back. Returns what
+    was removed."""
     import shutil
 
     t = Path(target)
@@ -106,7 +122,9 @@ def clean_stale_temporaries(target: str | Path) -> list[Path]:
     for q in t.parent.glob(f".{t.name}.*"):
         kind, _, rest = q.name[len(t.name) + 2:].partition("-")
         pid = rest.split("-", 1)[0].split(".", 1)[0]
-        if kind not in ("tmp", "old") or not pid.isdigit() or q.is_symlink() or _pid_alive(int(pid)):
+        if kind not in ("tmp", "old") or not pid.isdigit() or q.is_symlink() or pid_alive(int(pid)):
+            continue
+        if kind == "old" and not os.path.lexists(t):
             continue
         if q.is_dir():
             shutil.rmtree(q, ignore_errors=True)

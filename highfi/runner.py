@@ -16,15 +16,20 @@ from .params import ParameterError
 
 
 def _die_with_parent(parent_pid: int) -> None:
-    """Worker initializer: end this worker when the process that started it dies, however
-    it dies (``kill -9`` included) — no orphan keeps computing for minutes.
+    """Worker initializer: end this worker when the process that started the pool dies,
+    however it dies (``kill -9`` included) — no orphan keeps computing for minutes.
 
-    On Linux the kernel does it (``prctl(PR_SET_PDEATHSIG, SIGKILL)``); elsewhere a daemon
-    thread polls the parent's pid once a second.
+    On Linux the kernel does it for the worker's direct parent (``prctl(PR_SET_PDEATHSIG,
+    SIGKILL)``): the pool's creator under ``fork`` and ``spawn``; under ``forkserver`` (the
+    default from Python 3.14) the fork server, which exits when its creator does. Where the
+    direct parent is not the creator, or the signal cannot be armed, a daemon thread polls
+    the creator's pid once a second.
     """
     import signal
     import threading
     import time
+
+    from .io import pid_alive
 
     armed = False
     if sys.platform.startswith("linux"):
@@ -35,11 +40,11 @@ def _die_with_parent(parent_pid: int) -> None:
             armed = ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) == 0
         except (OSError, AttributeError):
             armed = False
-    if os.getppid() != parent_pid:  # the parent died before the signal was armed
+    if not pid_alive(parent_pid):   # the creator died before the signal was armed
         os._exit(1)
-    if not armed:
+    if not armed or os.getppid() != parent_pid:
         def watch() -> None:
-            while os.getppid() == parent_pid:
+            while pid_alive(parent_pid):
                 time.sleep(1.0)
             os._exit(1)
 

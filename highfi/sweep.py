@@ -268,10 +268,11 @@ def parse_range(text: str, min_points: int = 1, name: str = "range") -> list[flo
                              "STOP ≥ START) or a comma-separated list")
     if ranged:
         lo, hi, step = parts
+        count = (hi - lo) / step + 1.0
+        if not math.isfinite(count) or round(count) > limit:   # 0:1:1e-320 and -1e308:1e308:1 overflow int()
+            raise ParameterError(f"{name} {text[:60]!r} gives {count:.4g} points; at most {limit} "
+                                 "(highfi.domain.WORK_LIMITS): use a larger step")
         n = int(round((hi - lo) / step)) + 1
-        if n > limit:
-            raise ParameterError(f"{name} {text!r} gives {n} points; at most {limit} (highfi.domain.WORK_LIMITS): "
-                                 "use a larger step")
         vals = [lo + k * step for k in range(n) if lo + k * step <= hi + 1e-9 * abs(step)]
     else:
         vals = parts

@@ -61,18 +61,24 @@ def inspect(
     if path.is_dir() and (path / "model_card.json").exists():
         from surrogate.persist import read_model_card
 
-        from surrogate.persist import REFERENCE_CARD_SHA256, load_model
+        from surrogate.persist import REFERENCE_CARD_SHA256, ModelFileError, load_model
 
-        load_model(path)   # every file's hash, not only the card's
-        card = read_model_card(path)
+        card = read_model_card(path)   # the card's own digest and structure
+        try:
+            load_model(path)           # and every file's hash: a corrupt model is still shown, then refused
+            integrity = None
+        except ModelFileError as exc:
+            integrity = str(exc)
         if as_json:
-            _emit_json(card)
-            return
-        _print_nested(card)
-        digest = card["card_sha256"]
-        typer.echo(f"digest: {digest}" + ("  (the shipped reference surrogate)" if digest == REFERENCE_CARD_SHA256
-                                          else ""))
-        typer.echo(f"  check it later with --expect-digest {digest}")
+            _emit_json({**card, "integrity": integrity or "ok"})
+        else:
+            _print_nested(card)
+            digest = card["card_sha256"]
+            typer.echo(f"digest: {digest}" + ("  (the shipped reference surrogate)" if digest == REFERENCE_CARD_SHA256
+                                              else ""))
+            typer.echo(f"  check it later with --expect-digest {digest}")
+        if integrity:
+            raise UserError(integrity)
         return
     from surrogate.campaign.store import read_dataset, summarize
 

@@ -187,9 +187,10 @@ class VibrationSurrogate:
                          f"({k + 1}/{len(self.targets)}, {time.perf_counter() - t0:.0f} s so far)")
             est = make_estimator(self.kind, self.random_state + k, **kw)
             y = to_latent(target, ok[target].to_numpy(float))
-            with heartbeat(progress, f"{target}: still fitting"), warnings.catch_warnings():
-                warnings.simplefilter("ignore")  # sklearn's ConvergenceWarning on bounds
-                est.fit(X, y, sample_noise_var=noise if target == MAIN_TARGET else None)
+            with heartbeat(progress, f"{target}: still fitting"):
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")  # sklearn's ConvergenceWarning on bounds
+                    est.fit(X, y, sample_noise_var=noise if target == MAIN_TARGET else None)
                 if box is not None:
                     # the fast path: the posterior on a grid over the active features (intervals
                     # are published for the main target only, so only it tabulates the variance)

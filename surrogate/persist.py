@@ -45,7 +45,7 @@ PICKLE_SUFFIXES = {".pkl", ".pickle", ".joblib", ".pt", ".pth", ".bin"}
 #: byte of it. :func:`load_reference` refuses a reference directory with any other digest —
 #: a card edited and re-digested (tampering), not only a corrupt one. Regenerating the
 #: shipped model means updating this value (``fitadvisor inspect data/reference_surrogate``
-#: prints it; tests/test_hardening.py checks the two agree). Threat model: docs/architecture.md.
+#: prints it; tests/test_trust.py checks the two agree). Threat model: docs/architecture.md.
 REFERENCE_CARD_SHA256 = "b5c26956c664f6331d28d10c207ae4261db76b25897bc232271909fd03a5c169"
 #: A model card is a few tens of kB (the shipped one: 20 kB); 16 MB is far above any real one.
 MAX_CARD_BYTES = 16 * 2 ** 20
@@ -100,18 +100,18 @@ def check_model_out(out_dir: str | Path, option: str = "--out") -> Path:
     ModelOutError
         ``out_dir`` holds something else.
     """
-    from highfi.io import OutputPathError, output_target
+    from highfi.io import OutputPathError, file_in_the_way, output_target
 
     out = Path(out_dir)
+    if out.name in ("", ".", "..") or Path(os.path.abspath(out)) == Path.cwd():
+        raise ModelOutError(f"{option} {out_dir}: give the model directory a name of its own (not the current folder)")
     try:
         output_target(out)
     except OutputPathError as exc:
         raise ModelOutError(f"{option} {exc}") from None
-    for q in out.parents:
-        if os.path.lexists(q):
-            if not q.is_dir():
-                raise ModelOutError(f"{option} {out}: {q} is a file, not a folder")
-            break
+    blocker = file_in_the_way(out)
+    if blocker is not None:
+        raise ModelOutError(f"{option} {out}: {blocker} is a file, not a folder")
     if not os.path.lexists(out):
         return out
     if out.is_symlink():
@@ -230,7 +230,7 @@ def save_model(model, out_dir: str | Path, metrics: dict | None = None, extra: d
                 os.fsync(fh.fileno())
         if out.exists():
             if _exchange(tmp, out):  # out now holds the new model, tmp the old one
-                shutil.rmtree(tmp, ignore_errors=True)
+                _discard_replaced(tmp, out)
             else:  # pragma: no cover - non-Linux fallback; recover() repairs a kill in between
                 old = out.parent / f".{out.name}.old-{os.getpid()}"
                 os.replace(out, old)
@@ -242,6 +242,27 @@ def save_model(model, out_dir: str | Path, metrics: dict | None = None, extra: d
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return out
+
+
+def _discard_replaced(old: Path, out: Path) -> None:
+    """Remove the model directory a promotion swapped out — unless something not of the
+    model appeared in it after :func:`check_model_out` looked (a race with the user): then
+    it is kept beside ``out`` as ``NAME.replaced-<UTC time>`` and a warning says where."""
+    import warnings
+
+    try:
+        card = json.loads((old / CARD).read_text(encoding="utf-8"))
+        listed = set(card.get("files") or {}) | {CARD}
+    except (OSError, ValueError, RecursionError, AttributeError):
+        listed = {CARD}
+    foreign = [p.name for p in old.iterdir() if p.name not in listed or p.is_dir()]
+    if not foreign:
+        shutil.rmtree(old, ignore_errors=True)
+        return
+    keep = out.parent / f"{out.name}.replaced-{dt.datetime.now(dt.timezone.utc):%Y%m%dT%H%M%S}"
+    os.replace(old, keep)
+    warnings.warn(f"{out} gained files fitadvisor did not write while the model was saved "
+                  f"({', '.join(sorted(foreign)[:3])}); the previous directory is kept as {keep}")
 
 
 def _json_default(o):
@@ -412,14 +433,21 @@ def holdout_dataset_path() -> Path:
     return Path(str(files("fitadvisor_data") / "holdout_dataset.parquet"))
 
 
-def check_digest(card: dict, expected: str, where: str) -> None:
-    """Refuse a model whose card digest is not ``expected`` (a full SHA-256, 64 hex digits)."""
+def _expected_digest(expected: str) -> str:
+    """``expected`` as 64 lower-case hex digits (a ``sha256:`` prefix allowed), or a
+    :class:`ParameterError`."""
     exp = str(expected).strip().lower()
     if exp.startswith("sha256:"):
         exp = exp[len("sha256:"):]
     if len(exp) != 64 or any(c not in "0123456789abcdef" for c in exp):
         raise ParameterError(f"expected digest {str(expected)[:80]!r} is not a SHA-256 (64 hex digits; "
                              "fitadvisor inspect MODEL prints it)")
+    return exp
+
+
+def check_digest(card: dict, expected: str, where: str) -> None:
+    """Refuse a model whose card digest is not ``expected`` (a full SHA-256, 64 hex digits)."""
+    exp = _expected_digest(expected)
     if card.get("card_sha256") != exp:
         raise ModelFileError(f"{where}: model digest {card.get('card_sha256')} is not the expected {exp}; "
                              "refusing to load (another or a modified model)")
@@ -427,7 +455,9 @@ def check_digest(card: dict, expected: str, where: str) -> None:
 
 def load_model_checked(model_dir: str | Path | None = None, expect_digest: str | None = None):
     """The model of ``model_dir`` (the shipped reference when None), refused unless its
-    card digest is ``expect_digest`` when one is given."""
+    card digest is ``expect_digest`` when one is given (its format checked first)."""
+    if expect_digest is not None:
+        _expected_digest(expect_digest)
     model = load_reference() if model_dir is None else load_model(model_dir)
     if expect_digest is not None:
         check_digest(model.card_, expect_digest, "the shipped reference" if model_dir is None else str(model_dir))

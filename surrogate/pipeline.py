@@ -42,6 +42,8 @@ def _working_copy(src: Path, work: Path, name: str) -> Path:
     from highfi.io import atomic_copy, atomic_write_text, clean_stale_temporaries, sha256_file
 
     dst = work / name
+    if dst.is_symlink():   # the copy is the pipeline's own: a link there would let a resume write into its target
+        dst.unlink()
     origins_file = work / "origins.json"
     try:
         origins = json.loads(origins_file.read_text(encoding="utf-8")) if origins_file.is_file() else {}
@@ -133,7 +135,7 @@ def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_ou
     """Run the pipeline; returns the metrics dict (``promoted`` says what happened)."""
     from highfi.params import ParameterError
     from highfi.io import clean_stale_temporaries, ensure_folder
-    from surrogate.persist import (CARD, check_model_out, holdout_dataset_path, load_model, load_reference,
+    from surrogate.persist import (CARD, check_model_out, holdout_dataset_path, load_model, load_reference, recover,
                                    reference_dataset_path, save_model)
     from surrogate.campaign.store import read_dataset
 
@@ -142,7 +144,8 @@ def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_ou
     work = ensure_folder(work_dir, "--work-dir")
     model_out = Path(model_out) if model_out is not None else work / "model"
     check_model_out(model_out, "--model-out")   # before any work: never replaces what the user owns
-    clean_stale_temporaries(model_out)           # what a promotion killed midway left beside it
+    recover(model_out)                           # a promotion killed between its two renames: the old model back
+    clean_stale_temporaries(model_out)           # then what a promotion killed midway left beside it
     src = Path(dataset) if dataset is not None else reference_dataset_path()
     if not src.is_file():
         raise ParameterError(f"dataset not found: {src}")

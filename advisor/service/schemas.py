@@ -68,7 +68,7 @@ class PointRequest(Point):
 
 
 #: The /predict body: one point or a batch. Validated in the worker thread (see
-#: ``_predict_raw``), so its schema is published by hand from the same adapter.
+#: ``routes.predict.answer_raw``), so its schema is published by hand from the same adapter.
 PREDICT_BODY = TypeAdapter(Union[Batch, PointRequest])
 _PREDICT_SCHEMA = PREDICT_BODY.json_schema(ref_template="#/components/schemas/{model}")
 PREDICT_SCHEMA_DEFS = _PREDICT_SCHEMA.pop("$defs", {})

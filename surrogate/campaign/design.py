@@ -111,9 +111,10 @@ class LatinHypercube(_Design):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if isinstance(self.block_size, bool) or int(self.block_size) != self.block_size or self.block_size < 1:
+        size = _whole(self.block_size, 1)
+        if size is None:
             raise ParameterError(f"LHS block size {self.block_size!r} must be a whole number ≥ 1")
-        object.__setattr__(self, "block_size", int(self.block_size))
+        object.__setattr__(self, "block_size", size)
 
     def unit(self, n: int) -> np.ndarray:
         """The first ``n`` points in the unit cube (block by block)."""
@@ -150,9 +151,10 @@ class FullGrid(_Design):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if isinstance(self.levels, bool) or int(self.levels) != self.levels or self.levels < 2:
+        levels = _whole(self.levels, 2)
+        if levels is None:
             raise ParameterError(f"grid levels {self.levels!r} must be a whole number ≥ 2 (the two ends of each range)")
-        object.__setattr__(self, "levels", int(self.levels))
+        object.__setattr__(self, "levels", levels)
 
     @property
     def size(self) -> int:
@@ -213,8 +215,22 @@ class PointSet(_Design):
         return {**super().spec(), "points": [list(p) for p in self.points], "provenance": dict(self.provenance)}
 
 
+def _whole(value, at_least: int) -> int | None:
+    """``value`` as an int if it is a whole number ≥ ``at_least`` (never a bool), else None."""
+    if isinstance(value, bool):
+        return None
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return None
+    if not math.isfinite(v) or v != int(v) or v < at_least:
+        return None
+    return int(v)
+
+
 def _check_n(n) -> int:
-    if isinstance(n, bool) or int(n) != n or n < 1:
+    """A number of runs: a whole number in 1 … WORK_LIMITS["runs"]."""
+    if _whole(n, 1) is None:
         raise ParameterError(f"number of runs must be a positive integer, got {n!r}")
     if n > WORK_LIMITS["runs"]:
         raise ParameterError(f"{int(n)} runs: at most {WORK_LIMITS['runs']} in one campaign "
