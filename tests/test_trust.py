@@ -513,3 +513,69 @@ def test_service_advise_refuses_an_ungated_model(tmp_path, small_dataset):
     r = TestClient(create_app(out)).post("/advise", json={})
     assert r.status_code == 422 and "never judged" in r.json()["detail"][0]["message"]
     assert r.json()["detail"][0]["field"] == "model"
+
+
+# ------------------------------------------------------------------ review findings (the same round)
+def test_out_dot_is_refused_before_training(tmp_path, capsys, small_dataset, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    for out in (".", "", str(tmp_path)):
+        _one_line_exit_2(capsys, ["train", "--dataset", str(small_dataset), "--out", out], "a name of its own")
+
+
+def test_a_stranded_previous_model_is_put_back_not_cleaned(tmp_path):
+    """A promotion without renameat2 killed between its two renames leaves the only copy of
+    the previous model in .NAME.old-PID (PID gone): cleaning must not remove it, recover
+    puts it back."""
+    from highfi.io import clean_stale_temporaries
+    from surrogate.persist import recover, reference_model_dir
+
+    dead = int(subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                              text=True).stdout)
+    target = tmp_path / "model"
+    stranded = tmp_path / f".model.old-{dead}"
+    shutil.copytree(reference_model_dir(), stranded)
+    assert clean_stale_temporaries(target) == [] and stranded.is_dir()
+    recover(target)
+    assert (target / "model_card.json").is_file() and not stranded.exists()
+
+
+def test_a_symlinked_working_copy_never_writes_into_its_target(tmp_path, small_dataset):
+    import surrogate.pipeline as pl
+
+    work = tmp_path / "work"
+    work.mkdir()
+    src = tmp_path / "mine.parquet"
+    shutil.copyfile(small_dataset, src)
+    before = src.read_bytes()
+    (work / "dataset.parquet").symlink_to(src)
+    dst = pl._working_copy(HOLDOUT, work, "dataset.parquet")
+    assert not dst.is_symlink() and dst.read_bytes() == HOLDOUT.read_bytes() and src.read_bytes() == before
+
+
+@pytest.mark.parametrize("method", ["spawn", "forkserver"])
+def test_workers_of_other_start_methods_run_and_die_with_their_creator(method):
+    """Under spawn and forkserver (Python 3.14's default) the worker's direct parent is not
+    always the pool's creator: the initializer must not kill it, and kill -9 of the creator
+    still ends it."""
+    psutil = pytest.importorskip("psutil")
+    code = ("import multiprocessing as mp, os, sys, time\n"
+            "from concurrent.futures import ProcessPoolExecutor\n"
+            "from highfi.runner import _die_with_parent\n"
+            "if __name__ == '__main__':\n"
+            f"    ctx = mp.get_context({method!r})\n"
+            "    with ProcessPoolExecutor(2, mp_context=ctx, initializer=_die_with_parent, initargs=(os.getpid(),)) as p:\n"
+            "        print(list(p.map(abs, [-1, -2])), flush=True)\n"
+            "        list(p.map(time.sleep, [60, 60]))\n")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "[1, 2]"
+        time.sleep(0.5)
+        kids = [k for k in psutil.Process(proc.pid).children(recursive=True)]
+        assert kids
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        gone, alive = psutil.wait_procs(kids, timeout=10)
+        assert not alive, [k.pid for k in alive]
+    finally:
+        if proc.poll() is None:
+            proc.kill()
