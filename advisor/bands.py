@@ -10,11 +10,12 @@ import numpy as np
 from .candidates import FitCandidate, admissibility
 from .critical import critical_speeds_at, exclusion_zone_rpm, vibration_map
 from .fits import clearance_at_mm
+from .optimize import MIN_WINDOW_BINS
 from .problem import Problem, window_rpm
 from .request import grid
 
-#: Narrowest window a temperature band may report (rpm): one speed bin is no window.
-MIN_BAND_WINDOW_BINS = 2
+#: Narrowest window a temperature band may report: the optimiser's (one bin is no window).
+MIN_BAND_WINDOW_BINS = MIN_WINDOW_BINS
 
 
 def best_partial(prob: Problem, admissible, t_req) -> int:
@@ -112,7 +113,9 @@ def temperature_bands(prob: Problem, fit_index: int, t_req: np.ndarray) -> list[
 def edge_reason(prob: Problem, fit: int, t_mask, b: int, side: str) -> str:
     """Why bin ``b`` (just outside the window) is not usable."""
     if b < 0 or b >= len(prob.bins):
-        return f"speed_range_rpm ({side} end)"
+        edge = prob.bins[0] if b < 0 else prob.bins[-1]
+        return (f"end of the speed range searched ({edge:.0f} rpm, {side} end: the request's speed_range_rpm or the "
+                "surrogate's domain, not a physical limit)")
     vib = prob.bin_ok(prob.fine_ok(t_mask, use_margin=False))[fit, b]
     mar = prob.bin_ok(prob.fine_ok(t_mask, use_limit=False))[fit, b]
     reasons = []
@@ -128,7 +131,7 @@ def edge_reason(prob: Problem, fit: int, t_mask, b: int, side: str) -> str:
             reasons.append("critical_speed_margin")
     if not vib:
         reasons.append("vibration_limit")
-    return " + ".join(reasons) or "none: with a required range the window maximises the smaller margin around it"
+    return " + ".join(reasons) or "none found (the bin is usable: please report this)"
 
 
 def fit_binding(cand: FitCandidate, listing) -> str | None:

@@ -31,6 +31,7 @@ app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,   # help texts are plain: "A:B:STEP" must not render ":B:" as an emoji
 )
 
 
@@ -56,7 +57,7 @@ def advise(
     speed_range_rpm: Optional[List[float]] = typer.Option(None, "--speed-range-rpm",
                                                           help="Speeds the window may use (rpm); default 9000 40000."),
     required_speed_rpm: Optional[List[float]] = typer.Option(None, "--required-speed-rpm",
-                                                             help="A B: the window must cover this range; maximise the margin."),
+                                                             help="A B: the window must cover this range (the widest such window)."),
     vibration_ratio: Optional[float] = typer.Option(None, "--vibration-ratio",
                                                     help="Criterion: ring vibration ≤ this × a tight ring's at the same "
                                                          "speed (default 10, +20 dB)."),
@@ -236,7 +237,7 @@ def main(argv: list[str] | None = None) -> int:
         sys.stderr.write(f"fitadvisor: error: {msg}\n")
         return 2
     except (ParameterError, UserError) as exc:
-        sys.stderr.write(f"fitadvisor: error: {exc}\n")
+        sys.stderr.write(f"fitadvisor: error: {_one_line(exc)}\n")
         return 2
     except OSError as exc:  # the file system said no (missing, not a folder, no permission, full, link loop)
         where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
@@ -252,6 +253,13 @@ def main(argv: list[str] | None = None) -> int:
         # a parameter file whose damping makes the equations too stiff for the smallest step):
         # one line, exit 1 (a failed run, not a usage error). Looked up in sys.modules so the
         # CLI's start-up does not import the numba kernel; if it raised, it is loaded.
+        np_linalg = sys.modules.get("numpy.linalg")
+        if np_linalg is not None and isinstance(exc, np_linalg.LinAlgError):
+            # a linearisation of a parameter set the model accepts but cannot solve (e.g. a
+            # rotor of 1e-300 kg): the parameters, not a bug of the user's command line
+            sys.stderr.write(f"fitadvisor: error: the linearised model cannot be solved for these parameters "
+                             f"({_one_line(exc)}): check the --config values\n")
+            return 2
         sim = sys.modules.get("highfi.simulation")
         if sim is not None and isinstance(exc, sim.SimulationError):
             sys.stderr.write(f"fitadvisor: error: {exc}\n")
@@ -268,6 +276,12 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         raise
     return 0
+
+
+def _one_line(exc: BaseException, limit: int = 600) -> str:
+    """An error message on one line (a library's message may hold newlines), cut to ``limit``."""
+    text = " ".join(str(exc).split())
+    return text if len(text) <= limit else text[:limit] + " …"
 
 
 def run() -> None:  # pragma: no cover - exercised through the console script (tests/test_trust.py)

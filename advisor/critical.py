@@ -66,13 +66,34 @@ class CriticalSpeed:
                 "bore_limited": bool(self.bore_limited)}
 
 
+#: Below this amplification factor a crossing is critically damped enough to need no
+#: separation margin (API 684 §2.5): it is shown as "well damped", not as a critical speed.
+CRITICAL_AF = 2.5
+
+
+def is_critical(c: CriticalSpeed) -> bool:
+    """Whether a crossing is a critical speed in API 684's sense (AF ≥ 2.5)."""
+    return c.amplification_factor >= CRITICAL_AF
+
+
 def exclusion_zone_rpm(c: CriticalSpeed, margin_pct: float | None = None) -> tuple[float, float]:
-    """Speeds the window must avoid around critical speed ``c``: a window above it must start
-    at N_c·(1 + SM_below); a window below it must end at N_c·(1 − SM_above). ``margin_pct``
-    overrides both with a fixed percentage."""
+    """Speeds the window must avoid around critical speed ``c``, with the margins on the
+    standard's own basis — a percentage of the *operating* speed (API 617 §2.6.2.10): a
+    window above N_c must start at N_min ≥ N_c / (1 − SM_below) ((N_min − N_c)/N_min ≥
+    SM); a window below it must end at N_mc ≤ N_c / (1 + SM_above) ((N_c − N_mc)/N_mc ≥ SM).
+    ``margin_pct`` overrides both with a fixed percentage. An empty zone (AF < 2.5) is
+    (N_c, N_c)."""
     below = api684_margin_pct(c.amplification_factor, True) if margin_pct is None else margin_pct
     above = api684_margin_pct(c.amplification_factor, False) if margin_pct is None else margin_pct
-    return c.speed_rpm * (1 - above / 100.0), c.speed_rpm * (1 + below / 100.0)
+    return c.speed_rpm / (1 + above / 100.0), c.speed_rpm / (1 - min(below, 99.0) / 100.0)
+
+
+def actual_margin_pct(c: CriticalSpeed, window_rpm) -> float:
+    """The separation margin a window keeps from ``c``, in % of the operating speed the
+    standard refers it to: (N_min − N_c)/N_min for a critical speed below the window,
+    (N_c − N_mc)/N_mc above it."""
+    lo, hi = float(window_rpm[0]), float(window_rpm[1])
+    return (lo - c.speed_rpm) / lo * 100 if c.speed_rpm < lo else (c.speed_rpm - hi) / hi * 100
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ import numpy as np
 
 from .bands import HoldSearch, best_partial, edge_reason, fit_binding
 from .candidates import FitCandidate, fit_state
-from .critical import api684_margin_pct
+from .critical import actual_margin_pct, api684_margin_pct, is_critical
 from .fits import clearance_at_mm
 from .optimize import Solution
 from .problem import Problem, window_rpm
@@ -123,11 +123,13 @@ def _common_keys(o: Outcome) -> dict:
     }
 
 
-def _critical_rows(o: Outcome, idx, lo_rpm: float, hi_rpm: float) -> tuple[list[dict], list[dict]]:
-    """Each critical speed of the fit's clearances and temperatures once, and its API 684
-    separation margin from the window (required and actual, %)."""
+def _critical_rows(o: Outcome, idx, lo_rpm: float, hi_rpm: float) -> tuple[list[dict], list[dict], list[dict]]:
+    """Each crossing of the fit's clearances and temperatures once: the critical speeds
+    (AF ≥ 2.5) with their API 684 separation margins from the window on the standard's
+    basis (% of the operating speed: required and actual), and the well-damped crossings
+    (AF < 2.5, no margin needed) apart."""
     prob, req = o.prob, o.req
-    crit_rows, margins, seen = [], [], set()
+    crit_rows, damped, margins, seen = [], [], [], set()
     for k in np.flatnonzero(o.t_mask):
         for s in idx:
             for cs in prob.crit[s][k]:
@@ -135,14 +137,17 @@ def _critical_rows(o: Outcome, idx, lo_rpm: float, hi_rpm: float) -> tuple[list[
                 if key in seen:
                     continue
                 seen.add(key)
+                if not is_critical(cs) and req.margin_pct is None:
+                    damped.append({"temperature_K": key[0], **cs.to_dict()})
+                    continue
                 below = cs.speed_rpm < lo_rpm
                 need = req.margin_pct if req.margin_pct is not None else api684_margin_pct(cs.amplification_factor, below)
-                actual = (lo_rpm / cs.speed_rpm - 1) * 100 if below else (1 - hi_rpm / cs.speed_rpm) * 100
                 crit_rows.append({"temperature_K": key[0], **cs.to_dict()})
                 margins.append({"temperature_K": key[0], "critical_speed_rpm": cs.speed_rpm, "mode": cs.mode,
                                 "side": "below window" if below else "above window",
-                                "required_margin_pct": round(need, 1), "actual_margin_pct": round(actual, 1)})
-    return crit_rows, margins
+                                "required_margin_pct": round(need, 1),
+                                "actual_margin_pct": round(actual_margin_pct(cs, (lo_rpm, hi_rpm)), 1)})
+    return crit_rows, damped, margins
 
 
 def _window_keys(o: Outcome) -> dict:
@@ -156,7 +161,7 @@ def _window_keys(o: Outcome) -> dict:
     med = prob.vmap.median_mm_s[idx][:, sel][:, :, t_mask]
     up = prob.vmap.upper_mm_s[idx][:, sel][:, :, t_mask]
     t_first, t_last = float(prob.temps_all[t_mask][0]), float(prob.temps_all[t_mask][-1])
-    crit_rows, margins = _critical_rows(o, idx, lo_rpm, hi_rpm)
+    crit_rows, damped, margins = _critical_rows(o, idx, lo_rpm, hi_rpm)
     binding = o.binding
     if o.feasible_full:
         binding = [fb for fb in [fit_binding(cand, o.listing)] if fb]
@@ -169,6 +174,7 @@ def _window_keys(o: Outcome) -> dict:
         # the highest temperature the window holds (fit admissible, window usable) from T_min up
         "max_temperature_K": o.hold.up_to(cand, (i, j), t_last),
         "critical_speeds_rpm": crit_rows,
+        "well_damped_crossings_rpm": damped,
         "separation_margins": margins,
         "predicted_max_vibration_mm_s": float(med.max()),
         "predicted_max_upper_mm_s": float(up.max()),

@@ -6,8 +6,17 @@ import numpy as np
 
 from .candidates import admissibility
 from .criterion import Criterion
-from .optimize import Solution, solve_brute_force, solve_milp
+from .optimize import MIN_WINDOW_BINS, Solution, solve_brute_force, solve_milp
 from .problem import Problem, window_rpm
+
+
+def has_window(ok) -> bool:
+    """Whether a [fit, bin] usability matrix holds a window: MIN_WINDOW_BINS adjacent usable bins."""
+    ok = np.asarray(ok, bool)
+    k = MIN_WINDOW_BINS
+    if ok.shape[1] < k:
+        return False
+    return bool(np.any(np.all([ok[:, i:ok.shape[1] - k + 1 + i] for i in range(k)], axis=0)))
 
 
 def diagnose(prob: Problem, admissible, adm_info, t_req, required, req):
@@ -20,17 +29,17 @@ def diagnose(prob: Problem, admissible, adm_info, t_req, required, req):
     vib_only = prob.bin_ok(prob.fine_ok(t_req, use_margin=False)) & admissible[:, None]
     marg_only = prob.bin_ok(prob.fine_ok(t_req, use_limit=False)) & admissible[:, None]
     both = prob.bin_ok(prob.fine_ok(t_req)) & admissible[:, None]
-    if not vib_only.any():
+    if not has_window(vib_only):
         binding.append("vibration_limit")
-    if not marg_only.any():
+    if not has_window(marg_only):
         binding.append("critical_speed_margin")
-    if vib_only.any() and marg_only.any() and not both.any():
+    if has_window(vib_only) and has_window(marg_only) and not has_window(both):
         binding.append("vibration_limit + critical_speed_margin together")
-    if required is not None and both.any():
+    if required is not None and has_window(both):
         binding.append("required_speed_range")
     relax: dict = {}
     design, t_design = Solution(False, None, None, -np.inf), t_req
-    if required is not None and both.any():
+    if required is not None and has_window(both):
         free = solve_milp(prob.bin_ok(prob.fine_ok(t_req)), admissible, prob.bin_cost(t_req), None)
         if free.feasible:
             relax["widest_window_without_required_range_rpm"] = window_rpm(prob, free.window)
@@ -55,9 +64,10 @@ def diagnose(prob: Problem, admissible, adm_info, t_req, required, req):
 
 
 def lowest_workable(prob: Problem, admissible, t_req) -> float | None:
-    """Smallest criterion value (ratio or mm/s) for which a window of ≥ 1 bin exists."""
+    """Smallest criterion value (ratio or mm/s) for which a window (MIN_WINDOW_BINS adjacent
+    bins, margins kept) exists."""
     marg = prob.bin_ok(prob.fine_ok(t_req, use_limit=False)) & admissible[:, None]
-    if not marg.any():
+    if not has_window(marg):
         return None
     idx = np.searchsorted(prob.fine, prob.bins)
     lim = prob.criterion.limits(prob.bins)
@@ -68,7 +78,9 @@ def lowest_workable(prob: Problem, admissible, t_req) -> float | None:
         s = prob.sample_index(c)
         up = prob.vmap.upper_mm_s[s][:, idx][:, :, t_req].max(axis=(0, 2))
         need[f] = np.where(marg[f], up / lim * prob.criterion.value, np.inf)
-    return float(np.min(need))
+    k = MIN_WINDOW_BINS   # a window needs its worst bin to pass: the max over each run of k bins
+    runs = np.max([need[:, i:need.shape[1] - k + 1 + i] for i in range(k)], axis=0)
+    return float(np.min(runs))
 
 
 def limit_sensitivity(prob: Problem, admissible, t_req, criterion: Criterion, factors=(0.5, 1.0, 2.0, 5.0)) -> list[dict]:

@@ -13,9 +13,10 @@ Variables (binary): g_cs (bin s is in the window and clearance c is chosen; 0 wh
 ok or not admissible), a_cs / b_cs (the window starts / ends at bin s), t_cs (it runs on
 from bin s to s+1). Constraints: flow balance g_cs = a_cs + t_c,s−1 = b_cs + t_cs and
 Σa ≤ 1 (exactly one contiguous window in one clearance's row), y_s = Σ_c g_cs = 1 on a
-required range. Objective: the widest window (Σy) or, with a required range
-[a, b], the largest margin m ≤ (bins below a), m ≤ (bins above b); minus a tie-break
-Σ g·cost scaled below one bin (lower vibration wins among equally wide windows).
+required range, Σg ≥ MIN_WINDOW_BINS (one speed bin is no window: its width is 0 rpm).
+Objective: the widest window (Σy) — with a required range too, so a required range inside
+a feasible window leaves that window whole — minus a tie-break Σ g·cost scaled below one
+bin (lower vibration wins among equally wide windows).
 """
 from __future__ import annotations
 
@@ -35,16 +36,17 @@ class Solution:
     objective: float
 
 
+#: The narrowest window (speed bins): a window of one bin spans 0 rpm between its edges.
+MIN_WINDOW_BINS = 2
+
+
 def _tie_scale(cost: np.ndarray) -> float:
     return 1.0 / (cost.shape[1] * (float(np.max(cost)) if cost.size else 0.0) + 1.0)
 
 
-def _score(i: int, j: int, c: int, cost: np.ndarray, required) -> float:
-    tie = float(cost[c, i:j + 1].sum()) * _tie_scale(cost)
-    if required is None:
-        return (j - i + 1) - tie
-    a, b = required
-    return min(a - i, j - b) - tie
+def _score(i: int, j: int, c: int, cost: np.ndarray) -> float:
+    """The objective of window (i, j) with clearance c: its width in bins less the tie-break."""
+    return (j - i + 1) - float(cost[c, i:j + 1].sum()) * _tie_scale(cost)
 
 
 def solve_brute_force(ok, admissible, cost, required: tuple[int, int] | None = None) -> Solution:
@@ -62,9 +64,9 @@ def solve_brute_force(ok, admissible, cost, required: tuple[int, int] | None = N
             for j in range(i, n_s):
                 if not ok[c, j]:
                     break
-                if required is not None and not (i <= required[0] and j >= required[1]):
+                if j - i + 1 < MIN_WINDOW_BINS or (required is not None and not (i <= required[0] and j >= required[1])):
                     continue
-                sc = _score(i, j, c, cost, required)
+                sc = _score(i, j, c, cost)
                 if sc > best.objective + 1e-9:
                     best = Solution(True, c, (i, j), sc)
     return best
@@ -112,7 +114,7 @@ def solve_milp(ok, admissible, cost, required: tuple[int, int] | None = None) ->
     g = cp.Variable((n_c, n_s), boolean=True)
     a = cp.Variable((n_c, n_s), boolean=True)
     b = cp.Variable((n_c, n_s), boolean=True)
-    cons = [g <= ok.astype(float), cp.sum(a) <= 1]
+    cons = [g <= ok.astype(float), cp.sum(a) <= 1, cp.sum(g) >= MIN_WINDOW_BINS]
     if n_s > 1:
         t = cp.Variable((n_c, n_s - 1), boolean=True)
         cons += [g[:, :1] == a[:, :1], g[:, 1:] == a[:, 1:] + t,
@@ -120,15 +122,10 @@ def solve_milp(ok, admissible, cost, required: tuple[int, int] | None = None) ->
     else:
         cons += [g == a, g == b]
     y = cp.sum(g, axis=0)
-    tie = _tie_scale(cost) * cp.sum(cp.multiply(g, cost))
-    if required is None:
-        objective = cp.sum(y) - tie
-    else:
+    objective = cp.sum(y) - _tie_scale(cost) * cp.sum(cp.multiply(g, cost))
+    if required is not None:
         lo, hi = required
-        m = cp.Variable()
-        cons += [y[lo:hi + 1] == 1, m <= (cp.sum(y[:lo]) if lo > 0 else 0),
-                 m <= (cp.sum(y[hi + 1:]) if hi < n_s - 1 else 0)]
-        objective = m - tie
+        cons += [y[lo:hi + 1] == 1]
     prob = cp.Problem(cp.Maximize(objective), cons)
     with _QuietStdout():
         prob.solve(solver=cp.HIGHS, verbose=False)
@@ -140,4 +137,4 @@ def solve_milp(ok, admissible, cost, required: tuple[int, int] | None = None) ->
     c = int(np.argmax(gs.sum(axis=1)))
     idx = np.flatnonzero(gs[c])
     i, j = int(idx[0]), int(idx[-1])
-    return Solution(True, c, (i, j), _score(i, j, c, cost, required))
+    return Solution(True, c, (i, j), _score(i, j, c, cost))

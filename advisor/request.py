@@ -102,6 +102,9 @@ class Resolved:
 def validate(req: AdviceRequest, domain: dict) -> Resolved:
     """Check the request against itself and the surrogate's domain (one clear line each)."""
     t_lo, t_hi = _pair("temperature_range_K", req.temperature_range_K, 20, 1000, "K")
+    if t_hi <= t_lo:
+        raise ParameterError(f"temperature_range_K ({t_lo:g}, {t_hi:g}) must be a range, low < high: the advice holds "
+                             "over T_min…T_max (for one temperature give e.g. 299 301)")
     n_lo, n_hi = _pair("speed_range_rpm", req.speed_range_rpm, 0, 1e5, "rpm")
     if n_lo <= 0:
         raise ParameterError(f"speed_range_rpm low = {n_lo:g} rpm must be > 0")

@@ -16,31 +16,77 @@ def sentence(out: dict) -> str:
     return sentence_body(out)
 
 
-def sentence_body(out: dict) -> str:
-    """The recommendation proper: the fit, the window (or the bands), the criterion."""
-    t_lo, t_hi = out["temperature_range_K"]
-    crit = out["vibration_criterion"]["description"]
+#: ISO 10816-3 / 20816-3 covers machines running at 120–15000 rpm (its scope, §1).
+ISO_10816_MAX_RPM = 15000.0
+
+
+def _fit_text(out: dict, verb: str) -> str:
+    """The fit, its assembly clearance band and δ0, after ``verb`` ("machine the fit as")."""
     fit = out.get("iso_fit")
-    fit_txt = ""
-    if fit:
-        b = out["clearance_band_mm"]["assembly"]
-        fit_txt = (f"machine the fit as {fit['label']} at {out['assembly_temperature_K']:g} K "
-                   f"(clearance {b['low']:.3f}…{b['high']:.3f} mm; δ0 = {out['initial_clearance_mm']:.3f} mm at "
-                   f"{out.get('initial_temperature_K', 100.0):g} K in the article's convention)")
+    if not fit:
+        return ""
+    b = out["clearance_band_mm"]["assembly"]
+    lead = f"{verb} " if verb else ""
+    return (f"{lead}{fit['label']} at {out['assembly_temperature_K']:g} K "
+            f"(clearance {b['low']:.3f}…{b['high']:.3f} mm; δ0 = {out['initial_clearance_mm']:.3f} mm at "
+            f"{out.get('initial_temperature_K', 100.0):g} K in the article's convention)")
+
+
+def _limit_text(out: dict) -> str:
+    """The limit the window was judged against, in mm/s, and the criterion it comes from."""
+    crit = out["vibration_criterion"]
+    lims = out.get("vibration_limit_in_window_mm_s") or []
+    if lims and crit["kind"] == "relative":
+        lo, hi = min(lims), max(lims)
+        return f"limit {lo:.3g}–{hi:.3g} mm/s in the window (criterion {crit['description']})"
+    return f"limit {crit['description']}"
+
+
+def _iso_scope_note(out: dict) -> str:
+    """A note when an ISO 10816-3 limit is applied above the standard's 15000 rpm."""
+    w = out.get("speed_window_rpm")
+    if out["vibration_criterion"]["kind"] == "iso" and w and w[1] > ISO_10816_MAX_RPM:
+        return (f" ISO 10816-3 covers 120–{ISO_10816_MAX_RPM:.0f} rpm: above {ISO_10816_MAX_RPM:.0f} rpm its zone "
+                "boundary is applied outside its scope.")
+    return ""
+
+
+def _what_would_make_it_feasible(out: dict) -> str:
+    """The relaxations the diagnosis found, most useful first (docs: advisor.diagnose)."""
+    r = out.get("relaxation") or {}
+    crit = out["vibration_criterion"]
+    parts = []
+    if r.get("widest_window_without_required_range_rpm"):
+        parts.append(f"dropping the required speed range (then {fmt_rpm(r['widest_window_without_required_range_rpm'])})")
+    if r.get("lowest_workable_criterion") is not None:
+        v = r["lowest_workable_criterion"]
+        parts.append(f"a criterion of {v:.3g}× a tight ring" if crit["kind"] == "relative" else
+                     f"a limit of {v:.3g} mm/s")
+    if r.get("highest_feasible_T_max_K") is not None:
+        parts.append(f"T_max lowered to {r['highest_feasible_T_max_K']:g} K")
+    return (" It becomes feasible with " + " or ".join(parts) + ".") if parts else ""
+
+
+def sentence_body(out: dict) -> str:
+    """The recommendation proper: the fit, the window (or what would make one), the limit
+    it was judged against; an infeasible answer leads with what would make it feasible."""
+    t_lo, t_hi = out["temperature_range_K"]
     if out["feasible"] and out.get("speed_window_rpm"):
         w = out["speed_window_rpm"]
-        return (f"For {t_lo:g}–{t_hi:g} K: {fit_txt} and run at {fmt_rpm(w)}; predicted ring vibration ≤ "
-                f"{out['predicted_max_upper_mm_s']:.3g} mm/s ({out['confidence']:.0%} upper bound; criterion {crit}); "
-                f"the window holds up to {out['max_temperature_K']:g} K.")
+        return (f"For {t_lo:g}–{t_hi:g} K: {_fit_text(out, 'machine the fit as')} and run at {fmt_rpm(w)}; predicted "
+                f"ring vibration ≤ {out['predicted_max_upper_mm_s']:.3g} mm/s ({out['confidence']:.0%} upper bound) "
+                f"against a {_limit_text(out)}; the window holds up to {out['max_temperature_K']:g} K."
+                + _iso_scope_note(out))
+    head = (f"NOT FEASIBLE as one window for {t_lo:g}–{t_hi:g} K." + _what_would_make_it_feasible(out)
+            + f" Binding: {', '.join(out['binding_constraints'])}.")
     bands = out.get("temperature_bands") or []
-    if fit and bands:
+    if out.get("iso_fit") and bands:
         parts = []
         for b in bands:
             w = b["speed_window_rpm"]
             run = f"run at {fmt_rpm(w)}" if w else "no window"
             avoid = "; avoid " + " and ".join(fmt_rpm(a) for a in b["avoid_rpm"]) if b["avoid_rpm"] else ""
             parts.append(f"{b['T_low_K']:g}–{b['T_high_K']:g} K: {run}{avoid}")
-        return (f"NOT FEASIBLE as one window for {t_lo:g}–{t_hi:g} K (binding: {', '.join(out['binding_constraints'])}). "
-                f"Best fit: {fit_txt}; windows per temperature band — " + "; ".join(parts) + ".")
-    return (f"NOT FEASIBLE: no admissible fit and window for {t_lo:g}–{t_hi:g} K "
-            f"(binding: {', '.join(out['binding_constraints'])}).")
+        return (head + f" Closest fit: {_fit_text(out, '')}; windows per temperature band — "
+                + "; ".join(parts) + ".")
+    return head + " No admissible fit."

@@ -12,6 +12,21 @@ from .cliutil import (UserError, check_output_dir, check_output_path, command_ap
 
 app = command_app()
 
+#: Excitation orders of a Campbell diagram: at most this many, each at most this multiple of
+#: the shaft speed (the bearing's own orders, BPFI/f_r ≈ 9.8 for a 7009C, stay inside).
+MAX_ORDERS, MAX_ORDER = 12, 20.0
+
+
+def _check_folder_outputs(folder, names, config, option: str = "--out") -> None:
+    """The fixed-name files a command writes into ``folder``: never its ``--config``, never
+    a file fitadvisor did not write (highfi.io.check_output_files)."""
+    from highfi.io import OutputPathError, check_output_files
+
+    try:
+        check_output_files(folder, names, option, (config,))
+    except OutputPathError as exc:
+        raise UserError(str(exc)) from None
+
 
 # ----------------------------------------------------------------------------- clearance
 @app.command()
@@ -67,13 +82,18 @@ def simulate(
     """Run the high-fidelity model at one operating point and print its metrics."""
     from highfi.simulation import simulate as run
 
+    from highfi.io import record_outputs
+    from highfi.plots import RUN_FIGURES
+
     if out is not None:
         check_output_dir(out, "--out")
+        _check_folder_outputs(out, ["timeseries.parquet", "metrics.json", *(f"{n}.png" for n in RUN_FIGURES)], config)
     params = _params(config)
     res = run(params, temperature_K=temperature_K, speed_rpm=speed_rpm, initial_clearance_mm=initial_clearance_mm,
               friction=friction, duration_s=duration_s, seed=seed)
     if out is not None:
         written = res.save(out)
+        record_outputs(out, written)
         typer.echo(f"wrote {len(written)} files to {out}", err=True)
     if as_json:
         _emit_json(res.metrics_dict())
@@ -111,14 +131,20 @@ def sweep(
     and hysteresis show."""
     from highfi.sweep import continuation_sweep, parse_range
 
+    from highfi.io import record_outputs
+    from highfi.plots import SWEEP_FILES
+
     if out is not None:
         check_output_dir(out, "--out")
+        _check_folder_outputs(out, SWEEP_FILES, config)
     params = _params(config)
     speeds = parse_range(speed_rpm, 3 if direction in ("up", "down", "both") else 1, "--speed-rpm")
     res = continuation_sweep(params, temperature_K, speeds, direction, initial_clearance_mm, friction or [None],
                              duration_s, seed, workers)
     if out is not None:
-        typer.echo(f"wrote {len(res.save(out))} files to {out}", err=True)
+        written = res.save(out)
+        record_outputs(out, written)
+        typer.echo(f"wrote {len(written)} files to {out}", err=True)
     if as_json:
         _emit_json(list(res.rows))
         return
@@ -149,10 +175,13 @@ def modes(
 
     if plot is not None:
         check_output_path(plot, "--plot", (".png",))
+        # the map goes beside the named file: never over one fitadvisor did not write
+        _check_folder_outputs(plot.parent, [plot.stem + "_map" + plot.suffix], config, "--plot")
     params = _params(config)
     speeds = parse_range(speed_rpm, 3, "--speed-rpm")
-    if any(o <= 0 for o in order):
-        raise UserError("--order values must be > 0")
+    order = sorted(set(order))
+    if any(not (0 < o <= MAX_ORDER) for o in order) or len(order) > MAX_ORDERS:
+        raise UserError(f"--order: at most {MAX_ORDERS} distinct excitation orders, each in (0, {MAX_ORDER:g}]")
     res = campbell(params, temperatures_K=temperature_K, speeds_rpm=speeds, initial_clearance_mm=initial_clearance_mm,
                    regime=regime, orders=order, seed=seed)
     if plot is not None:
@@ -160,6 +189,9 @@ def modes(
 
         written = [save_figure(res.plot, plot, (7, 4.5)),
                    save_figure(res.plot_map, plot.with_name(plot.stem + "_map" + plot.suffix))]
+        from highfi.io import record_outputs
+
+        record_outputs(plot.parent, written[1:])
         typer.echo("figures: " + ", ".join(map(str, written)), err=True)
     if as_json:
         _emit_json(res.to_dict())
@@ -190,8 +222,14 @@ def export_ross(
 
     check_output_path(out, "--out", (".toml",), not_same_as=config)
     params = _params(config)
+    import math
+
     coef = bearing_coefficients(params, temperature_K=temperature_K, speed_rpm=speed_rpm,
                                 initial_clearance_mm=initial_clearance_mm, regime=regime)
+    bad = [k for k, v in coef.to_dict().items() if isinstance(v, list) and not all(math.isfinite(x) for x in v)]
+    if bad:
+        raise UserError(f"the linearised bearing has non-finite {', '.join(bad)} for these parameters: nothing written "
+                        "(check the --config values)")
     path = write_ross_bearing(coef, out, n)
     if as_json:
         _emit_json({**coef.to_dict(), "file": str(path)})

@@ -26,7 +26,8 @@ class UserError(Exception):
 
 def command_app() -> typer.Typer:
     """A Typer app that only collects one package's commands (assembled by advisor.cli)."""
-    return typer.Typer(add_completion=False, pretty_exceptions_enable=False)
+    # no rich markup in help texts: "A:B:STEP" would render ":B:" as an emoji
+    return typer.Typer(add_completion=False, pretty_exceptions_enable=False, rich_markup_mode=None)
 
 
 def load_params_option(config: Optional[Path]):

@@ -173,3 +173,53 @@ def atomic_copy(src: str | Path, dst: str | Path) -> Path:
     import shutil
 
     return atomic_write(dst, lambda p: shutil.copyfile(src, p))
+
+
+#: The hidden file in which a command that fills a folder with fixed-name files (simulate
+#: --out, sweep --out, the map beside modes --plot) records what it wrote and their hashes.
+MANIFEST = ".fitadvisor-outputs.json"
+
+
+def _manifest(folder: Path) -> dict:
+    import json
+
+    try:
+        data = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
+def check_output_files(folder: str | Path, names, option: str, inputs=()) -> None:
+    """Before fixed-name files ``names`` are written into ``folder``: none of them may be
+    one of the command's ``inputs``, and none that exists may be replaced unless fitadvisor
+    wrote it — listed in the folder's :data:`MANIFEST` with the hash it still has. Raises
+    :class:`OutputPathError` (one line) otherwise; nothing is written."""
+    d = Path(folder)
+    known = _manifest(d)
+    for name in names:
+        p = d / name
+        for src in inputs:
+            if src is not None and os.path.exists(src) and os.path.lexists(p):
+                try:
+                    same = os.path.samefile(p, src)
+                except OSError:
+                    same = False
+                if same:
+                    raise OutputPathError(f"{option} {d}: {name} there is the input file {src}: refusing to overwrite it")
+        if os.path.lexists(p) and (not p.is_file() or known.get(name) != sha256_file(p)):
+            raise OutputPathError(f"{option} {d}: {name} exists and was not written by fitadvisor: refusing to replace "
+                                  "it (move it, or give another folder)")
+
+
+def record_outputs(folder: str | Path, paths) -> None:
+    """Add ``paths`` (files just written into ``folder``) with their hashes to its manifest."""
+    import json
+
+    d = Path(folder)
+    known = _manifest(d)
+    for p in paths:
+        p = Path(p)
+        if p.is_file():
+            known[p.name] = sha256_file(p)
+    atomic_write_text(d / MANIFEST, json.dumps(known, indent=1, sort_keys=True))

@@ -90,13 +90,19 @@ def plot_track(res, ax=None):
     return ax
 
 
+#: The figures of one run (``simulate --out``), each ``NAME.png``.
+RUN_FIGURES = ("velocity", "spectrum", "track")
+#: The files of a sweep (``sweep --out``).
+SWEEP_FILES = ("sweep.csv", "sweep.png", "waterfall.png")
+
+
 def save_run_figures(res, out_dir) -> list:
     """Write velocity.png, spectrum.png and track.png of one run into ``out_dir``."""
     from pathlib import Path
 
     out = Path(out_dir)
     return [save_figure(lambda ax, fn=fn: fn(res, ax), out / f"{name}.png")
-            for name, fn in (("velocity", plot_velocity), ("spectrum", plot_spectrum), ("track", plot_track))]
+            for name, fn in zip(RUN_FIGURES, (plot_velocity, plot_spectrum, plot_track))]
 
 
 def plot_campbell(result, ax=None):
@@ -197,9 +203,10 @@ def save_sweep(result, out) -> list:
     """sweep.csv, sweep.png and waterfall.png of a SweepResult into ``out`` (atomically)."""
     from .io import atomic_write_text
 
-    paths = [atomic_write_text(out / "sweep.csv", result.to_frame().to_csv(index=False))]
-    return paths + [save_figure(fn, out / name, (6.5, 4))
-                    for name, fn in (("sweep.png", result.plot), ("waterfall.png", result.plot_waterfall))]
+    csv, png, waterfall = SWEEP_FILES
+    paths = [atomic_write_text(out / csv, result.to_frame().to_csv(index=False))]
+    return paths + [save_figure(fn, out / name, (6.5, 4)) for name, fn in ((png, result.plot),
+                                                                          (waterfall, result.plot_waterfall))]
 
 
 def plot_clearance(table, ax=None):

@@ -90,7 +90,16 @@ def _check_specs(params: ModelParams, specs: Sequence[RunSpec]) -> None:
 
     if not specs:
         raise ParameterError("nothing to run: give at least one temperature and one speed")
+    from .params import check_range
+
     first = specs[0]
+    for d in {s.duration_s for s in specs}:
+        # simulate's own rule: a window of at least max(0.01 s, 6 shaft turns)
+        duration = check_range("duration_s", d, 0.0, 10.0, low_inclusive=False, unit="s")
+        slowest = min(s.speed_rpm for s in specs)
+        if duration < max(0.01, 6.0 * 60.0 / slowest):
+            raise ParameterError(f"duration_s = {duration:g} s is too short for the analysis window: need at least "
+                                 f"{max(0.01, 6.0 * 60.0 / slowest):.3g} s (6 shaft turns at {slowest:g} rpm)")
     for s in {(s.temperature_K, s.initial_clearance_mm, s.friction) for s in specs}:
         operating_point(params, s[0], first.speed_rpm, s[1], s[2])
     for n in {s.speed_rpm for s in specs}:

@@ -36,8 +36,19 @@ def dataset(
     from surrogate.campaign.run import command_line, run_campaign
     from surrogate.campaign.design import make_design, parse_bounds
 
+    import math
+
     if runs < 1:
         raise UserError(f"--runs = {runs} must be ≥ 1")
+    for name, v, lo in (("--duration-s", duration_s, 0.005), ("--timeout-s", timeout_s, 0.0),
+                        ("--flush-every-s", flush_every_s, 0.0)):
+        if not math.isfinite(v) or v < lo or (lo == 0.0 and name == "--timeout-s" and v == 0.0):
+            raise UserError(f"{name} = {v:g} must be a finite number {'>' if name == '--timeout-s' else '≥'} {lo:g} s")
+    if duration_s > 10.0:
+        raise UserError(f"--duration-s = {duration_s:g} s: at most 10 s per run (the analysis window, not the campaign)")
+    for name, v in (("--workers", workers), ("--dask-local", dask_local)):
+        if v is not None and v < 1:
+            raise UserError(f"{name} = {v} must be ≥ 1")
     b = parse_bounds(bounds)
     kw = {"block_size": block_size} if design == "lhs" else ({"levels": levels} if design == "grid" else {})
     d = make_design(design, b, seed, **kw)
@@ -126,6 +137,11 @@ def train(
     from surrogate.train import train as run_train
 
     tg = [MAIN_TARGET] if targets == "main" else ALL_TARGETS if targets == "all" else [t.strip() for t in targets.split(",")]
+    tg = list(dict.fromkeys(t for t in tg if t))   # each target once, in the order given
+    unknown = [t for t in tg if t not in ALL_TARGETS]
+    if unknown or not tg:
+        raise UserError(f"--targets: unknown {', '.join(unknown) or '(none given)'}; allowed: main, all, or a comma "
+                        f"list of {', '.join(ALL_TARGETS)}")
     metrics = run_train(dataset, out, kind, tg, holdout, seed, command=command_line(),
                         progress=lambda m: typer.echo(m, err=True))
     if as_json:
@@ -171,6 +187,9 @@ def query(
 
     from highfi.cliutil import check_output_path
 
+    if input_file is not None and any(v is not None for v in (temperature_K, speed_rpm, initial_clearance_mm)):
+        raise UserError("give either one point (--temperature-K, --speed-rpm, --initial-clearance-mm) or --input FILE, "
+                        "not both")
     if output_file is not None:
         if input_file is None:
             raise UserError("--output writes batch predictions: give --input FILE too")
@@ -190,8 +209,9 @@ def query(
         known = set(sur.query_inputs()) | {"confidence"}
         extra = [c for c in pts.columns if c not in known]
         if extra:
-            typer.echo(f"note: column(s) {', '.join(map(str, extra))} are not inputs of this surrogate and are "
-                       f"ignored (inputs: {', '.join(sur.query_inputs())})", err=True)
+            shown = ", ".join(str(c)[:40] for c in extra[:5]) + (f" and {len(extra) - 5} more" if len(extra) > 5 else "")
+            typer.echo(f"note: column(s) {shown} are not inputs of this surrogate and are ignored "
+                       f"(inputs: {', '.join(sur.query_inputs())})", err=True)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             pred = sur.predict_frame(pts, confidence, all_targets=all_targets)

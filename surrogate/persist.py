@@ -401,6 +401,8 @@ def load_model(model_dir: str | Path):
         model.domain_ = Domain(dom["lower"], dom["upper"], dom["x_train_scaled"], float(dom["max_distance"][0]))
         if CRITICAL_SPEEDS in card["files"]:
             model.critical_speeds_ = json.loads((d / CRITICAL_SPEEDS).read_text(encoding="utf-8"))
+        model.n_train_ = card["training"]["rows"]
+        _probe(model)   # the card's claims (inputs, features, targets) agree with the weights
     except ModelFileError:
         raise
     except Exception as exc:   # a structure the card's checks let through: refused, never a traceback
@@ -410,6 +412,23 @@ def load_model(model_dir: str | Path):
     model.selection_ = card.get("selection")
     model.card_ = card
     return model
+
+
+def _probe(model) -> None:
+    """One prediction at the middle of the model's domain: a card whose
+    inputs or targets do not match its weights (e.g. an edited ``extra_inputs``,
+    re-digested) fails here, at load, not at the first query."""
+    import warnings
+
+    from .model import INPUTS
+
+    q = {k: np.array([0.5 * (float(model.domain_.lower[i]) + float(model.domain_.upper[i]))])
+         for i, k in enumerate(INPUTS)}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        out = model._predict_arrays(q, 0.95)   # the main target: the features are the same for all
+    if not np.isfinite(out["vibration_mm_s"]).all():
+        raise ModelFileError("the model predicts a non-finite vibration at the middle of its domain")
 
 
 def reference_model_dir() -> Path:

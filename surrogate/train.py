@@ -20,11 +20,11 @@ def train(dataset: str | Path, out: str | Path, kind: str = "gp", targets: Seque
     must be new, empty, or a model directory fitadvisor wrote (:func:`check_model_out`)."""
     check_model_out(out, "--out")
     data, meta = store.read_dataset(dataset)
+    hold = store.read_dataset(holdout)[0] if holdout is not None else None   # a bad hold-out fails before the fit
     params = ModelParams.from_dict(meta["params"])
     model = fit_surrogate(dataset, kind, targets, params, random_state, progress=progress)
     metrics: dict = {"dataset": str(dataset), "dataset_rows": int(len(data))}
-    if holdout is not None:
-        hold, _ = store.read_dataset(holdout)
+    if hold is not None:
         metrics["holdout"] = str(holdout)
         metrics["held_out"] = evaluate(model, hold)
         ok, why = passes_gates(metrics["held_out"])

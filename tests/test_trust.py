@@ -579,3 +579,71 @@ def test_workers_of_other_start_methods_run_and_die_with_their_creator(method):
     finally:
         if proc.poll() is None:
             proc.kill()
+
+
+# ------------------------------------------------------------------ the hostile-input sweep (same round)
+def test_a_run_folder_never_replaces_its_config_or_a_users_file(tmp_path, capsys):
+    own = tmp_path / "own"
+    own.mkdir()
+    cfg = own / "metrics.json"
+    cfg.write_text('{"bearing": {"ball_count": 17}}')
+    base = ["simulate", "--temperature-K", "300", "--speed-rpm", "20000", "--duration-s", "0.02"]
+    _one_line_exit_2(capsys, [*base, "--config", str(cfg), "--out", str(own)], "input file")
+    assert cfg.read_text() == '{"bearing": {"ball_count": 17}}'
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "velocity.png").write_text("my notes")
+    _one_line_exit_2(capsys, [*base, "--out", str(mine)], "not written by fitadvisor")
+    assert (mine / "velocity.png").read_text() == "my notes"
+    run = tmp_path / "run"
+    assert main([*base, "--out", str(run)]) == 0
+    assert main([*base, "--out", str(run)]) == 0          # its own files: replaced
+    (run / "metrics.json").write_text("edited by hand")     # …but not once the user changed one
+    capsys.readouterr()
+    _one_line_exit_2(capsys, [*base, "--out", str(run)], "metrics.json exists")
+
+
+def test_the_map_beside_modes_plot_is_not_written_over_a_users_file(tmp_path, capsys):
+    (tmp_path / "c_map.png").write_text("mine")
+    _one_line_exit_2(capsys, ["modes", "--temperature-K", "300", "--speed-rpm", "10000,20000,30000", "--plot",
+                              str(tmp_path / "c.png")], "c_map.png exists")
+    assert (tmp_path / "c_map.png").read_text() == "mine"
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["advise", "--temperature-range-K", "300", "300"], "must be a range"),
+    (["modes", "--temperature-K", "300", "--speed-rpm", "10000,20000,30000", "--order", "nan"], "--order"),
+    (["modes", "--temperature-K", "300", "--speed-rpm", "10000,20000,30000", "--order", "1e300"], "--order"),
+    (["dataset", "--runs", "2", "--dask-local", "-1", "--out", "{tmp}/d.parquet"], "--dask-local"),
+    (["dataset", "--runs", "2", "--duration-s", "nan", "--out", "{tmp}/d.parquet"], "--duration-s"),
+    (["dataset", "--runs", "2", "--timeout-s", "-1", "--out", "{tmp}/d.parquet"], "--timeout-s"),
+    (["dataset", "--runs", "2", "--flush-every-s", "nan", "--out", "{tmp}/d.parquet"], "--flush-every-s"),
+    (["train", "--dataset", str(HOLDOUT), "--out", "{tmp}/m", "--targets", "nonsense"], "--targets"),
+    (["train", "--dataset", str(HOLDOUT), "--out", "{tmp}/m", "--holdout", "{tmp}/notes.txt"], "notes.txt"),
+    (["query", "--temperature-K", "300", "--input", "{tmp}/notes.txt"], "not both"),
+    (["sweep", "--speed-rpm", "10000,20000", "--temperature-K", "300", "--duration-s", "0.001"], "too short"),
+    (["modes", "--temperature-K", "300", "--speed-rpm", "10000,20000,30000", "--config", "{tmp}/tiny.json"],
+     "cannot be solved"),
+])
+def test_more_bad_input_is_one_line(tmp_path, capsys, args, needle):
+    (tmp_path / "notes.txt").write_text("not a dataset")
+    (tmp_path / "tiny.json").write_text('{"dynamics": {"rotor_mass_kg": 1e-300}}')
+    t0 = time.monotonic()
+    _one_line_exit_2(capsys, [a.replace("{tmp}", str(tmp_path)) for a in args], needle)
+    assert time.monotonic() - t0 < 30    # refused before any long work (train's hold-out before the fit)
+    assert not (tmp_path / "m").exists()
+
+
+def test_train_with_a_repeated_target_writes_a_model_that_loads(tmp_path, small_dataset, capsys):
+    from surrogate.persist import load_model
+
+    out = tmp_path / "m"
+    assert main(["train", "--dataset", str(small_dataset), "--out", str(out), "--targets",
+                 "rms_velocity_mm_s,rms_velocity_mm_s"]) == 0
+    assert load_model(out).targets == ["rms_velocity_mm_s"]
+
+
+def test_a_card_whose_inputs_do_not_match_its_weights_is_refused_at_load(model_dir, capsys):
+    _card_edit(model_dir, lambda c: c.update(extra_inputs=["friction"]))
+    _one_line_exit_2(capsys, ["query", "--model", str(model_dir), "--temperature-K", "300", "--speed-rpm", "20000",
+                              "--initial-clearance-mm", "0.01"], "cannot rebuild the model")
