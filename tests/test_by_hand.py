@@ -217,3 +217,36 @@ def test_module_masses_use_the_ball_count(params):
     p[kern.P_MI], p[kern.P_MO], p[kern.P_MB] = 3.0, 0.05, 0.001
     m = _masses(p, 5)
     assert list(m) == [3.0] * 3 + [0.05] * 3 + [0.001] * 10
+
+
+# ------------------------------------------------------------------ #25: margins on the standard's basis
+def test_exclusion_zone_on_the_operating_speed_basis():
+    """API 617 states SM as a % of the operating speed: a window above N_c starts at
+    N_c/(1 − SM_below), one below it ends at N_c/(1 + SM_above). AF 15.1 → SM_below
+    17·(1 − 1/13.6) = 15.75 %, SM_above 25.75 %: 18901 rpm excludes 15031…22434 rpm (not
+    14034…21878 on the critical speed's basis; 22435 is the issue's figure)."""
+    from advisor.critical import CriticalSpeed, actual_margin_pct, exclusion_zone_rpm
+
+    c = CriticalSpeed(18901.0, 15.1)
+    sm_above = 10 + 17 * (1 - 1 / (15.1 - 1.5))
+    assert sm_above == pytest.approx(25.75, abs=0.01)
+    lo, hi = exclusion_zone_rpm(c)
+    assert lo == pytest.approx(18901 / (1 + sm_above / 100)) and lo == pytest.approx(15031, abs=1)
+    assert hi == pytest.approx(18901 / (1 - 0.1575), rel=1e-4) and hi == pytest.approx(22434, abs=1)
+    assert actual_margin_pct(c, (9000, 14000)) == pytest.approx((18901 - 14000) / 14000 * 100)   # 35.0 %
+    assert actual_margin_pct(CriticalSpeed(8000.0, 5.0), (9000, 14000)) == pytest.approx(1000 / 9000 * 100)
+    assert exclusion_zone_rpm(CriticalSpeed(18216.0, 0.64)) == pytest.approx((18216.0, 18216.0))   # AF < 2.5
+    assert exclusion_zone_rpm(c, margin_pct=10.0) == pytest.approx((18901 / 1.1, 18901 / 0.9))
+
+
+def test_one_speed_bin_is_no_window_and_a_required_range_keeps_the_widest():
+    from advisor.optimize import solve_brute_force, solve_milp
+
+    cost = np.zeros((2, 8))
+    ok = np.zeros((2, 8), bool)
+    ok[0, 3] = True                     # fit 0: one lonely bin
+    assert not solve_milp(ok, [True, True], cost).feasible and not solve_brute_force(ok, [True, True], cost).feasible
+    ok[1, 1:7] = True                   # fit 1: bins 1…6
+    for solve in (solve_milp, solve_brute_force):
+        s = solve(ok, [True, True], cost, required=(2, 3))
+        assert s.feasible and s.clearance_index == 1 and s.window == (1, 6), (solve.__name__, s)
