@@ -70,10 +70,11 @@ def check_model(req: AdviceRequest, model, params) -> dict:
     return trust
 
 
-def build_problem(model, req: AdviceRequest, rv: Resolved) -> tuple[Problem, list, np.ndarray, list, object]:
+def build_problem(model, req: AdviceRequest, rv: Resolved, say=None) -> tuple[Problem, list, np.ndarray, list, object]:
     """Candidates → admissibility → the vibration map and critical speeds on the sampled
     clearances of the admissible fits → :class:`Problem` (mapped candidates only).
-    Returns (problem, listing of every candidate, admissible mask, rejected fits, crossings)."""
+    Returns (problem, listing of every candidate, admissible mask, rejected fits, crossings);
+    ``say(message)`` is told when the inputs are checked and the slow part starts."""
     params = model.params
     (t_lo, t_hi), (n_lo, n_hi) = rv.temperature_range_K, rv.speed_range_rpm
     temps_all = grid(t_lo, t_hi, req.temperature_step_K)
@@ -88,6 +89,9 @@ def build_problem(model, req: AdviceRequest, rv: Resolved) -> tuple[Problem, lis
         raise ParameterError("no ISO fit's clearance band lies inside the surrogate's domain")
     adm_info = [admissibility(params, c, temps_all, req) for c in candidates]
     admissible = np.array([a[0] for a in adm_info])
+    if say is not None:   # every input is checked by now: progress never precedes an input error
+        say(f"advise: {int(admissible.sum())} of {len(candidates)} fits admissible; the vibration map and the "
+            "critical speeds …")
     # the map on the sampled clearances of the admissible fits (the rest are only described)
     use = [c for c, ok in zip(candidates, admissible) if ok] or candidates[:1]
     samples = np.unique(np.round(np.concatenate([c.samples_mm for c in use]), 6))
@@ -112,7 +116,7 @@ def required_bins(prob: Problem, rv: Resolved, step: float):
     return (max(a, 0), min(max(b, a), len(prob.bins) - 1))
 
 
-def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, params=None) -> Advice:
+def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, params=None, progress=None) -> Advice:
     """Recommend the fit and the speed window(s); returns an :class:`advisor.advice.Advice`.
 
     Parameters
@@ -127,6 +131,8 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
     params : ModelParams, optional
         Another bearing or pedestal (``--config``); must be the parameters the surrogate was
         trained with, or the advice would mix two bearings.
+    progress : callable, optional
+        ``progress(message)`` is told each step (the CLI prints them on stderr).
 
     References
     ----------
@@ -138,8 +144,11 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
     req = req or AdviceRequest()
     model = model or load_reference()
     trust = check_model(req, model, params)
+    say = progress or (lambda message: None)
     rv = validate(req, model.domain_bounds())
-    prob, listing, admissible, rejected, crossings = build_problem(model, req, rv)
+    prob, listing, admissible, rejected, crossings = build_problem(model, req, rv, say)
+    say(f"advise: map of {len(prob.sample_clearances)} clearances × {len(prob.fine)} speeds × {len(prob.temps_all)} "
+        "temperatures; solving the window …")
     t_req = np.ones(len(prob.temps_all), bool)
     required = required_bins(prob, rv, req.speed_step_rpm)
     # one window over the whole range; else why not, and the best relaxed design
@@ -158,5 +167,6 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
     out["solve_seconds"] = round(time.perf_counter() - t0, 3)
     advice = Advice.from_dict(out, _map=prob)
     if verify and design.feasible:
+        say("advise: --verify: rerunning the high-fidelity model at the window's corners …")
         advice = advice.with_verification(verify_with_highfi(advice, model))
     return advice

@@ -135,13 +135,15 @@ def edge_reason(prob: Problem, fit: int, t_mask, b: int, side: str) -> str:
 
 
 def fit_binding(cand: FitCandidate, listing) -> str | None:
-    """What stops a tighter fit than the chosen one: the next candidate whose band reaches
-    lower (tighter at the cold end), and why it is not admissible."""
-    lo = cand.initial_band_mm[0]
-    tighter = [(c, a, info) for c, a, info in listing if c.initial_band_mm[0] < lo - 1e-9]
+    """What stops a tighter fit than the chosen one: the nearest candidate that is tighter at
+    both ends of its band (its loosest clearance no looser, its tightest tighter), and why it
+    is not admissible. A band that reaches lower but also higher is not "tighter"."""
+    lo, hi = cand.initial_band_mm
+    tighter = [(c, a, info) for c, a, info in listing
+               if c.initial_band_mm[0] < lo - 1e-9 and c.initial_band_mm[1] <= hi + 1e-9]
     if not tighter:
         return "tightest fit offered (ISO classes shipped)"
-    c, a, info = max(tighter, key=lambda x: x[0].initial_band_mm[0])
+    c, a, info = max(tighter, key=lambda x: (x[0].initial_band_mm[0], x[0].initial_band_mm[1]))
     if not a:
         return f"fit: {', '.join(info[1])} of the next tighter fit ({c.fit.label})"
     return None

@@ -108,7 +108,7 @@ def advise(
         if not refined.promoted:
             raise UserError("refinement refused, the model is unchanged: " + "; ".join(refined.gate_failures))
         sur = _load_surrogate(Path(refined.model_out))
-    advice = run_advise(req, sur, verify=verify, params=params)
+    advice = run_advise(req, sur, verify=verify, params=params, progress=lambda m: typer.echo(m, err=True))
     advice.write_report(path, refined.to_dict() if refined is not None else None)
     res = advice.to_dict()
     res["report"] = str(path)

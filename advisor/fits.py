@@ -77,10 +77,26 @@ class IsoFit:
         """The fit as a designer writes it, e.g. ``bore Ø75 C6, ring Ø75 h5``."""
         return f"bore Ø{self.diameter_mm:g} {self.bore_class}, ring Ø{self.diameter_mm:g} {self.ring_class}"
 
+    @property
+    def limit_sizes_mm(self) -> dict:
+        """The sizes to machine and to buy, as a drawing states them: the bore and the ring's
+        outside diameter, (smallest, largest) in mm (ISO 286-1 limits of size)."""
+        b, r = limit_deviations_um(self.bore_class, self.diameter_mm), limit_deviations_um(self.ring_class,
+                                                                                           self.diameter_mm)
+        return {"bore": [round(self.diameter_mm + b[0] * 1e-3, 4), round(self.diameter_mm + b[1] * 1e-3, 4)],
+                "ring": [round(self.diameter_mm + r[0] * 1e-3, 4), round(self.diameter_mm + r[1] * 1e-3, 4)]}
+
+    @property
+    def drawing_text(self) -> str:
+        """The bore as a drawing writes it, e.g. ``Ø75 C6 (75.150…75.169 mm)``."""
+        lo, hi = self.limit_sizes_mm["bore"]
+        return f"Ø{self.diameter_mm:g} {self.bore_class} ({lo:.3f}…{hi:.3f} mm)"
+
     def to_dict(self) -> dict:
-        """JSON-ready fit: classes, limit deviations (µm) and the clearance band (mm)."""
+        """JSON-ready fit: classes, limit sizes (mm) and the clearance band (mm)."""
         return {"bore": self.bore_class, "ring": self.ring_class, "diameter_mm": self.diameter_mm,
-                "assembly_band_mm": list(self.assembly_band_mm), "label": self.label}
+                "assembly_band_mm": list(self.assembly_band_mm), "label": self.label,
+                "limit_sizes_mm": self.limit_sizes_mm, "bore_drawing": self.drawing_text}
 
 
 def iso_fit(bore_class: str, ring_class: str, diameter_mm: float) -> IsoFit:

@@ -55,6 +55,20 @@ def _fmt(v) -> str:
     return "" if v is None else str(v)
 
 
+#: Unit suffixes of the JSON keys and how a table header writes them.
+_UNITS = (("_mm_s", "mm/s"), ("_um", "µm"), ("_mm", "mm"), ("_MPa", "MPa"), ("_rpm", "rpm"), ("_pct", "%"),
+          ("_Hz", "Hz"), ("_K", "K"), ("_N", "N"), ("_s", "s"))
+
+
+def _header(key: str) -> str:
+    """A JSON key as a table header in words with its unit: ``internal_clearance_loss_um`` →
+    ``internal clearance loss (µm)``."""
+    for suffix, unit in _UNITS:
+        if key.endswith(suffix) and len(key) > len(suffix):
+            return f"{key[:-len(suffix)].replace('_', ' ')} ({unit})"
+    return key.replace("_", " ")
+
+
 def _environment():
     """The Jinja2 environment of the shipped templates (``advisor/templates``), HTML-escaped."""
     from jinja2 import Environment, PackageLoader, StrictUndefined, select_autoescape
@@ -62,6 +76,7 @@ def _environment():
     env = Environment(loader=PackageLoader("advisor", "templates"), autoescape=select_autoescape(["j2", "html"]),
                       undefined=StrictUndefined, keep_trailing_newline=True)
     env.filters["cell"] = _fmt
+    env.filters["header"] = _header
     return env
 
 
@@ -77,9 +92,12 @@ def context(advice, refinement: dict | None = None) -> dict:
                "vmap": _png(advice.plot_vibration_map, (7.5, 4.5))}
     t0 = a.get("initial_temperature_K", 100.0)
     return {
-        # the keys an infeasible or an older advice may lack, with their empty values
+        # the keys an infeasible or an older advice may lack, with their empty values; reasons
+        # in words (the JSON keeps its keys)
         "a": {"fit_table": [], "separation_margins": [], "temperature_bands": [], "limit_sensitivity": [],
-              "candidate_fits": [], **a, "model": {"gates_passed": True, **a["model"]},
+              **a, "candidate_fits": [{**c, "why_not": c.get("why_not", "").replace("_", " ")}
+                                      for c in a.get("candidate_fits") or []],
+              "model": {"gates_passed": True, **a["model"]},
               "relaxation": a.get("relaxation") or {}, "verification": ver, "in_domain": a.get("in_domain"),
               "solve_seconds": a.get("solve_seconds", 0)},
         "figures": figures,
@@ -87,7 +105,7 @@ def context(advice, refinement: dict | None = None) -> dict:
                         "machined at (K)": a["assembly_temperature_K"],
                         "clearance at assembly (mm)": (a.get("clearance_band_mm") or {}).get("assembly"),
                         f"δ0 at {t0:g} K (mm, article convention)": a.get("initial_clearance_band_mm")},
-        "binding_rows": [{"constraint": b} for b in a.get("binding_constraints") or []],
+        "binding_rows": [{"constraint": b.replace("_", " ")} for b in a.get("binding_constraints") or []],
         "relaxation_rows": [{"relaxation": k, "value": v} for k, v in (a.get("relaxation") or {}).items()],
         "input_rows": [{"input": k, "value": "(default)" if v is None else v} for k, v in a["request"].items()],
         "modal_at_t_max": [round(x) for x in ver["critical_speeds_at_T_max_rpm"]["modal"]] if ver else [],

@@ -27,7 +27,10 @@ def _fit_text(out: dict, verb: str) -> str:
         return ""
     b = out["clearance_band_mm"]["assembly"]
     lead = f"{verb} " if verb else ""
-    return (f"{lead}{fit['label']} at {out['assembly_temperature_K']:g} K "
+    sizes = fit.get("limit_sizes_mm")
+    bore = (f" — bore {sizes['bore'][0]:.3f}…{sizes['bore'][1]:.3f} mm, ring {sizes['ring'][0]:.3f}…"
+            f"{sizes['ring'][1]:.3f} mm —") if sizes else ""
+    return (f"{lead}{fit['label']}{bore} at {out['assembly_temperature_K']:g} K "
             f"(clearance {b['low']:.3f}…{b['high']:.3f} mm; δ0 = {out['initial_clearance_mm']:.3f} mm at "
             f"{out.get('initial_temperature_K', 100.0):g} K in the article's convention)")
 
