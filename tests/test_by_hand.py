@@ -250,3 +250,30 @@ def test_one_speed_bin_is_no_window_and_a_required_range_keeps_the_widest():
     for solve in (solve_milp, solve_brute_force):
         s = solve(ok, [True, True], cost, required=(2, 3))
         assert s.feasible and s.clearance_index == 1 and s.window == (1, 6), (solve.__name__, s)
+
+
+def test_the_next_tighter_fit_is_tighter_at_both_ends():
+    """C6/h5 (0.150…0.182 mm): D10/h6 (0.100…0.239) reaches lower but also higher — not
+    tighter; D8/h6 (0.100…0.165) is, and is named with its reason."""
+    from advisor.bands import fit_binding
+    from advisor.candidates import FitCandidate
+    from advisor.fits import iso_fit
+
+    def cand(bore, ring):
+        f = iso_fit(bore, ring, 75.0)
+        return FitCandidate(f, f.assembly_band_mm, f.assembly_band_mm)
+
+    c6, d10, d8 = cand("C6", "h5"), cand("D10", "h6"), cand("D8", "h6")
+    assert d10.initial_band_mm == pytest.approx((0.100, 0.239)) and d8.initial_band_mm == pytest.approx((0.100, 0.165))
+    listing = [(c6, True, (True, [], {})), (d10, False, (False, ["max_fit_clearance"], {})),
+               (d8, False, (False, ["internal_clearance_loss"], {}))]
+    assert fit_binding(c6, listing) == "fit: internal_clearance_loss of the next tighter fit (bore Ø75 D8, ring Ø75 h6)"
+    assert fit_binding(c6, listing[:2]) == "tightest fit offered (ISO classes shipped)"
+
+
+def test_limit_sizes_of_the_fit():
+    from advisor.fits import iso_fit
+
+    f = iso_fit("C6", "h5", 75.0)
+    assert f.limit_sizes_mm == {"bore": [75.15, 75.169], "ring": [74.987, 75.0]}
+    assert f.drawing_text == "Ø75 C6 (75.150…75.169 mm)"

@@ -119,7 +119,7 @@ def test_kernel_trajectory_matches_reference(temperature_K):
 
 
 @pytest.mark.slow
-def test_kernel_metrics_match_reference_longer_run():
+def test_kernel_metrics_match_reference_longer_run(request):
     """Over 50 ms the rattling ring is chaotic: kernel and reference part ways within a few
     ms (the first 5 ms agree: the test above), so one reference run is compared with the
     *distribution* of the kernel's runs over 16 ball sets — it must lie in their 99.9 %
@@ -129,13 +129,25 @@ def test_kernel_metrics_match_reference_longer_run():
     from highfi.ensembles import prediction_interval
 
     kw = dict(temperature_K=300.0, speed_rpm=24000, settle_s=0.02, duration_s=0.05, dt_s=2e-6)
+    from highfi.version import code_version
+
     kernel = [simulate(**kw, seed=s).metrics for s in range(16)]
-    ref = simulate(**kw, method="reference").metrics
+    # the reference twin is numpy and solve_ivp, the same on every numba target: CI's second
+    # pass (NUMBA_CPU_NAME=generic, .ci/run) reads it from pytest's cache instead of paying
+    # its 3 minutes again; the key holds the physics code version and the run's inputs
+    key = "fitadvisor/reference_longer_run/" + code_version() + "/" + "-".join(f"{k}={v}" for k, v in sorted(kw.items()))
+    cache = getattr(request.config, "cache", None)
+    ref = cache.get(key, None) if cache is not None else None
+    if ref is None:
+        m = simulate(**kw, method="reference").metrics
+        ref = {name: getattr(m, name) for name in ("rms_velocity_mm_s", "contact_fraction", "peak_velocity_mm_s")}
+        if cache is not None:
+            cache.set(key, ref)
     # the contact fraction is read from 10 µs samples by the reference, at every step by the
     # kernel; the peak is one extreme sample: each is still one draw of its distribution
     for name in ("rms_velocity_mm_s", "contact_fraction", "peak_velocity_mm_s"):
         lo, hi = prediction_interval([getattr(m, name) for m in kernel], 0.999)
-        assert lo <= getattr(ref, name) <= hi, (name, getattr(ref, name), lo, hi)
+        assert lo <= ref[name] <= hi, (name, ref[name], lo, hi)
 
 
 #: 100 K: the ring held by the bore, a regular motion: the 2.5 µs step is within 0.01 % of

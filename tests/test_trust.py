@@ -261,13 +261,18 @@ def test_workers_die_when_their_parent_is_killed():
             time.sleep(0.2)
             kids = [k for k in psutil.Process(proc.pid).children() if "python" in k.name().lower()]
         assert len(kids) >= 2, kids
-        proc.send_signal(signal.SIGKILL)
-        proc.wait()
-        gone, alive = psutil.wait_procs(kids, timeout=10)
-        assert not alive, [k.pid for k in alive]
+        _kill_and_expect_orphans_gone(proc, kids, psutil)
     finally:
         if proc.poll() is None:
             proc.kill()
+
+
+def _kill_and_expect_orphans_gone(proc, kids, psutil) -> None:
+    """kill -9 the parent; every one of its workers must be gone within 10 s."""
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    gone, alive = psutil.wait_procs(kids, timeout=10)
+    assert not alive, [k.pid for k in alive]
 
 
 # ------------------------------------------------------------------ 5. no traceback, ever
@@ -572,10 +577,7 @@ def test_workers_of_other_start_methods_run_and_die_with_their_creator(method):
         time.sleep(0.5)
         kids = [k for k in psutil.Process(proc.pid).children(recursive=True)]
         assert kids
-        proc.send_signal(signal.SIGKILL)
-        proc.wait()
-        gone, alive = psutil.wait_procs(kids, timeout=10)
-        assert not alive, [k.pid for k in alive]
+        _kill_and_expect_orphans_gone(proc, kids, psutil)
     finally:
         if proc.poll() is None:
             proc.kill()
