@@ -67,6 +67,13 @@ class _Design:
     def __post_init__(self) -> None:
         object.__setattr__(self, "bounds", validate_bounds(self.bounds))
 
+    def _set_whole(self, name: str, at_least: int, what: str, why: str = "") -> None:
+        """Store field ``name`` as an int, or refuse it (one line) unless it is a whole number ≥ ``at_least``."""
+        value = _whole(getattr(self, name), at_least)
+        if value is None:
+            raise ParameterError(f"{what} {getattr(self, name)!r} must be a whole number ≥ {at_least}{why}")
+        object.__setattr__(self, name, value)
+
     @property
     def names(self) -> list[str]:
         return list(self.bounds)
@@ -111,10 +118,7 @@ class LatinHypercube(_Design):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        size = _whole(self.block_size, 1)
-        if size is None:
-            raise ParameterError(f"LHS block size {self.block_size!r} must be a whole number ≥ 1")
-        object.__setattr__(self, "block_size", size)
+        self._set_whole("block_size", 1, "LHS block size")
 
     def unit(self, n: int) -> np.ndarray:
         """The first ``n`` points in the unit cube (block by block)."""
@@ -151,10 +155,7 @@ class FullGrid(_Design):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        levels = _whole(self.levels, 2)
-        if levels is None:
-            raise ParameterError(f"grid levels {self.levels!r} must be a whole number ≥ 2 (the two ends of each range)")
-        object.__setattr__(self, "levels", levels)
+        self._set_whole("levels", 2, "grid levels", " (the two ends of each range)")
 
     @property
     def size(self) -> int:
