@@ -46,7 +46,7 @@ from highfi.params import ParameterError
 from .advice import Advice
 from .bands import HoldSearch, best_partial, runs, temperature_bands  # noqa: F401  (runs: public helper)
 from .candidates import FitCandidate, admissibility, candidates_in_domain, fit_state  # noqa: F401
-from .critical import critical_speeds_at, regime_crossings, vibration_map
+from .critical import bore_map, critical_speeds_at, regime_crossings, vibration_map
 from .describe import Outcome, describe
 from .diagnose import diagnose, limit_sensitivity
 from .fits import clearance_at_mm
@@ -57,16 +57,17 @@ from .verify import verify_with_highfi
 
 def check_model(req: AdviceRequest, model, params) -> dict:
     """The surrogate may answer: it passed its gates (or the request allows an ungated
-    one) and it was trained on ``params`` when they are given. Returns its trust record."""
+    one) and ``params``, when given, differ from its training parameters only in machine
+    inputs it reads, inside its domain (:meth:`VibrationSurrogate.machine_differences`).
+    Returns its trust record."""
     trust = model_trust(model)
     if not trust["gates_passed"] and not req.allow_ungated:
         judged = "was never judged by" if trust["gate_status"] == "never judged" else "failed"
         raise UngatedModelError(f"the surrogate {judged} its quality gates (" + "; ".join(trust["gate_failures"])
                                 + "): refusing to advise from it; train it with --holdout or through fitadvisor "
                                 "pipeline, or pass --allow-ungated")
-    if params is not None and params.to_dict() != model.params.to_dict():
-        raise ParameterError("the --config parameters differ from the ones the surrogate was trained with: "
-                             "train a surrogate for this bearing (fitadvisor dataset/train --config ...)")
+    if params is not None:
+        model.machine_differences(params)
     return trust
 
 
@@ -103,7 +104,8 @@ def build_problem(model, req: AdviceRequest, rv: Resolved, say=None) -> tuple[Pr
     listing = [(c, bool(a), info) for c, a, info in zip(candidates, admissible, adm_info)]
     mapped = [i for i, c in enumerate(candidates) if np.isin(np.round(c.samples_mm, 6), samples).all()]
     prob = Problem(params, [candidates[i] for i in mapped], samples, fine, bins, temps_all, vmap, criterion, crit,
-                   req.margin_pct, req.speed_step_rpm)
+                   req.margin_pct, req.speed_step_rpm, bore_map(model, vmap, req.confidence),
+                   (req.max_impacts_per_s, req.max_bore_force_N))
     return prob, listing, admissible[mapped], rejected, crossings
 
 
@@ -129,8 +131,11 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
     verify : bool
         Rerun the high-fidelity model at the window's corners and worst point.
     params : ModelParams, optional
-        Another bearing or pedestal (``--config``); must be the parameters the surrogate was
-        trained with, or the advice would mix two bearings.
+        The user's machine (``--config``, the machine flags): may differ from the
+        surrogate's training parameters in the machine inputs it reads (balance grade,
+        supports, rotor mass, loads, friction; :data:`highfi.domain.MACHINE_INPUTS`), inside
+        its domain; another bearing, material or pedestal needs its own model
+        (``fitadvisor build``), or the advice would mix two bearings.
     progress : callable, optional
         ``progress(message)`` is told each step (the CLI prints them on stderr).
 
@@ -144,9 +149,18 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
     req = req or AdviceRequest()
     model = model or load_reference()
     trust = check_model(req, model, params)
+    if params is not None:
+        model = model.for_machine(params)   # every prediction below is for the user's machine
     say = progress or (lambda message: None)
     rv = validate(req, model.domain_bounds())
     prob, listing, admissible, rejected, crossings = build_problem(model, req, rv, say)
+    sens = None
+    if req.sensitivity or req.robust or req.variations:
+        from .sensitivity import parse_variations, sensitivity
+
+        sens = sensitivity(model, req, rv, model.params, parse_variations(list(req.variations)), say)
+        if req.robust:   # the window below must hold for every variant machine
+            prob = sens["_robust_problem"]
     say(f"advise: map of {len(prob.sample_clearances)} clearances × {len(prob.fine)} speeds × {len(prob.temps_all)} "
         "temperatures; solving the window …")
     t_req = np.ones(len(prob.temps_all), bool)
@@ -164,6 +178,9 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
     out = describe(Outcome(prob, design, t_design, listing, admissible, rejected, req, rv, bands, binding, relaxation,
                            sol.feasible, trust, model, HoldSearch(model, prob, crossings, req, rv)))
     out["limit_sensitivity"] = limit_sensitivity(prob, admissible, t_req, prob.criterion)
+    if sens is not None:
+        out["sensitivity"] = {k: v for k, v in sens.items() if not k.startswith("_")}
+        out["robust"] = bool(req.robust)
     out["solve_seconds"] = round(time.perf_counter() - t0, 3)
     advice = Advice.from_dict(out, _map=prob)
     if verify and design.feasible:

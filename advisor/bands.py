@@ -116,8 +116,9 @@ def edge_reason(prob: Problem, fit: int, t_mask, b: int, side: str) -> str:
         edge = prob.bins[0] if b < 0 else prob.bins[-1]
         return (f"end of the speed range searched ({edge:.0f} rpm, {side} end: the request's speed_range_rpm or the "
                 "surrogate's domain, not a physical limit)")
-    vib = prob.bin_ok(prob.fine_ok(t_mask, use_margin=False))[fit, b]
-    mar = prob.bin_ok(prob.fine_ok(t_mask, use_limit=False))[fit, b]
+    vib = prob.bin_ok(prob.fine_ok(t_mask, use_margin=False, use_bore=False))[fit, b]
+    mar = prob.bin_ok(prob.fine_ok(t_mask, use_limit=False, use_bore=False))[fit, b]
+    bore = prob.bin_ok(prob.fine_ok(t_mask, use_limit=False, use_margin=False))[fit, b]
     reasons = []
     if not mar:
         idx = prob.sample_index(prob.candidates[fit])
@@ -131,6 +132,8 @@ def edge_reason(prob: Problem, fit: int, t_mask, b: int, side: str) -> str:
             reasons.append("critical_speed_margin")
     if not vib:
         reasons.append("vibration_limit")
+    if not bore:
+        reasons.append("bore limit (impacts_per_s or max_pedestal_force_N)")
     return " + ".join(reasons) or "none found (the bin is usable: please report this)"
 
 

@@ -13,7 +13,8 @@ from typing import List, Optional
 
 import typer
 
-from highfi.cliutil import UserError, emit_json as _emit_json, expand_multi_value_options
+from highfi.cliutil import (UserError, emit_json as _emit_json, expand_multi_value_options, machine_flags, machine_option,
+                            machine_params)
 from surrogate.cli import load_surrogate as _load_surrogate
 
 try:  # typer ≥ 0.20 vendors its own copy of click
@@ -71,8 +72,32 @@ def advise(
     confidence: float = typer.Option(0.95, "--confidence", help="Confidence of the vibration upper bound."),
     margin_pct: Optional[float] = typer.Option(None, "--margin-pct", help="Fixed separation margin (%) instead of API 684."),
     model: Optional[Path] = typer.Option(None, "--model", help="Model directory (default: the shipped reference)."),
-    config: Optional[Path] = typer.Option(None, "--config", help="Parameter file of the bearing/pedestal; must match "
-                                                                 "the surrogate's (train one for another bearing)."),
+    config: Optional[Path] = typer.Option(None, "--config", help="Parameter file of the machine: may differ from the "
+                                                                 "surrogate's in the machine inputs (balance grade, "
+                                                                 "supports, rotor mass, loads, friction) inside its "
+                                                                 "domain; another bearing needs 'fitadvisor build'."),
+    balance_grade_mm_s: Optional[float] = machine_option("balance_grade_mm_s"),
+    balance_reference_speed_rpm: Optional[float] = machine_option("balance_reference_speed_rpm"),
+    support_stiffness_y_N_m: Optional[float] = machine_option("support_stiffness_y_N_m"),
+    support_stiffness_z_N_m: Optional[float] = machine_option("support_stiffness_z_N_m"),
+    rotor_mass_kg: Optional[float] = machine_option("rotor_mass_kg"),
+    radial_load_N: Optional[float] = machine_option("radial_load_N"),
+    axial_load_N: Optional[float] = machine_option("axial_load_N"),
+    friction: Optional[float] = machine_option("friction"),
+    max_impacts_per_s: Optional[float] = typer.Option(None, "--max-impacts-per-s",
+                                                      help="Limit on the ring's impacts on the bore (1/s, 95 % upper "
+                                                           "bound) in the window; default: reported, not limited."),
+    max_bore_force_N: Optional[float] = typer.Option(None, "--max-bore-force-N",
+                                                     help="Limit on the peak ring–bore contact force (N, 95 % upper "
+                                                          "bound) in the window; default: reported, not limited."),
+    sensitivity: bool = typer.Option(False, "--sensitivity", metavar="",
+                                     help="Also advise for the machine inputs you are least sure of (balance grade one "
+                                          "grade either way, supports ±25 %, rotor mass ±10 %, or --vary): how the "
+                                          "window moves, in the report and the JSON (≈ 3 s per variant)."),
+    robust: bool = typer.Option(False, "--robust", metavar="",
+                                help="Advise the window that holds for every one of those variants at once."),
+    vary: List[str] = typer.Option([], "--vary", help="NAME=LOW:HIGH, repeatable: a machine input's range for "
+                                   "--sensitivity/--robust instead of the defaults, e.g. rotor_mass_kg=2.5:3.5."),
     allow_ungated: bool = typer.Option(False, "--allow-ungated", metavar="",
                                        help="Advise even from a surrogate that has not passed its quality gates "
                                             "(never judged on a hold-out set, or failed); the advice says so."),
@@ -97,14 +122,18 @@ def advise(
                         vibration_limit_mm_s=vibration_limit_mm_s, vibration_ratio=vibration_ratio,
                         machine_class=machine_class, zone_boundary=zone_boundary,
                         assembly_temperature_K=assembly_temperature_K, confidence=confidence, margin_pct=margin_pct,
-                        allow_ungated=allow_ungated)
+                        allow_ungated=allow_ungated, sensitivity=sensitivity, robust=robust, variations=tuple(vary),
+                        max_impacts_per_s=max_impacts_per_s, max_bore_force_N=max_bore_force_N)
+    flags = machine_flags(locals())
     params = load_params_option(config) if config is not None else None
     sur = _load_surrogate(model, expect_digest)
+    if any(v is not None for v in flags.values()):
+        params = machine_params(params if params is not None else sur.params, flags)
     refined = None
     if refine_runs is not None:
         from advisor.refine import refine as run_refine
 
-        refined = run_refine(refine_runs, req, model_dir=model, log=lambda m: typer.echo(m, err=True))
+        refined = run_refine(refine_runs, req, model_dir=model, log=lambda m: typer.echo(m, err=True), params=params)
         if not refined.promoted:
             raise UserError("refinement refused, the model is unchanged: " + "; ".join(refined.gate_failures))
         sur = _load_surrogate(Path(refined.model_out))
@@ -180,6 +209,43 @@ def refine(
     if not res.promoted:  # not a usage error: exit 1, like a pipeline whose gates fail
         sys.stderr.write("fitadvisor: refused: the refined model failed the gates and was not promoted (model and "
                          "dataset unchanged): " + "; ".join(res.gate_failures) + "\n")
+        raise typer.Exit(1)
+
+
+@app.command()
+def build(
+    config: Path = typer.Option(..., "--config", help="Parameter file of the machine (.toml or .json): another "
+                                "bearing, materials, or machine inputs outside the shipped surrogate's domain."),
+    out: Path = typer.Option(..., "--out", help="Model directory to create (new, empty, or one fitadvisor wrote)."),
+    work_dir: Optional[Path] = typer.Option(None, "--work-dir", help="Runs and intermediate models (default: "
+                                            "OUT-build beside --out; rerunning resumes its campaigns)."),
+    initial_runs: int = typer.Option(256, "--initial-runs", help="Start design (Sobol) over T × speed × δ0."),
+    holdout_runs: int = typer.Option(64, "--holdout-runs", help="Fresh hold-out runs the gates score on."),
+    refine_runs: int = typer.Option(96, "--refine-runs", help="Runs spent where the advice is decided (0: none)."),
+    temperature_range_K: Optional[List[float]] = typer.Option(None, "--temperature-range-K",
+                                                              help="Operating range T_min T_max (K) of the advice "
+                                                                   "the refinement aims at; default 100 300."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes (default: all cores)."),
+    seed: int = typer.Option(0, "--seed", min=0, help="Seed of the designs and the ball sets."),
+    as_json: bool = typer.Option(False, "--json", help="Print the result as one JSON object.", metavar=""),
+) -> None:
+    """Build a gated surrogate for a machine the shipped one does not cover (then advise --model OUT)."""
+    from advisor.advise import AdviceRequest
+    from advisor.build import build as run_build
+    from highfi.cliutil import load_params_option
+
+    params = load_params_option(config)
+    req = AdviceRequest(temperature_range_K=_pair("--temperature-range-K", temperature_range_K, (100.0, 300.0)))
+    res = run_build(params, out, req, work_dir=work_dir, initial_runs=initial_runs, holdout_runs=holdout_runs,
+                    refine_runs=refine_runs, seed=seed, workers=workers, log=lambda m: typer.echo(m, err=True))
+    if as_json:
+        _emit_json(res.to_dict())
+    elif res.promoted != "none":
+        typer.echo(f"model {res.out} ({res.promoted} model, {res.wall_s:.0f} s): advise with "
+                   f"fitadvisor advise --model {res.out} --config {config}")
+    if res.promoted == "none":
+        sys.stderr.write("fitadvisor: refused: no model passed the gates, nothing written to --out: "
+                         + "; ".join(res.gate_failures) + "\n")
         raise typer.Exit(1)
 
 

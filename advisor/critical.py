@@ -186,3 +186,32 @@ def vibration_map(model, clearances_mm, speeds_rpm, temperatures_K, confidence: 
     shape = C.shape
     return VibrationMap(c, s, t, pred.vibration_mm_s.to_numpy().reshape(shape), pred.upper_mm_s.to_numpy().reshape(shape),
                         pred.lower_mm_s.to_numpy().reshape(shape), pred.in_domain.to_numpy().reshape(shape))
+
+
+@dataclass(frozen=True)
+class BoreMap:
+    """What the loose ring does to the bore on the map's grid (arrays [c, s, t]): the
+    surrogate's median and upper bound of the impact rate (1/s) and of the peak bore
+    contact force (N), from the dataset columns ``impacts_per_s`` and ``max_pedestal_force_N``."""
+
+    impacts_median_per_s: np.ndarray
+    impacts_upper_per_s: np.ndarray
+    force_median_N: np.ndarray
+    force_upper_N: np.ndarray
+
+
+#: The surrogate targets a :class:`BoreMap` reads.
+BORE_TARGETS = ("impacts_per_s", "max_pedestal_force_N")
+
+
+def bore_map(model, vmap: VibrationMap, confidence: float = 0.95) -> BoreMap | None:
+    """The bore targets on the vibration map's grid, or None for a surrogate without them."""
+    if not all(t in getattr(model, "estimators_", {}) for t in BORE_TARGETS):
+        return None
+    C, S, T = np.meshgrid(vmap.clearances_mm, vmap.speeds_rpm, vmap.temperatures_K, indexing="ij")
+    q = {"temperature_K": T.ravel(), "speed_rpm": S.ravel(), "initial_clearance_mm": C.ravel()}
+    out = []
+    for target in BORE_TARGETS:
+        med, up = model.predict_interval(q, target, confidence)
+        out += [np.clip(med, 0.0, None).reshape(C.shape), np.clip(up, 0.0, None).reshape(C.shape)]
+    return BoreMap(*out)

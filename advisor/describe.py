@@ -100,6 +100,25 @@ def fit_keys(prob: Problem, cand: FitCandidate, req, t_min, t_max) -> dict:
             "fit_table": rows}
 
 
+def machine_keys(params, trained_params) -> dict:
+    """The machine the advice was computed for: every machine input (units in the names),
+    which of them differ from the surrogate's training machine, and the support critical
+    speeds √(k/m) they imply (rpm, y and z) — what the window mostly follows."""
+    import math
+
+    from highfi.domain import machine_values
+
+    mine, trained = machine_values(params), machine_values(trained_params)
+    m = mine["rotor_mass_kg"]
+    return {**{k: float(v) for k, v in mine.items()},
+            "unbalance_eccentricity_um": mine["balance_grade_mm_s"] / (mine["balance_reference_speed_rpm"]
+                                                                       * 2 * math.pi / 60) * 1e3,
+            "support_critical_speeds_rpm": [math.sqrt(mine[f"support_stiffness_{a}_N_m"] / m) * 60 / (2 * math.pi)
+                                            for a in ("y", "z")],
+            "changed_from_surrogate": {k: {"surrogate": trained[k], "given": mine[k]} for k in mine
+                                       if mine[k] != trained[k]}}
+
+
 def _common_keys(o: Outcome) -> dict:
     """Keys every advice carries, feasible or not."""
     t_lo, t_hi = o.rv.temperature_range_K
@@ -111,6 +130,7 @@ def _common_keys(o: Outcome) -> dict:
         "assembly_temperature_K": float(req.assembly_temperature_K), "confidence": req.confidence,
         "initial_temperature_K": float(prob.params.thermal.initial_temperature_K),
         "vibration_criterion": prob.criterion.to_dict(), "request": jsonable(asdict(req)),
+        "machine": machine_keys(prob.params, getattr(model, "trained_params_", model.params)),
         "temperature_bands": o.bands, "relaxation": o.relaxation, "rejected_fits": o.rejected,
         "model": {"kind": model.kind, "training_rows": int(model.n_train_),
                   "code_version": getattr(model, "card_", {}).get("code_version"), **o.trust},
@@ -181,7 +201,29 @@ def _window_keys(o: Outcome) -> dict:
         "vibration_limit_in_window_mm_s": [float(x) for x in prob.criterion.limits([lo_rpm, hi_rpm])],
         "binding_constraints": binding,
         "in_domain": bool(prob.vmap.in_domain[idx][:, sel][:, :, t_mask].all()),
+        "bore": bore_keys(prob, idx, sel, t_mask),
     }
+
+
+def bore_keys(prob: Problem, idx, sel, t_mask) -> dict | None:
+    """What the loose ring does to the bore in the window, over the fit's band and the
+    temperatures: the largest median and upper bound of the impact rate and of the peak
+    bore force, and the limits the request set (None: not limited)."""
+    b = prob.bore
+    if b is None:
+        return None
+
+    def worst(a):
+        return float(a[idx][:, sel][:, :, t_mask].max())
+
+    return {"impacts_per_s": {"median": worst(b.impacts_median_per_s), "upper": worst(b.impacts_upper_per_s),
+                              "limit": prob.bore_limits[0]},
+            "max_pedestal_force_N": {"median": worst(b.force_median_N), "upper": worst(b.force_upper_N),
+                                     "limit": prob.bore_limits[1]},
+            "static_load_through_ring_N": float(
+                (1 - prob.params.dynamics.static_load_share) * (prob.params.loads.radial_load_N
+                                                                + prob.params.dynamics.rotor_mass_kg
+                                                                * prob.params.loads.gravity_m_s2))}
 
 
 def describe(o: Outcome) -> dict:

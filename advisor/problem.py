@@ -30,11 +30,22 @@ class Problem:
     crit: list                   # [sample][t] → list[CriticalSpeed]
     margin_pct: float | None
     step: float
+    #: What the ring does to the bore (:class:`advisor.critical.BoreMap`), or None, and the
+    #: limits on it the request sets (impacts per second, peak bore force in N; None: no limit).
+    bore: object = None
+    bore_limits: tuple = (None, None)
     limit_fine: np.ndarray = field(init=False)
     clear_of_criticals: np.ndarray = field(init=False)
+    bore_ok: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
         self.limit_fine = self.criterion.limits(self.fine)
+        self.bore_ok = np.ones(self.vmap.upper_mm_s.shape, bool)
+        max_impacts, max_force = self.bore_limits
+        if self.bore is not None and max_impacts is not None:
+            self.bore_ok &= self.bore.impacts_upper_per_s <= max_impacts
+        if self.bore is not None and max_force is not None:
+            self.bore_ok &= self.bore.force_upper_N <= max_force
         self.clear_of_criticals = np.ones(self.vmap.upper_mm_s.shape, bool)
         for i in range(len(self.sample_clearances)):
             for k in range(len(self.temps_all)):
@@ -47,14 +58,18 @@ class Problem:
         return np.searchsorted(self.sample_clearances, np.round(cand.samples_mm, 6))
 
     def fine_ok(self, t_mask, criterion: Criterion | None = None, use_limit: bool = True,
-                use_margin: bool = True) -> np.ndarray:
-        """[fit, fine speed] usable at every temperature of ``t_mask`` for every clearance of the band."""
+                use_margin: bool = True, use_bore: bool = True) -> np.ndarray:
+        """[fit, fine speed] usable at every temperature of ``t_mask`` for every clearance of
+        the band: under the vibration limit, clear of the critical speeds' exclusion zones
+        and inside the bore limits."""
         limit = self.limit_fine if criterion is None else criterion.limits(self.fine)
         ok_s = np.ones((len(self.sample_clearances), len(self.fine)), bool)
         if use_limit:
             ok_s &= np.all(self.vmap.upper_mm_s[:, :, t_mask] <= limit[None, :, None], axis=2)
         if use_margin:
             ok_s &= np.all(self.clear_of_criticals[:, :, t_mask], axis=2)
+        if use_bore:
+            ok_s &= np.all(self.bore_ok[:, :, t_mask], axis=2)
         return np.array([ok_s[self.sample_index(c)].all(axis=0) for c in self.candidates]).reshape(
             len(self.candidates), len(self.fine))
 

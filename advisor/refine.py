@@ -196,7 +196,8 @@ def run_points(points: np.ndarray, path: Path, meta: dict, params, provenance: d
                              "use another --work-dir, or remove it")
     summary = run_campaign(path, design, len(design.points), params, workers=workers,
                            seed=int(meta.get("seed", 0)), duration_s=float(meta.get("duration_s", 0.1)),
-                           scheduler=scheduler, dask_local=dask_local, progress=progress, command=command)
+                           scheduler=scheduler, dask_local=dask_local, progress=progress, command=command,
+                           branches=meta.get("branches", "rest"))
     return design, read_dataset(path)[0], summary
 
 
@@ -266,10 +267,12 @@ def _changes(before: dict, after: dict) -> list[str]:
 def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: str | Path | None = None,
            holdout: str | Path | None = None, work_dir: str | Path = "refine-work",
            model_out: str | Path | None = None, workers: int | None = None, seed: int = 0,
-           scheduler: str | None = None, dask_local: int | None = None, log=print) -> RefineResult:
+           scheduler: str | None = None, dask_local: int | None = None, log=print, params=None) -> RefineResult:
     """Spend ``budget`` high-fidelity runs where the advice is sensitive, retrain through
     the pipeline's gates, re-advise. The input model and dataset are never modified; the
-    candidate goes to ``model_out`` (default ``WORK/model``) only if it passes the gates."""
+    candidate goes to ``model_out`` (default ``WORK/model``) only if it passes the gates.
+    ``params``: the user's machine (inside the model's domain, :meth:`for_machine`): the
+    advice, the acquisition and the new runs are for it."""
     from highfi.cliutil import UserError, check_output_dir
     from highfi.io import atomic_write_text, ensure_folder
     from highfi.version import code_version
@@ -287,8 +290,6 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
     command = f"fitadvisor refine --budget {budget} --seed {seed}"
     req = req or AdviceRequest()
     model = load_model(model_dir) if model_dir is not None else load_reference()
-    if model.kind != "gp":
-        raise ParameterError(f"refine needs a GP surrogate (intervals drive the acquisition); this one is {model.kind}")
     src = Path(dataset) if dataset is not None else reference_dataset_path()
     if not src.is_file():
         raise ParameterError(f"dataset not found: {src}")
@@ -316,10 +317,11 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
 
     # the current model's advice decides where to run, it is not handed to anyone: a model
     # never judged (or failed) may be refined — the candidate must pass the gates either way
-    before = advise(dataclasses.replace(req, allow_ungated=True), model)
-    criterion = resolve_criterion(model, np.asarray(before.data["grid"]["speed_bins_rpm"], float),
+    machine = model.for_machine(params) if params is not None else model
+    before = advise(dataclasses.replace(req, allow_ungated=True), model, params=params)
+    criterion = resolve_criterion(machine, np.asarray(before.data["grid"]["speed_bins_rpm"], float),
                                   req.vibration_limit_mm_s, req.vibration_ratio, req.machine_class, req.zone_boundary)
-    pts, scores = acquire(model, before, criterion, budget, seed)
+    pts, scores = acquire(machine, before, criterion, budget, seed)
     log(f"refine: {len(pts)} runs chosen (straddle score median {np.median(scores):.3f}, "
         f"{int(np.sum(scores > 0))} straddle the limit)")
     provenance = {"rule": "straddle + window edges", "z": STRADDLE_Z, "edge_share": EDGE_SHARE, "pool": POOL_SIZE,
@@ -327,7 +329,7 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
                   "model_training_hash": model.train_hash_, "seed": seed, "budget": budget,
                   "request": before.data.get("request")}
     runs_path = work / "refine_runs.parquet"
-    design, new, summary = run_points(pts, runs_path, meta, model.params, provenance, seed, command, workers,
+    design, new, summary = run_points(pts, runs_path, meta, machine.params, provenance, seed, command, workers,
                                       scheduler, dask_local)
     log(f"refine: {summary.done} runs made, {summary.skipped} already there, {summary.failed} failed "
         f"({summary.runs_per_s:.1f} runs/s)")
@@ -342,7 +344,7 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
         save_model(cand, model_out, {"dataset": str(comb_path), "dataset_rows": n_rows, "holdout": str(hold_path),
                                      "held_out": cand_scores, "reference_gates": {"pass": True, "failures": []}},
                    {"command": command})
-        after = _summary(advise(req, load_model(model_out)))   # the promoted model as saved, gates and all
+        after = _summary(advise(req, load_model(model_out), params=params))   # the promoted model as saved
     b = _summary(before)
     keep = ("r2_log", "rmse_log", "coverage_95")
     res = RefineResult(budget, [dict(zip(INPUT_NAMES, map(float, p))) | {"straddle_score": float(s)}

@@ -80,6 +80,50 @@ def _environment():
     return env
 
 
+#: The machine inputs in a designer's words, with their units (the JSON keeps the keys).
+MACHINE_LABELS = {"balance_grade_mm_s": "balance grade G (ISO 21940-11), mm/s",
+                  "balance_reference_speed_rpm": "speed the grade refers to, rpm",
+                  "unbalance_eccentricity_um": "mass eccentricity e = G/Ω, µm",
+                  "rotor_mass_kg": "rotor mass on this bearing, kg",
+                  "support_stiffness_y_N_m": "rotor support stiffness y, N/m",
+                  "support_stiffness_z_N_m": "rotor support stiffness z, N/m",
+                  "support_critical_speeds_rpm": "support critical speeds √(k/m) y / z, rpm",
+                  "radial_load_N": "radial load Fr, N", "axial_load_N": "axial preload Fa, N",
+                  "friction": "ring–bore friction coefficient"}
+
+
+def machine_rows(machine: dict) -> list[dict]:
+    """The machine table: each input, its value, and whether the user changed it from the
+    surrogate's training machine."""
+    changed = machine.get("changed_from_surrogate") or {}
+    rows = []
+    for key, label in MACHINE_LABELS.items():
+        if key not in machine:
+            continue
+        v = machine[key]
+        shown = " / ".join(f"{x:.0f}" for x in v) if isinstance(v, list) else _fmt(v)
+        rows.append({"machine input": label, "value": shown,
+                     "source": ("given (surrogate trained on " + _fmt(changed[key]["surrogate"]) + ")")
+                     if key in changed else ("derived" if key in ("unbalance_eccentricity_um",
+                                                                  "support_critical_speeds_rpm") else "default")})
+    return rows
+
+
+def sensitivity_rows(sens: dict | None) -> list[dict]:
+    """The sensitivity table: each variant's inputs, fit and window, then the robust one."""
+    if not sens:
+        return []
+    rows = []
+    for r in [*sens["variations"], sens["robust"]]:
+        w = r.get("speed_window_rpm")
+        changes = ", ".join(f"{MACHINE_LABELS.get(k, k).split(',')[0]} {_fmt(v)}" for k, v in r["changes"].items())
+        if r.get("clipped_to_domain"):
+            changes += " (clipped to the surrogate's domain)"
+        rows.append({"variation": r["variation"], "side": r["side"], "machine inputs": changes or "—",
+                     "fit": r.get("fit") or "—", "speed window (rpm)": f"{w[0]:.0f}–{w[1]:.0f}" if w else "none"})
+    return rows
+
+
 def context(advice, refinement: dict | None = None) -> dict:
     """What the template reads: the advice's JSON, the figures, and the rows of the tables
     that are built rather than read (the fit summary, inputs, relaxation, changes)."""
@@ -108,6 +152,13 @@ def context(advice, refinement: dict | None = None) -> dict:
         "binding_rows": [{"constraint": b.replace("_", " ")} for b in a.get("binding_constraints") or []],
         "relaxation_rows": [{"relaxation": k, "value": v} for k, v in (a.get("relaxation") or {}).items()],
         "input_rows": [{"input": k, "value": "(default)" if v is None else v} for k, v in a["request"].items()],
+        "machine_rows": machine_rows(a.get("machine") or {}),
+        "sensitivity_rows": sensitivity_rows(a.get("sensitivity")),
+        "bore_rows": [{"quantity": label, "median": _fmt(v["median"]), "95 % upper bound": _fmt(v["upper"]),
+                       "limit": "none" if v.get("limit") is None else _fmt(v["limit"])}
+                      for label, v in (("impacts on the bore, 1/s", (a.get("bore") or {}).get("impacts_per_s")),
+                                       ("peak bore contact force, N", (a.get("bore") or {}).get("max_pedestal_force_N")))
+                      if v],
         "modal_at_t_max": [round(x) for x in ver["critical_speeds_at_T_max_rpm"]["modal"]] if ver else [],
         "limits_note": vibration_limits()["note"],
         "refinement": refinement,

@@ -74,6 +74,18 @@ class AdviceRequest:
     #: Accept a surrogate that has not passed its quality gates — never judged on a
     #: hold-out set, or failed — the sentence and the report then say so.
     allow_ungated: bool = False
+    #: Show how the window moves with the machine inputs a designer is least sure of
+    #: (:mod:`advisor.sensitivity`); ``variations``: ``NAME=LOW:HIGH`` ranges instead of
+    #: the defaults (balance grade one grade either way, supports ± 25 %, mass ± 10 %).
+    sensitivity: bool = False
+    #: Limits on what the loose ring does to the bore (issue #25): the 95 % upper bound of the
+    #: impact rate (1/s) and of the peak bore contact force (N) in the window. None: not
+    #: limited (the advice still reports both); no standard gives a default.
+    max_impacts_per_s: float | None = None
+    max_bore_force_N: float | None = None
+    #: Advise the window that holds over all of those variations at once (implies ``sensitivity``).
+    robust: bool = False
+    variations: tuple[str, ...] = ()
 
 
 def _pair(name, v, lo=None, hi=None, unit=""):
@@ -127,6 +139,14 @@ def validate(req: AdviceRequest, domain: dict) -> Resolved:
         check_range(name, getattr(req, name), 0.0, None, low_inclusive=False)
     if req.margin_pct is not None:
         check_range("margin_pct", req.margin_pct, 0.0, 50.0)
+    if req.max_impacts_per_s is not None:
+        check_range("max_impacts_per_s", req.max_impacts_per_s, 0.0, 1e6, unit="1/s")
+    if req.max_bore_force_N is not None:
+        check_range("max_bore_force_N", req.max_bore_force_N, 0.0, 1e7, low_inclusive=False, unit="N")
+    if req.variations:
+        from .sensitivity import parse_variations
+
+        parse_variations(list(req.variations))
     required = None
     if req.required_speed_rpm is not None:
         required = _pair("required_speed_rpm", req.required_speed_rpm, 0, 1e5, "rpm")

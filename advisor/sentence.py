@@ -45,6 +45,22 @@ def _limit_text(out: dict) -> str:
     return f"limit {crit['description']}"
 
 
+def _bore_text(out: dict) -> str:
+    """What the loose ring does to the bore in the window (95 % upper bounds), and the
+    limits on it when the request set them."""
+    b = out.get("bore")
+    if not b:
+        return ""
+    i, f = b["impacts_per_s"], b["max_pedestal_force_N"]
+    lim = [f"≤ {i['limit']:g}/s" if i.get("limit") is not None else "",
+           f"≤ {f['limit']:g} N" if f.get("limit") is not None else ""]
+    lims = " and ".join(x for x in lim if x)
+    return (f" In the window the ring hits the bore up to {i['upper']:.0f} times a second with a peak bore force up to "
+            f"{f['upper']:.0f} N ({out['confidence']:.0%} upper bounds; static load through the ring "
+            f"{b['static_load_through_ring_N']:.0f} N)" + (f", within the limits {lims}." if lims else "; not limited "
+                                                             "(--max-impacts-per-s, --max-bore-force-N)."))
+
+
 def _iso_scope_note(out: dict) -> str:
     """A note when an ISO 10816-3 limit is applied above the standard's 15000 rpm."""
     w = out.get("speed_window_rpm")
@@ -70,17 +86,42 @@ def _what_would_make_it_feasible(out: dict) -> str:
     return (" It becomes feasible with " + " or ".join(parts) + ".") if parts else ""
 
 
+def machine_text(out: dict) -> str:
+    """The machine the advice is for, in a designer's words: "a 3 kg rotor balanced to G 40
+    (at 15000 rpm) on supports of 1.2e7 / 3e7 N/m (y / z), Fr 100 N, Fa 1000 N, f 0.2"."""
+    m = out.get("machine")
+    if not m:
+        return ""
+    return (f"a {m['rotor_mass_kg']:g} kg rotor balanced to G {m['balance_grade_mm_s']:g} (at "
+            f"{m['balance_reference_speed_rpm']:.0f} rpm) on supports of {m['support_stiffness_y_N_m']:.3g} / "
+            f"{m['support_stiffness_z_N_m']:.3g} N/m (y / z), Fr {m['radial_load_N']:g} N, Fa {m['axial_load_N']:g} N, "
+            f"ring–bore friction {m['friction']:g}")
+
+
+def _for(out: dict) -> str:
+    """"For 100–300 K and <the machine>", and what a robust window holds over."""
+    t_lo, t_hi = out["temperature_range_K"]
+    mt = machine_text(out)
+    robust = ""
+    if out.get("robust") and out.get("sensitivity"):
+        labels = list(dict.fromkeys(r["variation"] for r in out["sensitivity"]["variations"]))
+        robust = " (robust to " + "; ".join(labels) + ")"
+    return f"For {t_lo:g}–{t_hi:g} K" + (f" and {mt}" if mt else "") + robust
+
+
 def sentence_body(out: dict) -> str:
     """The recommendation proper: the fit, the window (or what would make one), the limit
     it was judged against; an infeasible answer leads with what would make it feasible."""
     t_lo, t_hi = out["temperature_range_K"]
     if out["feasible"] and out.get("speed_window_rpm"):
         w = out["speed_window_rpm"]
-        return (f"For {t_lo:g}–{t_hi:g} K: {_fit_text(out, 'machine the fit as')} and run at {fmt_rpm(w)}; predicted "
+        return (f"{_for(out)}: {_fit_text(out, 'machine the fit as')} and run at {fmt_rpm(w)}; predicted "
                 f"ring vibration ≤ {out['predicted_max_upper_mm_s']:.3g} mm/s ({out['confidence']:.0%} upper bound) "
                 f"against a {_limit_text(out)}; the window holds up to {out['max_temperature_K']:g} K."
-                + _iso_scope_note(out))
-    head = (f"NOT FEASIBLE as one window for {t_lo:g}–{t_hi:g} K." + _what_would_make_it_feasible(out)
+                + _bore_text(out) + _iso_scope_note(out))
+    mt = machine_text(out)
+    head = (f"NOT FEASIBLE as one window for {t_lo:g}–{t_hi:g} K" + (f" and {mt}" if mt else "") + "."
+            + _what_would_make_it_feasible(out)
             + f" Binding: {', '.join(out['binding_constraints'])}.")
     bands = out.get("temperature_bands") or []
     if out.get("iso_fit") and bands:

@@ -1,5 +1,6 @@
 """``--verify``: the high-fidelity model rerun at the window's corners and its worst point,
-and swept over the speed range at T_max, against the surrogate's intervals."""
+and swept over the speed range at T_max, against the surrogate's intervals — each rerun on
+the worst of its branches (from rest and from two large-orbit starts, :mod:`highfi.branches`)."""
 from __future__ import annotations
 
 import numpy as np
@@ -28,7 +29,10 @@ def verify_with_highfi(advice, model, workers: int | None = None, sweep_step_rpm
     pts = list(dict.fromkeys([(t, n, c) for t in (t_lo, t_hi) for n in (lo, hi) for c in (c_lo, c_hi)] + [worst]))
     n_lo, n_hi = advice.data["speed_range_rpm"]
     sweep = list(np.arange(n_lo, n_hi + 1e-9, sweep_step_rpm))
-    specs = [RunSpec(float(t), float(n), float(c)) for t, n, c in pts] + [RunSpec(float(t_hi), float(n), c_mid) for n in sweep]
+    # every rerun takes the worst branch (from rest and from a large orbit, highfi.branches):
+    # a machine that accelerates through the window may sit on the upper one
+    specs = ([RunSpec(float(t), float(n), float(c), branches="worst") for t, n, c in pts]
+             + [RunSpec(float(t_hi), float(n), c_mid, branches="worst") for n in sweep])
     rows = run_many(model.params, specs, workers, progress=True, desc="verify (high-fidelity)")
     q = pd.DataFrame({"temperature_K": [s.temperature_K for s in specs], "speed_rpm": [s.speed_rpm for s in specs],
                       "initial_clearance_mm": [s.initial_clearance_mm for s in specs]})
@@ -42,7 +46,8 @@ def verify_with_highfi(advice, model, workers: int | None = None, sweep_step_rpm
                        "highfi_mm_s": hf, "surrogate_mm_s": float(p.vibration_mm_s), "lower_mm_s": float(p.lower_mm_s),
                        "upper_mm_s": float(p.upper_mm_s), "inside_interval": bool(p.lower_mm_s <= hf <= p.upper_mm_s),
                        "limit_mm_s": float(prob.criterion.limits([n])[0]),
-                       "within_limit": bool(hf <= prob.criterion.limits([n])[0]), "status": rows[j]["status"]})
+                       "within_limit": bool(hf <= prob.criterion.limits([n])[0]), "status": rows[j]["status"],
+                       "branch": rows[j].get("branch", ""), "multivalued": bool(rows[j].get("multivalued", False))})
     hf_curve = np.array([r.get("rms_velocity_mm_s", np.nan) for r in rows[len(pts):]])
     hf_crit = [cs.speed_rpm for cs in find_critical_speeds(sweep, hf_curve)] if len(sweep) >= 3 else []
     k_hi = int(np.argmin(np.abs(prob.temps_all - t_hi)))

@@ -84,6 +84,8 @@ N_DIAG = 5
 REC_COLUMNS = ("t_s", "y_o_m", "z_o_m", "vy_o_m_s", "vz_o_m_s", "pedestal_force_N",
                "friction_force_N", "max_ball_force_N", "y_i_m", "z_i_m")
 N_REC = len(REC_COLUMNS)
+#: Column index of each recorded series, by name (``rec[:, REC_INDEX["vy_o_m_s"]]``).
+REC_INDEX = {name: i for i, name in enumerate(REC_COLUMNS)}
 
 # --- accumulators over the analysis window ----------------------------------------------
 A_CONTACT_STEPS = 0

@@ -8,15 +8,12 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import root
 
-from . import _kernels as K
+from . import _kernels as kern
 from .geometry import ball_diameters_m, groove_geometry, hertz_constant
 from .domain import MODEL_LIMITS
 from .params import ModelParams, ParameterError
 from .twin import ball_forces
 from .thermal import fit_clearance_m, lame_fit, validate_temperature_K
-
-#: Upper end of the speed range the model is meant for (rpm), :data:`highfi.domain.MODEL_LIMITS`.
-MAX_SPEED_RPM = MODEL_LIMITS["speed_rpm"].high
 
 
 @dataclass(frozen=True)
@@ -32,10 +29,12 @@ class OperatingPoint:
 
     @property
     def speed_rpm(self) -> float:
+        """Shaft speed (rpm)."""
         return self.speed_rad_s * 60.0 / (2.0 * math.pi)
 
     @property
     def rotation_frequency_Hz(self) -> float:
+        """Shaft rotation frequency f_r (Hz)."""
         return self.speed_rad_s / (2.0 * math.pi)
 
 
@@ -65,41 +64,47 @@ def pack(params: ModelParams, op: OperatingPoint, ball_d: np.ndarray) -> np.ndar
     if op.clearance_m < 0:
         shrink = 0.5 * float(lame_fit(-op.clearance_m, params, op.temperature_K).internal_clearance_loss_m)
     geo = groove_geometry(b, outer_race_shrink_m=shrink)
-    p = np.zeros(K.N_PARAMS)
-    p[K.P_MI] = dyn.rotor_mass_kg
-    p[K.P_MO] = b.outer_ring_mass_kg(params.ring_material)
-    p[K.P_MB] = b.ball_mass_kg(params.ball_material)
-    p[K.P_KI] = hertz_constant(b, "inner", params.ball_material, params.ring_material)
-    p[K.P_KO] = hertz_constant(b, "outer", params.ball_material, params.ring_material)
-    p[K.P_ZETA] = dyn.contact_damping_ratio
-    p[K.P_AIC] = geo.inner_centre_axial_m
-    p[K.P_RIC] = geo.inner_centre_radial_m
-    p[K.P_AOC] = geo.outer_centre_axial_m
-    p[K.P_ROC] = geo.outer_centre_radial_m
-    p[K.P_RI] = geo.inner_groove_radius_m
-    p[K.P_RO] = geo.outer_groove_radius_m
-    p[K.P_KSY] = dyn.support_stiffness_y_N_m
-    p[K.P_KSZ] = dyn.support_stiffness_z_N_m
-    p[K.P_CS] = dyn.support_damping_N_s_m
-    p[K.P_CB] = dyn.bearing_damping_N_s_m
-    p[K.P_FSZ] = dyn.static_load_share * (loads.radial_load_N + dyn.rotor_mass_kg * loads.gravity_m_s2)
-    p[K.P_DELTA] = op.clearance_m
-    p[K.P_KP] = dyn.pedestal_stiffness_N_m
-    p[K.P_CP] = dyn.pedestal_damping_N_s_m
-    p[K.P_DPEN] = dyn.pedestal_damping_full_penetration_m
-    p[K.P_CXI] = dyn.rotor_axial_damping_N_s_m
-    p[K.P_F] = op.friction
-    p[K.P_VEPS] = dyn.friction_regularisation_m_s
-    p[K.P_BONDED] = 1.0 if op.clearance_m <= 0.0 else 0.0
-    p[K.P_KAX] = dyn.axial_shoulder_stiffness_N_m
-    p[K.P_CAX] = dyn.axial_shoulder_damping_N_s_m
-    p[K.P_FA] = loads.axial_load_N
-    p[K.P_FR] = loads.radial_load_N
-    p[K.P_G] = loads.gravity_m_s2
-    p[K.P_U] = dyn.unbalance_kg_m
-    p[K.P_OMEGA] = op.speed_rad_s
-    p[K.P_OMEGAC] = cage_speed_rad_s(params, op.speed_rad_s)
+    p = np.zeros(kern.N_PARAMS)
+    p[kern.P_MI] = dyn.rotor_mass_kg
+    p[kern.P_MO] = b.outer_ring_mass_kg(params.ring_material)
+    p[kern.P_MB] = b.ball_mass_kg(params.ball_material)
+    p[kern.P_KI] = hertz_constant(b, "inner", params.ball_material, params.ring_material)
+    p[kern.P_KO] = hertz_constant(b, "outer", params.ball_material, params.ring_material)
+    p[kern.P_ZETA] = dyn.contact_damping_ratio
+    p[kern.P_AIC] = geo.inner_centre_axial_m
+    p[kern.P_RIC] = geo.inner_centre_radial_m
+    p[kern.P_AOC] = geo.outer_centre_axial_m
+    p[kern.P_ROC] = geo.outer_centre_radial_m
+    p[kern.P_RI] = geo.inner_groove_radius_m
+    p[kern.P_RO] = geo.outer_groove_radius_m
+    p[kern.P_KSY] = dyn.support_stiffness_y_N_m
+    p[kern.P_KSZ] = dyn.support_stiffness_z_N_m
+    p[kern.P_CS] = dyn.support_damping_N_s_m
+    p[kern.P_CB] = dyn.bearing_damping_N_s_m
+    p[kern.P_FSZ] = dyn.static_load_share * (loads.radial_load_N + dyn.rotor_mass_kg * loads.gravity_m_s2)
+    p[kern.P_DELTA] = op.clearance_m
+    p[kern.P_KP] = dyn.pedestal_stiffness_N_m
+    p[kern.P_CP] = dyn.pedestal_damping_N_s_m
+    p[kern.P_DPEN] = dyn.pedestal_damping_full_penetration_m
+    p[kern.P_CXI] = dyn.rotor_axial_damping_N_s_m
+    p[kern.P_F] = op.friction
+    p[kern.P_VEPS] = dyn.friction_regularisation_m_s
+    p[kern.P_BONDED] = 1.0 if op.clearance_m <= 0.0 else 0.0
+    p[kern.P_KAX] = dyn.axial_shoulder_stiffness_N_m
+    p[kern.P_CAX] = dyn.axial_shoulder_damping_N_s_m
+    p[kern.P_FA] = loads.axial_load_N
+    p[kern.P_FR] = loads.radial_load_N
+    p[kern.P_G] = loads.gravity_m_s2
+    p[kern.P_U] = dyn.unbalance_kg_m
+    p[kern.P_OMEGA] = op.speed_rad_s
+    p[kern.P_OMEGAC] = cage_speed_rad_s(params, op.speed_rad_s)
     return p
+
+
+def dof_masses_kg(p: np.ndarray, Z: int) -> np.ndarray:
+    """Mass of each degree of freedom in the kernel layout (kg): rotor + inner ring (x, y,
+    z), outer ring (x, y, z), then the ``Z`` balls' axial and radial coordinates."""
+    return np.concatenate([[p[kern.P_MI]] * 3, [p[kern.P_MO]] * 3, [p[kern.P_MB]] * (2 * Z)])
 
 
 def cage_speed_rad_s(params: ModelParams, speed_rad_s: float) -> float:
@@ -115,6 +120,9 @@ def ball_azimuths_rad(Z: int) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Equilibrium:
+    """The static equilibrium a run starts from: positions in the kernel layout (m), each
+    ball's inner and outer contact force (N) and contact angle (rad)."""
+
     q: np.ndarray                 # positions (m), kernel layout
     inner_ball_force_N: np.ndarray
     outer_ball_force_N: np.ndarray
@@ -137,31 +145,31 @@ def static_equilibrium(p: np.ndarray, ball_d: np.ndarray, psi0: np.ndarray,
     Z = ball_d.shape[0]
     n = 6 + 2 * Z
     work = p.copy()
-    work[K.P_U] = 0.0
-    work[K.P_KSY] = 0.0
-    work[K.P_KSZ] = 0.0
+    work[kern.P_U] = 0.0
+    work[kern.P_KSY] = 0.0
+    work[kern.P_KSZ] = 0.0
     scale = 1e-6  # solve in micrometres
     zero_v = np.zeros(n)
-    masses = np.concatenate([[work[K.P_MI]] * 3, [work[K.P_MO]] * 3, [work[K.P_MB]] * (2 * Z)])
+    masses = dof_masses_kg(work, Z)
 
     acc = np.empty(n)
-    diag = np.empty(K.N_DIAG)
+    diag = np.empty(kern.N_DIAG)
 
     def residual(x):
         # the compiled right-hand side (the one integrated), at t = 0 and at rest: the run
         # starts exactly at its equilibrium; the twin (highfi.twin) is 300x slower here
-        K.rhs(0.0, x * scale, zero_v, acc, work, ball_d, psi0, diag)
+        kern.rhs(0.0, x * scale, zero_v, acc, work, ball_d, psi0, diag)
         return acc * masses
 
     # guess: every contact loaded under the axial preload, ring resting on the bore bottom
-    Q_guess = work[K.P_FA] / (Z * math.sin(max(math.atan2(work[K.P_AIC] - work[K.P_AOC],
-                                                            work[K.P_RIC] - work[K.P_ROC]), 0.05)))
-    d_i = (Q_guess / work[K.P_KI]) ** (2 / 3)
-    d_o = (Q_guess / work[K.P_KO]) ** (2 / 3)
-    n_a = math.sin(math.atan2(work[K.P_AIC] - work[K.P_AOC], work[K.P_RIC] - work[K.P_ROC]))
-    ball_centre_radial_m = work[K.P_RIC] - (work[K.P_RI] - 0.5 * ball_d.mean()) * math.cos(math.asin(n_a))
+    Q_guess = work[kern.P_FA] / (Z * math.sin(max(math.atan2(work[kern.P_AIC] - work[kern.P_AOC],
+                                                            work[kern.P_RIC] - work[kern.P_ROC]), 0.05)))
+    d_i = (Q_guess / work[kern.P_KI]) ** (2 / 3)
+    d_o = (Q_guess / work[kern.P_KO]) ** (2 / 3)
+    n_a = math.sin(math.atan2(work[kern.P_AIC] - work[kern.P_AOC], work[kern.P_RIC] - work[kern.P_ROC]))
+    ball_centre_radial_m = work[kern.P_RIC] - (work[kern.P_RI] - 0.5 * ball_d.mean()) * math.cos(math.asin(n_a))
     x0 = np.zeros(n)
-    sag = -(0.5 * max(work[K.P_DELTA], 0.0) + 1e-8)
+    sag = -(0.5 * max(work[kern.P_DELTA], 0.0) + 1e-8)
     x0[0] = (d_i + d_o) / max(n_a, 0.05) * 1.2
     x0[2] = sag
     x0[5] = sag
@@ -171,19 +179,23 @@ def static_equilibrium(p: np.ndarray, ball_d: np.ndarray, psi0: np.ndarray,
     sol = None
     for method in ("hybr", "lm"):
         sol = root(residual, x0 / scale, method=method, options={"xtol": 1e-12} if method == "hybr" else {})
-        if sol.success and np.max(np.abs(residual(sol.x))) < 1e-6 * max(work[K.P_FA], 1.0):
+        if sol.success and np.max(np.abs(residual(sol.x))) < 1e-6 * max(work[kern.P_FA], 1.0):
             break
     else:
         raise RuntimeError(f"static equilibrium not found: {sol.message if sol else 'no attempt'}")
     q = sol.x * scale
-    p[K.P_YREF] = q[K.Q_YI] + neutral_offset_m[0]
-    p[K.P_ZREF] = q[K.Q_ZI] + neutral_offset_m[1]
+    p[kern.P_YREF] = q[kern.Q_YI] + neutral_offset_m[0]
+    p[kern.P_ZREF] = q[kern.Q_ZI] + neutral_offset_m[1]
     Qi, Qo, ui, uo, _, _ = ball_forces(0.0, q, zero_v, work, ball_d, psi0)
     return Equilibrium(q, Qi, Qo, np.arctan2(ui[0], ui[1]), np.arctan2(-uo[0], -uo[1]))
 
 
 @dataclass(frozen=True)
 class Assembly:
+    """One operating point assembled for the kernels: the parameter set, the operating
+    point, the flat parameter vector ``p``, the ball diameters (m), their initial azimuths
+    (rad) and the static equilibrium."""
+
     params: ModelParams
     op: OperatingPoint
     p: np.ndarray

@@ -37,6 +37,39 @@ def load_params_option(config: Optional[Path]):
     return load_params(config) if config is not None else ModelParams()
 
 
+def machine_option(name: str):
+    """The ``--<name>`` option of one machine input (:data:`highfi.domain.MACHINE_INPUTS`),
+    e.g. ``--balance-grade-mm-s``; None when not given."""
+    from highfi.domain import MACHINE_INPUTS, MODEL_LIMITS
+
+    m, r = MACHINE_INPUTS[name], MODEL_LIMITS[name]
+    return typer.Option(None, "--" + name.replace("_", "-"),
+                        help=f"Machine: {r.description}{f' ({r.unit})' if r.unit else ''}; the shipped surrogate covers "
+                             f"{m.design[0]:g}–{m.design[1]:g}. Default: the --config file's, else the surrogate's.")
+
+
+def machine_flags(options: dict) -> dict:
+    """The machine-input options of a command, by input name, from its ``locals()``."""
+    from highfi.domain import MACHINE_INPUTS
+
+    return {k: options.get(k) for k in MACHINE_INPUTS}
+
+
+def machine_params(base, values: dict):
+    """``base`` (a ModelParams) with the machine inputs given on the command line
+    (``values``: input name → value or None) checked against the model limits and set."""
+    from highfi.domain import MODEL_LIMITS, with_machine
+    from highfi.params import ParameterError
+
+    given = {k: v for k, v in values.items() if v is not None}
+    for k, v in given.items():
+        try:
+            MODEL_LIMITS[k].check(v, "--" + k.replace("_", "-"))
+        except ParameterError as exc:
+            raise UserError(str(exc)) from None
+    return with_machine(base, given)
+
+
 def emit_json(value) -> None:
     """One JSON value on stdout (NaN and inf become null: JSON has neither)."""
     from highfi.jsonsafe import clean

@@ -53,7 +53,70 @@ MODEL_LIMITS: dict[str, Range] = {r.name: r for r in (
     Range("friction", 0.0, 1.0, "", "ring–bore friction coefficient"),
     Range("axial_load_N", 1.0, 1e5, "N", "axial preload on the inner ring"),
     Range("radial_load_N", 0.0, 1e5, "N", "radial load on the inner ring"),
+    Range("balance_grade_mm_s", 0.0, 4000.0, "mm/s", "balance quality grade G of ISO 21940-11 (G 0.4 … G 4000)"),
+    Range("balance_reference_speed_rpm", 100.0, 100_000.0, "rpm",
+          "the maximum service speed the balance grade refers to (ISO 21940-11)"),
+    Range("support_stiffness_y_N_m", 0.0, 1e10, "N/m", "rotor support stiffness to ground, horizontal"),
+    Range("support_stiffness_z_N_m", 0.0, 1e10, "N/m", "rotor support stiffness to ground, vertical"),
+    Range("rotor_mass_kg", 0.01, 1000.0, "kg", "rotor mass carried by this bearing (with its inner ring)"),
 )}
+
+
+@dataclass(frozen=True)
+class MachineInput:
+    """A property of the user's machine that the dataset and the surrogate treat as an
+    input (issue #24): its column name (unit in the name), the parameter field it sets, its
+    design range and the reason for that range, and whether the design samples it on a log
+    scale (a stiffness or a balance grade spans decades; a load or a friction does not)."""
+
+    name: str
+    field: str
+    design: tuple[float, float]
+    log_scale: bool
+    reason: str
+
+
+#: The machine inputs, declared once: the dataset's design samples them, the surrogate reads
+#: them, ``query``/``advise``/``/predict``/``/advise`` accept them, and a parameter file that
+#: changes only these (inside ``design``) needs no retraining.
+MACHINE_INPUTS: dict[str, MachineInput] = {m.name: m for m in (
+    MachineInput("balance_grade_mm_s", "dynamics.balance_grade_mm_s", (0.4, 63.0), True,
+                 "ISO 21940-11 Table 1: G 0.4 (precision grinding spindles) to G 63 (coarse rotors; the "
+                 "calibrated default G 40, which reaches the article's amplitudes, lies inside)"),
+    MachineInput("balance_reference_speed_rpm", "dynamics.balance_reference_speed_rpm", (9000.0, 40000.0), False,
+                 "the maximum service speed the grade refers to (ISO 21940-11 §5): the article's speed range"),
+    MachineInput("support_stiffness_y_N_m", "dynamics.support_stiffness_y_N_m", (4e6, 6e7), True,
+                 "÷3 … ×5 the assumed 1.2e7 N/m: a slender shaft on soft mounts to a stiff spindle housing; "
+                 "puts the support critical speed of a 3 kg rotor between 11000 and 42000 rpm"),
+    MachineInput("support_stiffness_z_N_m", "dynamics.support_stiffness_z_N_m", (1e7, 1.2e8), True,
+                 "÷3 … ×4 the assumed 3e7 N/m (the vertical support is the stiffer, as the default)"),
+    MachineInput("rotor_mass_kg", "dynamics.rotor_mass_kg", (1.5, 6.0), True,
+                 "÷2 … ×2 the assumed 3 kg share of a spindle rotor on two 7009C bearings"),
+    MachineInput("radial_load_N", "loads.radial_load_N", (0.0, 400.0), False,
+                 "unloaded to 4× the article's Fr = 100 N (0.4 of the preload)"),
+    MachineInput("axial_load_N", "loads.axial_load_N", (500.0, 2000.0), False,
+                 "½ … 2× the article's preload Fa = 1000 N: light to heavy preload of a 7009C"),
+    MachineInput("friction", "loads.friction", (0.1, 0.3), False,
+                 "dry Si3N4 on steel, 0.1–0.3 (the article's f = 0.2 in the middle)"),
+)}
+
+
+def machine_values(params) -> dict[str, float]:
+    """The machine inputs of a parameter set, by input name (SI units of the names)."""
+    out = {}
+    for m in MACHINE_INPUTS.values():
+        sec, name = m.field.split(".")
+        out[m.name] = float(getattr(getattr(params, sec), name))
+    return out
+
+
+def with_machine(params, values: dict):
+    """``params`` with the machine inputs in ``values`` (input name → value) set; other keys
+    are ignored, values equal to the current ones cost nothing."""
+    cur = machine_values(params)
+    changes = {MACHINE_INPUTS[k].field: float(v) for k, v in values.items()
+               if k in MACHINE_INPUTS and float(v) != cur[k]}
+    return params.replace(**changes) if changes else params
 
 #: The default design domain (shipped dataset and surrogate). Temperatures and speeds: the
 #: article's studies (100–600 K, 10000–40000 rpm, with margin down to 9000). δ0 at T0 =
@@ -65,6 +128,9 @@ DESIGN_BOUNDS: dict[str, tuple[float, float]] = {
     "speed_rpm": (9000.0, 40000.0),
     "initial_clearance_mm": (-0.25, 0.25),
 }
+#: The default design domain with the machine inputs (issue #24): the shipped dataset's.
+MACHINE_DESIGN_BOUNDS: dict[str, tuple[float, float]] = {
+    **DESIGN_BOUNDS, **{m.name: m.design for m in MACHINE_INPUTS.values()}}
 
 #: Defaults of the advice (what a designer asks when they say nothing).
 ADVICE_DEFAULTS: dict[str, Any] = {

@@ -23,16 +23,33 @@ import numpy as np
 
 @dataclass
 class Finding:
-    """One of the article's findings: its words, the evidence computed from the runs, PASS or FAIL."""
+    """One of the article's findings: its words, the evidence computed from the runs, PASS or
+    FAIL — or, for one a calibration put in place (``calibrated``), CALIBRATED INPUT: it
+    holds by construction and is not counted as reproduced."""
 
     id: str
     article: str
     evidence: str
     passed: bool
+    calibrated: bool = False
+
+    @property
+    def verdict(self) -> str:
+        """PASS, FAIL, or CALIBRATED INPUT (with whether the calibration still holds)."""
+        if self.calibrated:
+            return f"CALIBRATED INPUT ({'holds' if self.passed else 'no longer holds'})"
+        return "PASS" if self.passed else "FAIL"
 
     def row(self) -> str:
         """The finding as a row of the report's Markdown table."""
-        return f"| {self.id} | {self.article} | {self.evidence} | **{'PASS' if self.passed else 'FAIL'}** |"
+        return f"| {self.id} | {self.article} | {self.evidence} | **{self.verdict}** |"
+
+
+def strict_score(found: list[Finding]) -> tuple[int, int, int]:
+    """(reproduced, scored, calibrated inputs): the findings that pass under the strict
+    rules, out of those that are not calibrated inputs."""
+    scored = [f for f in found if not f.calibrated]
+    return sum(f.passed for f in scored), len(scored), len(found) - len(scored)
 
 
 class Readings:
@@ -157,39 +174,46 @@ def check_2a(r: Readings) -> tuple[str, bool]:
 
 
 def check_2b(r: Readings) -> tuple[str, bool]:
-    """The largest harmonic order (seed mean) is 1 or 2 at every temperature."""
+    """At every temperature the 1× and 2× amplitudes (seed mean) are the two largest of the
+    six orders: "f_r and 2f_r dominate" (each of them above every other order)."""
     f9, H9 = r.fig9[1], r.fig9[2]
-    largest = [int(np.argmax(h)) + 1 for h in H9]
-    return (f"largest harmonic order by T{r.fig9_note}: " + ", ".join(f"{s.temperature_K:g} K: {k}×"
-                                                                   for s, k in zip(f9, largest)),
-            all(k in (1, 2) for k in largest))
+    ok = [min(h[0], h[1]) > max(h[2:]) for h in H9]
+    return (f"1× / 2× / largest of 3…6× by T{r.fig9_note}: "
+            + ", ".join(f"{s.temperature_K:g} K {h[0]:.1f} / {h[1]:.1f} / {max(h[2:]):.1f}" for s, h in zip(f9, H9))
+            + " mm/s", all(ok))
 
 
 def check_3a(r: Readings) -> tuple[str, bool]:
-    """The sum of the 1…6× amplitudes (seed mean) rises at every temperature step."""
-    sums, f9 = r.harmonic_sums, r.fig9[1]
-    tot = np.array([m for m, _ in sums])
-    return (f"sum of 1…6× amplitudes{r.fig9_note}: " +
-            ", ".join(f"{s.temperature_K:g} K {m:.1f} ± {e:.1f}" for s, (m, e) in zip(f9, sums)) + " mm/s",
-            bool(np.all(np.diff(tot) > 0)))
+    """Each of the 1…6× amplitudes (seed mean) rises at every temperature step: the
+    harmonic amplitudes "grow monotonically with T" (each harmonic, not their sum)."""
+    f9, H = r.fig9[1], np.array(r.fig9[2])
+    falls = [(k + 1, f9[i].temperature_K, f9[i + 1].temperature_K)
+             for k in range(H.shape[1]) for i in range(H.shape[0] - 1) if not H[i + 1, k] > H[i, k]]
+    shown = "; ".join(f"{k}× {a:g}→{b:g} K" for k, a, b in falls[:6]) + (" …" if len(falls) > 6 else "")
+    return (f"1…6× amplitudes{r.fig9_note} by T: "
+            + ", ".join(f"{s.temperature_K:g} K [{', '.join(f'{x:.1f}' for x in h)}]" for s, h in zip(f9, H))
+            + " mm/s; " + (f"falls: {shown}" if falls else "every order rises at every step"), not falls)
 
 
 def _has_3b_temperatures(r: Readings) -> bool:
-    return {200.0, 300.0, 500.0, 600.0} <= {s.temperature_K for s in r.fig9[1]}
+    return {100.0, 200.0, 300.0, 500.0, 600.0} <= {s.temperature_K for s in r.fig9[1]}
 
 
 def check_3b(r: Readings) -> tuple[str, bool]:
-    """The 200→300 K increase of the harmonic sum is ≥ 0 and below the 500→600 K one."""
+    """Each step of the harmonic sum (seed mean) up to 300 K (100→200 and 200→300 K) is ≥ 0
+    and smaller than the 500→600 K step: "slowly to 300 K, faster at 500–600 K"."""
     sums = r.harmonic_sums
     tot = np.array([m for m, _ in sums])
     i = {s.temperature_K: k for k, s in enumerate(r.fig9[1])}
-    slow, fast = tot[i[300.0]] - tot[i[200.0]], tot[i[600.0]] - tot[i[500.0]]
 
-    def se(a, b):
-        return float(np.hypot(sums[i[a]][1], sums[i[b]][1]))
+    def step(a, b):
+        return tot[i[b]] - tot[i[a]], float(np.hypot(sums[i[a]][1], sums[i[b]][1]))
 
-    return (f"increase{r.fig9_note} 200→300 K {slow:.1f} ± {se(200.0, 300.0):.1f}, "
-            f"500→600 K {fast:.1f} ± {se(500.0, 600.0):.1f} mm/s", bool(0 <= slow < fast))
+    slow = [step(100.0, 200.0), step(200.0, 300.0)]
+    fast = step(500.0, 600.0)
+    return (f"increase of the 1…6× sum{r.fig9_note}: 100→200 K {slow[0][0]:.1f} ± {slow[0][1]:.1f}, 200→300 K "
+            f"{slow[1][0]:.1f} ± {slow[1][1]:.1f}, 500→600 K {fast[0]:.1f} ± {fast[1]:.1f} mm/s",
+            all(0 <= d < fast[0] for d, _ in slow))
 
 
 def check_4a(r: Readings) -> tuple[str, bool]:
@@ -212,7 +236,9 @@ def check_4b(r: Readings) -> tuple[str, bool]:
 
 
 def check_4c_600(r: Readings) -> tuple[str, bool]:
-    """A modal critical speed and a response peak within ±2000 rpm of both 20000 and 30000 rpm."""
+    """A modal critical speed and a response peak within ±2000 rpm of both 20000 and 30000
+    rpm. A calibrated input: the support stiffness was sized to put the free-ring critical
+    speeds there (29900/18900 = √2.5, the y/z stiffness ratio), so it holds by construction."""
     from .replication import ARTICLE_CRITICAL_RPM, CRITICAL_MATCH_RPM
 
     m600, peaks = r.modal.get(600.0, []), r.response_peaks[600.0]
@@ -237,18 +263,38 @@ def check_4c_300(r: Readings) -> tuple[str, bool]:
             f"coverage ≥ {DIP_COVERAGE:g}: {dip_ok}; peaks at 15000/25000: {max_ok}", all(dip_ok) and all(max_ok))
 
 
+#: A track "close to a circle" follows the bore over at least this fraction of its
+#: circumference (track coverage, :data:`highfi.metrics.COVERAGE_REACH`).
+CIRCLE_COVERAGE = 0.5
+#: The article's small-clearance temperatures (its Figure 11: 100 and 200 K).
+SMALL_CLEARANCE_K = (100.0, 200.0)
+
+
 def check_5a(r: Readings) -> tuple[str, bool]:
-    """The track covers more of the bore at the smallest clearance (coldest) than at the largest."""
+    """At each small-clearance temperature the article names (100 and 200 K) the track
+    covers at least half of the bore circle ("close to a circle") and more than at every
+    larger clearance (300–600 K)."""
     cov = r.coverage
-    return (f"track coverage at 18000 rpm{r.fig9_note}: " + ", ".join(f"{t:g} K {c:.2f}" for t, c in sorted(cov.items())),
-            bool(cov[min(cov)] > cov[max(cov)]))
+    small = [t for t in SMALL_CLEARANCE_K if t in cov]
+    large = [t for t in cov if t > max(SMALL_CLEARANCE_K)]
+    ok = bool(small) and all(cov[t] >= CIRCLE_COVERAGE and all(cov[t] > cov[u] for u in large) for t in small)
+    return (f"track coverage at 18000 rpm{r.fig9_note}: " + ", ".join(f"{t:g} K {c:.2f}" for t, c in sorted(cov.items()))
+            + f" (circle: ≥ {CIRCLE_COVERAGE:g} at {', '.join(f'{t:g}' for t in small)} K)", ok)
 
 
 def check_5b(r: Readings) -> tuple[str, bool]:
-    """At the hottest temperature the track's highest point stays below 0.9·δ/2."""
-    big = r.results[max(r.fig9[1], key=lambda s: s.temperature_K)]
-    reach = float(np.max(big["track_z_um"])) / (0.5 * big["clearance_mm"] * 1e3)
-    return f"at {max(r.coverage):g} K the highest point of the track is at {reach:.2f}·δ/2", bool(reach < 0.9)
+    """The contrast the article draws: at the hottest temperature (largest clearance) the
+    track's highest point stays below 0.9·δ/2 — the ring does not reach the top of the bore —
+    while at the coldest (smallest clearance) it does (≥ 0.9·δ/2: the ring goes round)."""
+    by_t = sorted(r.fig9[1], key=lambda s: s.temperature_K)
+
+    def reach(spec) -> float:
+        run = r.results[spec]
+        return float(np.max(run["track_z_um"])) / (0.5 * run["clearance_mm"] * 1e3)
+
+    cold, hot = reach(by_t[0]), reach(by_t[-1])
+    return (f"highest point of the track: {by_t[0].temperature_K:g} K {cold:.2f}·δ/2, "
+            f"{by_t[-1].temperature_K:g} K {hot:.2f}·δ/2", bool(hot < 0.9 <= cold))
 
 
 def check_6a(r: Readings) -> tuple[str, bool]:
@@ -265,14 +311,36 @@ def check_6b(r: Readings) -> tuple[str, bool]:
             bool(np.all(np.diff(list(gaps.values())) < 0)))
 
 
-def check_8(r: Readings) -> tuple[str, bool]:
-    """Each of the 1…3× amplitudes at 24000 rpm is larger at 300 K than at 100 K."""
-    from .replication import _harm
+#: The article's Figure 8 peaks at 24000 rpm (Hz): 1×, 2× and 3× of f_r = 400 Hz.
+FIG8_PEAKS_HZ = (400.0, 800.0, 1200.0)
 
-    f8 = sorted(r.plan["fig8"], key=lambda s: s.temperature_K)
-    h100, h300 = _harm(r.results, f8[0]), _harm(r.results, f8[1])
-    return (f"1…3× amplitudes 100 K {np.round(h100[:3], 2).tolist()} → 300 K {np.round(h300[:3], 2).tolist()} mm/s",
-            bool(np.all(h300[:3] > h100[:3])))
+
+def check_8(r: Readings) -> tuple[str, bool]:
+    """At every temperature of the 24000 rpm study the three largest spectral peaks (first
+    ball set) lie within one bin of 400, 800 and 1200 Hz, and each of the 1…3× amplitudes
+    (ball-set mean) rises at every temperature step (100 → 200 → 300 K)."""
+    from .replication import _by_point, _ensemble_note, _harm
+
+    groups = sorted(_by_point(r.plan["fig8"]).values(), key=lambda g: g[0].temperature_K)
+    H = np.array([np.mean([_harm(r.results, s)[:3] for s in g], axis=0) for g in groups])
+    peaks = []
+    for g in groups:
+        run = r.results[g[0]]
+        _, top = spectral_peaks_at_harmonics_of(run)
+        bin_hz = float(run["freq_Hz"][1] - run["freq_Hz"][0])
+        peaks.append((g[0].temperature_K, top, all(any(abs(f - p) <= bin_hz for f in top) for p in FIG8_PEAKS_HZ)))
+    rises = bool(np.all(np.diff(H, axis=0) > 0))
+    return (f"three largest peaks: " + "; ".join(f"{t:g} K {[round(f) for f in top]} Hz" for t, top, _ in peaks)
+            + f"; 1…3× amplitudes{_ensemble_note(r.plan['fig8'])}: "
+            + ", ".join(f"{g[0].temperature_K:g} K {np.round(h, 2).tolist()}" for g, h in zip(groups, H)) + " mm/s",
+            all(ok for *_, ok in peaks) and rises)
+
+
+def spectral_peaks_at_harmonics_of(run: dict) -> tuple[bool, list[float]]:
+    """The three largest spectral peaks of a run at its own speed (:func:`highfi.replication.spectral_peaks_at_harmonics`)."""
+    from .replication import spectral_peaks_at_harmonics
+
+    return spectral_peaks_at_harmonics(run, run["metrics"]["rotation_frequency_Hz"] * 60.0)
 
 
 @dataclass(frozen=True)
@@ -293,6 +361,9 @@ class FindingRule:
         ``check(readings) → (evidence, passed)``; its docstring is the rule.
     applies : callable, optional
         ``applies(readings) → bool``: the rule needs runs a plan may lack (quick plans).
+    calibrated : bool
+        A calibration put the finding in place: reported as CALIBRATED INPUT, not counted
+        as reproduced.
     """
 
     id: str
@@ -301,6 +372,7 @@ class FindingRule:
     figure: str
     check: Callable[[Readings], tuple[str, bool]]
     applies: Callable[[Readings], bool] | None = None
+    calibrated: bool = False
 
     @property
     def rule(self) -> str:
@@ -323,7 +395,7 @@ FINDINGS: tuple[FindingRule, ...] = (
     FindingRule("4b", "At 600 K pronounced peaks at critical speeds", "speed", "fig13_speed.png", check_4b,
                 lambda r: r.full_speed_grid),
     FindingRule("4c-600K", "At 600 K the peaks sit at the critical speeds ≈ 20000 and 30000 rpm", "speed",
-                "fig13_speed.png", check_4c_600, lambda r: r.full_speed_grid),
+                "fig13_speed.png", check_4c_600, lambda r: r.full_speed_grid, calibrated=True),
     FindingRule("4c-300K", "At 300 K the same critical speeds (≈ 20000/30000 rpm) show as dips where the track covers "
                 "the clearance; the vibration peaks between them, at 15000 and 25000 rpm", "speed", "fig13_speed.png",
                 check_4c_300, lambda r: r.full_speed_grid),
@@ -346,5 +418,5 @@ def evaluate(readings: Readings, ids: set[str] | None = None) -> list[Finding]:
         if (ids is not None and rule.id not in ids) or (rule.applies is not None and not rule.applies(readings)):
             continue
         evidence, passed = rule.check(readings)
-        out.append(Finding(rule.id, rule.article, evidence, bool(passed)))
+        out.append(Finding(rule.id, rule.article, evidence, bool(passed), rule.calibrated))
     return out

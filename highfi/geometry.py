@@ -128,6 +128,7 @@ class BearingFrequencies:
     contact_angle_deg: float
 
     def to_dict(self) -> dict:
+        """JSON-ready fields (Hz)."""
         return {k: float(v) for k, v in self.__dict__.items()}
 
 

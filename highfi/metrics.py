@@ -19,11 +19,6 @@ COVERAGE_BINS = 72
 COVERAGE_REACH = 0.9
 
 
-def harmonic_columns(prefix: str = "harmonic") -> list[str]:
-    """Flat column names of a harmonic set, ``harmonic_1x_mm_s`` … ``harmonic_6x_mm_s``."""
-    return [f"{prefix}_{k}x_mm_s" for k in HARMONIC_ORDERS]
-
-
 def harmonic_amplitudes(signal, dt_s: float, frequency_Hz: float, orders=HARMONIC_ORDERS) -> np.ndarray:
     """Amplitudes (same unit as ``signal``) of the components at k·f, k in ``orders``
     (positive integers).
@@ -110,6 +105,7 @@ class Metrics:
     rms_velocity_scatter_mm_s: float
 
     def to_dict(self) -> dict:
+        """The metrics as a JSON-ready dict under the DESIGN.md keys."""
         d = dataclasses.asdict(self)
         for k in ("harmonics_mm_s", "harmonics_y_mm_s", "harmonics_z_mm_s", "harmonics_abs_v_mm_s"):
             d[k] = [float(x) for x in d[k]]

@@ -16,8 +16,14 @@ Three contact regimes of the outer ring (MODEL.md §3):
   support carries the whole static load. Its rotor-on-support modes are the "free-ring"
   modes that make the high-temperature critical speeds.
 * ``resting`` — the ring rests on the bore bottom (the simulation's start state) and the
-  pedestal contact is linearised: normal stiffness k_p, the ramped contact damping, and
-  the regularised friction as a tangential viscous term f·Q_p/v_ε.
+  pedestal contact is linearised as a sticking contact: the normal stiffness k_p and the
+  ramped damping of the pedestal contact law, and a tangential stiffness k_t = κ_M·k_p
+  (Mindlin's no-slip stiffness, :func:`mindlin_tangential_ratio`). A small vibration about
+  a contact that carries Q_p does not slip while its tangential force stays below f·Q_p; the
+  simulation's regularised friction f·Q_p·tanh(v_t/v_ε) would linearise into a viscous
+  damper f·Q_p/v_ε, a number set by the numerical v_ε (issue #23: the rotor-y mode at
+  100 K, 20000 rpm was 1735 / 605 / 640 Hz at v_ε = 1e-4 / 1e-3 / 1e-2 m/s), so it is
+  left out of the linear model.
 * ``bonded`` — an interference fit (δ ≤ 0): the ring is held by the bore spring.
 
 ``auto`` picks ``bonded`` for δ(T) ≤ 0, else ``floating`` where the ring can float: the
@@ -52,8 +58,8 @@ from functools import lru_cache
 import numpy as np
 
 from . import _kernels as kern
-from .assembly import Assembly, assemble, operating_point
-from .params import ModelParams, ParameterError
+from .assembly import Assembly, assemble, dof_masses_kg, operating_point
+from .params import Material, ModelParams, ParameterError
 
 REGIMES = ("auto", "floating", "resting", "bonded")
 #: Finite-difference steps of the linearisation: positions (m), velocities (m/s). Contact
@@ -113,10 +119,6 @@ class ModalResult:
                 "modes": [m.to_dict() for m in self.modes]}
 
 
-def _masses(p: np.ndarray, Z: int) -> np.ndarray:
-    return np.concatenate([[p[kern.P_MI]] * 3, [p[kern.P_MO]] * 3, [p[kern.P_MB]] * (2 * Z)])
-
-
 def jacobian(p: np.ndarray, q: np.ndarray, v: np.ndarray, ball_d: np.ndarray, psi0: np.ndarray):
     """(∂a/∂q, ∂a/∂v) of the kernel's accelerations at (q, v), t = 0, by central differences.
 
@@ -160,7 +162,7 @@ def _floating_state(asm: Assembly) -> tuple[np.ndarray, np.ndarray]:
     p[kern.P_DELTA] = 1.0  # a 1 m clearance: the ring never touches
     p[kern.P_U] = 0.0
     n = asm.equilibrium.q.size
-    masses = _masses(p, asm.ball_d.size)
+    masses = dof_masses_kg(p, asm.ball_d.size)
     zero_v = np.zeros(n)
     acc = np.empty(n)
     diag = np.empty(kern.N_DIAG)
@@ -191,6 +193,41 @@ def _floating_state(asm: Assembly) -> tuple[np.ndarray, np.ndarray]:
     return p, sol.x * scale
 
 
+def mindlin_tangential_ratio(a: Material, b: Material) -> float:
+    """κ_M = k_t/k_n of an elastic contact between materials ``a`` and ``b`` that sticks:
+    Mindlin's initial tangential stiffness k_t = 8a / ((2−ν1)/G1 + (2−ν2)/G2) over the Hertz
+    normal stiffness k_n = 2a·E*, 1/E* = (1−ν1²)/E1 + (1−ν2²)/E2; the contact radius a
+    cancels, so the ratio holds whatever the normal contact law. Si3N4 on steel: 0.83.
+
+    References
+    ----------
+    .. [1] R. D. Mindlin, "Compliance of elastic bodies in contact", J. Appl. Mech. 16
+       (1949) 259–268.
+    .. [2] K. L. Johnson, *Contact Mechanics*, Cambridge University Press, 1985, §7.2,
+       eqs. (7.39)–(7.42) (tangential compliance of a circular contact at Q = 0), §3.8
+       (normal stiffness).
+    """
+    def shear(m):
+        return m.youngs_modulus_Pa / (2.0 * (1.0 + m.poisson_ratio))
+
+    e_star = 1.0 / ((1 - a.poisson_ratio ** 2) / a.youngs_modulus_Pa + (1 - b.poisson_ratio ** 2) / b.youngs_modulus_Pa)
+    tangential = (2 - a.poisson_ratio) / shear(a) + (2 - b.poisson_ratio) / shear(b)
+    return 4.0 / (e_star * tangential)
+
+
+def _stick_on_bore(asm: Assembly, p: np.ndarray, q: np.ndarray, dq: np.ndarray) -> None:
+    """Add the sticking ring–bore contact's tangential stiffness k_t = κ_M·k_p to ``dq``
+    (∂a/∂q of the ring's y, z), along the tangent of the contact at the ring's resting
+    position (its offset from the bore centre is the contact normal)."""
+    y, z = q[kern.Q_YO], q[kern.Q_ZO]
+    e = math.hypot(y, z)
+    ny, nz = (y / e, z / e) if e > 0 else (0.0, -1.0)
+    t = np.array([-nz, ny])
+    k_t = mindlin_tangential_ratio(asm.params.ring_material, asm.params.pedestal_material) * p[kern.P_KP]
+    idx = [kern.Q_YO, kern.Q_ZO]
+    dq[np.ix_(idx, idx)] -= k_t / p[kern.P_MO] * np.outer(t, t)
+
+
 def _linear_system(asm: Assembly, regime: str):
     if regime == "floating":
         p, q = _floating_state(asm)
@@ -198,7 +235,13 @@ def _linear_system(asm: Assembly, regime: str):
         p = asm.p.copy()
         p[kern.P_U] = 0.0
         q = asm.equilibrium.q.copy()
-    dq, dv = jacobian(p, q, np.zeros_like(q), asm.ball_d, asm.psi0)
+    if regime == "resting":
+        p_lin = p.copy()
+        p_lin[kern.P_F] = 0.0   # no regularised-friction damper: the contact sticks (k_t below)
+        dq, dv = jacobian(p_lin, q, np.zeros_like(q), asm.ball_d, asm.psi0)
+        _stick_on_bore(asm, p, q, dq)
+    else:
+        dq, dv = jacobian(p, q, np.zeros_like(q), asm.ball_d, asm.psi0)
     return p, state_matrix(dq, dv)
 
 
@@ -314,7 +357,7 @@ def modal_analysis(params: ModelParams | None = None, *, temperature_K: float, s
     asm = _assembly or assemble(params, op, seed)
     p, A = _linear_system(asm, reg)
     vals, vecs = np.linalg.eig(A)
-    modes = _name_modes(vals, vecs, _masses(p, asm.ball_d.size))
+    modes = _name_modes(vals, vecs, dof_masses_kg(p, asm.ball_d.size))
     p_u = p.copy()
     p_u[kern.P_U] = params.dynamics.unbalance_kg_m
     orbit = unbalance_orbit_um(A, p_u, op.speed_rad_s)

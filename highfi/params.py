@@ -134,9 +134,6 @@ class BearingGeometry:
     pitch_diameter_m: float = 0.060
     inner_ring_outer_diameter_m: float = 0.0542
     outer_ring_max_thickness_m: float = 0.00455
-    cage_bore_m: float = 0.0621
-    cage_thickness_m: float = 0.00145
-    cage_width_m: float = 0.01475
     #: ri / D, *assumed* 0.52 (typical for angular-contact bearings, MODEL.md §2).
     inner_groove_curvature: float = 0.52
     #: ro / D, *assumed* 0.53.
@@ -149,8 +146,7 @@ class BearingGeometry:
         _positive(self, "outer_diameter_m", "bore_m", "width_m", "ball_diameter_m",
                   "pitch_diameter_m", "inner_ring_outer_diameter_m",
                   "outer_ring_max_thickness_m")
-        _non_negative(self, "cage_bore_m", "cage_thickness_m", "cage_width_m",
-                      "ball_diameter_scatter_m")
+        _non_negative(self, "ball_diameter_scatter_m")
         import numbers
 
         bc = self.ball_count
@@ -193,6 +189,7 @@ class BearingGeometry:
 
     @property
     def contact_angle_rad(self) -> float:
+        """Nominal contact angle α0 (rad)."""
         return math.radians(self.contact_angle_deg)
 
     @property
@@ -201,6 +198,7 @@ class BearingGeometry:
         return self.pitch_diameter_m + self.ball_diameter_m
 
     def ball_mass_kg(self, material: Material) -> float:
+        """Mass of one ball of the nominal diameter (kg)."""
         return material.density_kg_m3 * math.pi / 6.0 * self.ball_diameter_m ** 3
 
     def outer_ring_mass_kg(self, material: Material) -> float:
@@ -392,6 +390,7 @@ class ModelParams:
         return out
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
+        """Nested {section: {field: value}} with the SI keys of the field names (the TOML/JSON layout)."""
         return {f.name: dataclasses.asdict(getattr(self, f.name)) for f in fields(self)}
 
     @classmethod

@@ -30,7 +30,8 @@ import numpy as np
 
 from . import _kernels as kern
 from .assembly import assemble, operating_point
-from .modes import _linear_system, _masses, resolve_regime
+from .assembly import dof_masses_kg
+from .modes import _linear_system, resolve_regime
 from .params import ModelParams, ParameterError
 
 #: Relative spread of the speeds exported around a single requested speed: ROSS
@@ -72,7 +73,7 @@ def _condensed(params: ModelParams, temperature_K: float, speed_rpm: float, init
     asm = assemble(params, op)
     p, A = _linear_system(asm, reg)
     n = A.shape[0] // 2
-    m = _masses(p, asm.ball_d.size)
+    m = dof_masses_kg(p, asm.ball_d.size)
     K = -m[:, None] * A[n:, :n]
     C = -m[:, None] * A[n:, n:]
     # the rotor's own support and mass belong to the ROSS rotor model, not to the bearing

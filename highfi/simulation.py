@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _kernels as K
+from . import _kernels as kern
 from .metrics import Metrics, compute_metrics
 from .assembly import Assembly, OperatingPoint, assemble, operating_point
 from .params import ModelParams, ParameterError, check_range
@@ -213,8 +213,8 @@ def _start(asm: Assembly, start: RunState | None):
         return asm.equilibrium.q.copy(), np.zeros_like(asm.equilibrium.q), p
     if start.q.shape != asm.equilibrium.q.shape or start.v.shape != asm.equilibrium.q.shape:
         raise ParameterError(f"initial_state has {start.q.size} positions; this model has {asm.equilibrium.q.size}")
-    p[K.P_CAGE_PHASE] = start.cage_phase_rad
-    p[K.P_UNB_PHASE] = start.unbalance_phase_rad
+    p[kern.P_CAGE_PHASE] = start.cage_phase_rad
+    p[kern.P_UNB_PHASE] = start.unbalance_phase_rad
     return np.array(start.q, float), np.array(start.v, float), p
 
 
@@ -227,17 +227,17 @@ def _settle_until_steady(asm: Assembly, q, v, p, dt_s: float, n_min: int, every:
     n_max = max(n_min, int(round(SETTLE_MAX_S / dt_s)))
     n_done, n_next = 0, n_min
     # the last two blocks, as recorded (the kernel records only the tail of each piece)
-    blocks = np.full((2 * ((n_block + every - 1) // every), K.N_REC), np.nan)
+    blocks = np.full((2 * ((n_block + every - 1) // every), kern.N_REC), np.nan)
     while True:
         n_head = min(max(n_next - n_done - 2 * n_block, 0), n_next - n_done)   # steps not recorded
-        piece = np.full(((n_next - n_done - n_head + every - 1) // every, K.N_REC), np.nan)
-        status, _ = K.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, n_done * dt_s, dt_s, n_next - n_done,
-                                    n_head, every, piece, np.zeros(K.N_ACC))
-        if status != K.STATUS_OK:
+        piece = np.full(((n_next - n_done - n_head + every - 1) // every, kern.N_REC), np.nan)
+        status, _ = kern.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, n_done * dt_s, dt_s, n_next - n_done,
+                                    n_head, every, piece, np.zeros(kern.N_ACC))
+        if status != kern.STATUS_OK:
             return status, n_next, False
         blocks = np.concatenate([blocks, piece])[-blocks.shape[0]:]
         n_done = n_next
-        steady = is_steady(blocks[:, 3], blocks[:, 4])
+        steady = is_steady(blocks[:, kern.REC_INDEX["vy_o_m_s"]], blocks[:, kern.REC_INDEX["vz_o_m_s"]])
         if steady or n_done >= n_max:
             return status, n_done, steady
         n_next = min(n_done + n_block, n_max)
@@ -259,19 +259,19 @@ def run_kernel(asm: Assembly, dt_s: float, settle_s: float, duration_s: float, s
     steady, n_first = True, 0
     if steady_test:
         status, n_first, steady = _settle_until_steady(asm, q, v, p, dt_s, n_skip, every)
-        if status != K.STATUS_OK:
+        if status != kern.STATUS_OK:
             return status, None, None, None, n_first * dt_s, False
         n_skip = 0
     n_rec = (n_win + every - 1) // every
-    rec = np.full((n_rec, K.N_REC), np.nan)
-    acc = np.zeros(K.N_ACC)
-    status, _ = K.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, n_first * dt_s, dt_s, n_skip + n_win, n_skip,
+    rec = np.full((n_rec, kern.N_REC), np.nan)
+    acc = np.zeros(kern.N_ACC)
+    status, _ = kern.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, n_first * dt_s, dt_s, n_skip + n_win, n_skip,
                                 every, rec, acc)
-    series = {name: rec[:, i].copy() for i, name in enumerate(K.REC_COLUMNS)}
+    series = {name: rec[:, i].copy() for i, name in enumerate(kern.REC_COLUMNS)}
     settle_done = (n_first + n_skip) * dt_s
     t_end = (n_first + n_skip + n_win) * dt_s
-    final = RunState(q, v, float((p[K.P_CAGE_PHASE] + p[K.P_OMEGAC] * t_end) % (2 * math.pi)),
-                     float((p[K.P_UNB_PHASE] + p[K.P_OMEGA] * t_end) % (2 * math.pi)))
+    final = RunState(q, v, float((p[kern.P_CAGE_PHASE] + p[kern.P_OMEGAC] * t_end) % (2 * math.pi)),
+                     float((p[kern.P_UNB_PHASE] + p[kern.P_OMEGA] * t_end) % (2 * math.pi)))
     return status, series, acc, final, settle_done, steady
 
 
@@ -292,31 +292,34 @@ def run_reference(asm: Assembly, dt_s: float, settle_s: float, duration_s: float
     sol = integrate_reference(q0, v0, p, asm.ball_d, asm.psi0, 0.0, t_eval[-1], t_eval,
                               method=method, rtol=rtol)
     n = q0.shape[0]
-    rec = np.empty((t_eval.size, K.N_REC))
+    rec = np.empty((t_eval.size, kern.N_REC))
     contact = np.zeros(t_eval.size, dtype=bool)
     edot = np.zeros(t_eval.size)
     for k, t in enumerate(t_eval):
         q, v = sol.y[:n, k], sol.y[n:, k]
         fy, fz, qp, fp = pedestal_force(q, v, p)
         Qi, Qo, *_ = ball_forces(t, q, v, p, asm.ball_d, asm.psi0)
-        e = np.hypot(q[4], q[5])
-        contact[k] = asm.p[K.P_BONDED] > 0.5 or e > 0.5 * asm.p[K.P_DELTA]
-        edot[k] = (q[4] * v[4] + q[5] * v[5]) / e if e > 0 else 0.0
-        rec[k] = (t, q[4], q[5], v[4], v[5], qp, fp, max(Qi.max(), Qo.max()), q[1], q[2])
-    acc = np.zeros(K.N_ACC)
-    acc[K.A_STEPS] = t_eval.size
-    acc[K.A_CONTACT_STEPS] = contact.sum()
-    onsets = np.flatnonzero(contact[1:] & ~contact[:-1]) + 1 if asm.p[K.P_BONDED] < 0.5 else np.array([], int)
-    acc[K.A_IMPACTS] = onsets.size
-    acc[K.A_MAX_IMPACT_SPEED] = edot[onsets].max() if onsets.size else 0.0
-    acc[K.A_MAX_QP] = rec[:, 5].max()
-    acc[K.A_MAX_QBALL] = rec[:, 7].max()
-    series = {name: rec[:, i].copy() for i, name in enumerate(K.REC_COLUMNS)}
+        e = np.hypot(q[kern.Q_YO], q[kern.Q_ZO])
+        contact[k] = asm.p[kern.P_BONDED] > 0.5 or e > 0.5 * asm.p[kern.P_DELTA]
+        edot[k] = (q[kern.Q_YO] * v[kern.Q_YO] + q[kern.Q_ZO] * v[kern.Q_ZO]) / e if e > 0 else 0.0
+        row = {"t_s": t, "y_o_m": q[kern.Q_YO], "z_o_m": q[kern.Q_ZO], "vy_o_m_s": v[kern.Q_YO],
+               "vz_o_m_s": v[kern.Q_ZO], "pedestal_force_N": qp, "friction_force_N": fp,
+               "max_ball_force_N": max(Qi.max(), Qo.max()), "y_i_m": q[kern.Q_YI], "z_i_m": q[kern.Q_ZI]}
+        rec[k] = [row[name] for name in kern.REC_COLUMNS]
+    acc = np.zeros(kern.N_ACC)
+    acc[kern.A_STEPS] = t_eval.size
+    acc[kern.A_CONTACT_STEPS] = contact.sum()
+    onsets = np.flatnonzero(contact[1:] & ~contact[:-1]) + 1 if asm.p[kern.P_BONDED] < 0.5 else np.array([], int)
+    acc[kern.A_IMPACTS] = onsets.size
+    acc[kern.A_MAX_IMPACT_SPEED] = edot[onsets].max() if onsets.size else 0.0
+    acc[kern.A_MAX_QP] = rec[:, kern.REC_INDEX["pedestal_force_N"]].max()
+    acc[kern.A_MAX_QBALL] = rec[:, kern.REC_INDEX["max_ball_force_N"]].max()
+    series = {name: rec[:, i].copy() for i, name in enumerate(kern.REC_COLUMNS)}
     t_end = float(t_eval[-1])
     final = RunState(sol.y[:n, -1].copy(), sol.y[n:, -1].copy(),
-                     float((p[K.P_CAGE_PHASE] + p[K.P_OMEGAC] * t_end) % (2 * math.pi)),
-                     float((p[K.P_UNB_PHASE] + p[K.P_OMEGA] * t_end) % (2 * math.pi)))
-    return K.STATUS_OK, series, acc, final, settle_s, True
+                     float((p[kern.P_CAGE_PHASE] + p[kern.P_OMEGAC] * t_end) % (2 * math.pi)),
+                     float((p[kern.P_UNB_PHASE] + p[kern.P_OMEGA] * t_end) % (2 * math.pi)))
+    return kern.STATUS_OK, series, acc, final, settle_s, True
 
 
 def simulate(params: ModelParams | None = None, *, temperature_K: float, speed_rpm: float,
@@ -368,7 +371,7 @@ def simulate(params: ModelParams | None = None, *, temperature_K: float, speed_r
         else:
             status, series, acc, final, settled_s, steady = run_reference(asm, dt, settle, duration,
                                                                           start=initial_state)
-        if status == K.STATUS_OK:
+        if status == kern.STATUS_OK:
             break
         if dt / 2 < MIN_DT_S * (1 - 1e-9):
             raise SimulationError(
@@ -376,10 +379,10 @@ def simulate(params: ModelParams | None = None, *, temperature_K: float, speed_r
                 f"dt = {dt:g} s; no metrics computed")
         dt /= 2
         retries += 1
-    n_steps = max(acc[K.A_STEPS], 1.0)
+    n_steps = max(acc[kern.A_STEPS], 1.0)
     metrics = compute_metrics(series["t_s"], series["y_o_m"], series["z_o_m"], series["vy_o_m_s"],
-                              series["vz_o_m_s"], f_r, op.clearance_m, acc[K.A_CONTACT_STEPS] / n_steps,
-                              acc[K.A_IMPACTS], acc[K.A_MAX_IMPACT_SPEED], acc[K.A_MAX_QP], acc[K.A_MAX_QBALL])
+                              series["vz_o_m_s"], f_r, op.clearance_m, acc[kern.A_CONTACT_STEPS] / n_steps,
+                              acc[kern.A_IMPACTS], acc[kern.A_MAX_IMPACT_SPEED], acc[kern.A_MAX_QP], acc[kern.A_MAX_QBALL])
     return SimulationResult(params, op, series, metrics, dt, settled_s, duration, seed,
                             time.perf_counter() - t0, retries, asm.ball_d, final, steady)
 

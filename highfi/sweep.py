@@ -35,6 +35,9 @@ class RunSpec:
     friction: float | None = None
     duration_s: float = 0.1
     seed: int = 0
+    #: ``rest``: one run from rest; ``worst``: the worst of the run from rest and the
+    #: large-orbit starts (:mod:`highfi.branches`), with the branch columns in its row.
+    branches: str = "rest"
 
     def inputs(self, params: ModelParams) -> dict:
         """The inputs with the parameter set's defaults filled in."""
@@ -66,13 +69,22 @@ def result_row(spec_inputs: dict, res=None, error: Exception | None = None) -> d
 def run_metrics(params: ModelParams, spec: RunSpec) -> dict:
     """Simulate one spec and return ``{**inputs, **metrics, "status": "ok"}``, or the
     inputs with ``status = "failed"`` and the error text (never raises for a failed run)."""
+    branch = {}
     try:
-        res = _simulate(params, spec)
+        if spec.branches == "worst":
+            from .branches import simulate_branches
+
+            runs = simulate_branches(params, temperature_K=spec.temperature_K, speed_rpm=spec.speed_rpm,
+                                     initial_clearance_mm=spec.initial_clearance_mm, friction=spec.friction,
+                                     duration_s=spec.duration_s, seed=spec.seed)
+            res, branch = runs.worst, runs.summary()
+        else:
+            res = _simulate(params, spec)
     except ParameterError:
         raise
     except Exception as exc:  # a failed run is data, not a crash
         return result_row(spec.inputs(params), error=exc)
-    return result_row(spec.inputs(params), res)
+    return {**result_row(spec.inputs(params), res), **branch}
 
 
 def grid_specs(temperatures_K: Sequence[float], speeds_rpm: Sequence[float],

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import _kernels as K
+from . import _kernels as kern
 
 
 def ball_forces(t, q, v, p, ball_d, psi0):
@@ -20,14 +20,14 @@ def ball_forces(t, q, v, p, ball_d, psi0):
     part of :func:`highfi._kernels.rhs`.
     """
     Z = ball_d.shape[0]
-    wc = p[K.P_OMEGAC]
-    psi = wc * t + p[K.P_CAGE_PHASE] + psi0
+    wc = p[kern.P_OMEGAC]
+    psi = wc * t + p[kern.P_CAGE_PHASE] + psi0
     c, s = np.cos(psi), np.sin(psi)
     ab, rb = q[6:6 + Z], q[6 + Z:6 + 2 * Z]
     vab, vrb = v[6:6 + Z], v[6 + Z:6 + 2 * Z]
     out = []
-    for ring, (kk, ac, rc, rr) in enumerate(((K.P_KI, K.P_AIC, K.P_RIC, K.P_RI),
-                                              (K.P_KO, K.P_AOC, K.P_ROC, K.P_RO))):
+    for ring, (kk, ac, rc, rr) in enumerate(((kern.P_KI, kern.P_AIC, kern.P_RIC, kern.P_RI),
+                                              (kern.P_KO, kern.P_AOC, kern.P_ROC, kern.P_RO))):
         x, y, z = q[3 * ring:3 * ring + 3]
         vx, vy, vz = v[3 * ring:3 * ring + 3]
         centre = np.stack([p[ac] + x - ab, p[rc] + y * c + z * s - rb])
@@ -37,7 +37,7 @@ def ball_forces(t, q, v, p, ball_d, psi0):
         pen = length - (p[rr] - 0.5 * ball_d)
         pos = np.clip(pen, 0.0, None)
         rate = (u * centre_rate).sum(axis=0)
-        damping = 2.0 * p[K.P_ZETA] * np.sqrt(1.5 * p[kk] * np.sqrt(pos) * p[K.P_MB])
+        damping = 2.0 * p[kern.P_ZETA] * np.sqrt(1.5 * p[kk] * np.sqrt(pos) * p[kern.P_MB])
         Q = np.where(pen > 0, np.clip(p[kk] * pos ** 1.5 + damping * rate, 0.0, None), 0.0)
         out.append((Q, u))
     (Qi, ui), (Qo, uo) = out
@@ -48,20 +48,20 @@ def pedestal_force(q, v, p):
     """Pedestal force on the outer ring (N): (F_y, F_z, Q_p, F_p), eqs. (4)–(7); with a
     bonded (interference) fit a linear spring-damper. Mirrors :func:`highfi._kernels.rhs`."""
     yo, zo, vyo, vzo = q[4], q[5], v[4], v[5]
-    if p[K.P_BONDED] > 0.5:
-        fy = -p[K.P_KP] * yo - p[K.P_CP] * vyo
-        fz = -p[K.P_KP] * zo - p[K.P_CP] * vzo
+    if p[kern.P_BONDED] > 0.5:
+        fy = -p[kern.P_KP] * yo - p[kern.P_CP] * vyo
+        fz = -p[kern.P_KP] * zo - p[kern.P_CP] * vzo
         return fy, fz, float(np.hypot(fy, fz)), 0.0
     e = np.hypot(yo, zo)
-    half = 0.5 * p[K.P_DELTA]
+    half = 0.5 * p[kern.P_DELTA]
     if e <= half or e == 0.0:
         return 0.0, 0.0, 0.0, 0.0
     cphi, sphi = yo / e, zo / e
     pen = e - half
-    s = min(pen / p[K.P_DPEN], 1.0)
+    s = min(pen / p[kern.P_DPEN], 1.0)
     ramp = s * s * (3.0 - 2.0 * s)  # damping grows from 0 at onset (cubic step)
-    qp = max(p[K.P_KP] * pen + p[K.P_CP] * ramp * (cphi * vyo + sphi * vzo), 0.0)
-    fp = p[K.P_F] * qp * np.tanh((vyo * sphi - vzo * cphi) / p[K.P_VEPS])
+    qp = max(p[kern.P_KP] * pen + p[kern.P_CP] * ramp * (cphi * vyo + sphi * vzo), 0.0)
+    fp = p[kern.P_F] * qp * np.tanh((vyo * sphi - vzo * cphi) / p[kern.P_VEPS])
     return -qp * cphi - fp * sphi, -qp * sphi + fp * cphi, qp, fp
 
 
@@ -71,22 +71,22 @@ def accelerations(t, q, v, p, ball_d, psi0):
     Qi, Qo, ui, uo, c, s = ball_forces(t, q, v, p, ball_d, psi0)
     fy, fz, _, _ = pedestal_force(q, v, p)
     acc = np.empty_like(q)
-    g, w, wc = p[K.P_G], p[K.P_OMEGA], p[K.P_OMEGAC]
-    unb = p[K.P_U] * w * w
-    wt = w * t + p[K.P_UNB_PHASE]
+    g, w, wc = p[kern.P_G], p[kern.P_OMEGA], p[kern.P_OMEGAC]
+    unb = p[kern.P_U] * w * w
+    wt = w * t + p[kern.P_UNB_PHASE]
     ring_i_radial = -Qi * ui[1]
     ring_o_radial = -Qo * uo[1]
-    acc[0] = (p[K.P_FA] - (Qi * ui[0]).sum() - p[K.P_CXI] * v[0]) / p[K.P_MI]
-    fb = p[K.P_CB] * (v[1:3] - v[4:6])   # bearing damping, rotor-to-ring velocity (y, z)
-    acc[1] = ((ring_i_radial * c).sum() + p[K.P_FSY] - p[K.P_KSY] * (q[1] - p[K.P_YREF])
-              - p[K.P_CS] * v[1] + unb * np.cos(wt) - fb[0]) / p[K.P_MI]
-    acc[2] = ((ring_i_radial * s).sum() + p[K.P_FSZ] - p[K.P_KSZ] * (q[2] - p[K.P_ZREF])
-              - p[K.P_CS] * v[2] + unb * np.sin(wt) - p[K.P_FR] - fb[1]) / p[K.P_MI] - g
-    acc[3] = (-(Qo * uo[0]).sum() - p[K.P_KAX] * q[3] - p[K.P_CAX] * v[3]) / p[K.P_MO]
-    acc[4] = ((ring_o_radial * c).sum() + fy + fb[0]) / p[K.P_MO]
-    acc[5] = ((ring_o_radial * s).sum() + fz + fb[1]) / p[K.P_MO] - g
-    acc[6:6 + Z] = (Qi * ui[0] + Qo * uo[0]) / p[K.P_MB]
-    acc[6 + Z:] = (Qi * ui[1] + Qo * uo[1]) / p[K.P_MB] + q[6 + Z:] * wc * wc - g * s
+    acc[0] = (p[kern.P_FA] - (Qi * ui[0]).sum() - p[kern.P_CXI] * v[0]) / p[kern.P_MI]
+    fb = p[kern.P_CB] * (v[1:3] - v[4:6])   # bearing damping, rotor-to-ring velocity (y, z)
+    acc[1] = ((ring_i_radial * c).sum() + p[kern.P_FSY] - p[kern.P_KSY] * (q[1] - p[kern.P_YREF])
+              - p[kern.P_CS] * v[1] + unb * np.cos(wt) - fb[0]) / p[kern.P_MI]
+    acc[2] = ((ring_i_radial * s).sum() + p[kern.P_FSZ] - p[kern.P_KSZ] * (q[2] - p[kern.P_ZREF])
+              - p[kern.P_CS] * v[2] + unb * np.sin(wt) - p[kern.P_FR] - fb[1]) / p[kern.P_MI] - g
+    acc[3] = (-(Qo * uo[0]).sum() - p[kern.P_KAX] * q[3] - p[kern.P_CAX] * v[3]) / p[kern.P_MO]
+    acc[4] = ((ring_o_radial * c).sum() + fy + fb[0]) / p[kern.P_MO]
+    acc[5] = ((ring_o_radial * s).sum() + fz + fb[1]) / p[kern.P_MO] - g
+    acc[6:6 + Z] = (Qi * ui[0] + Qo * uo[0]) / p[kern.P_MB]
+    acc[6 + Z:] = (Qi * ui[1] + Qo * uo[1]) / p[kern.P_MB] + q[6 + Z:] * wc * wc - g * s
     return acc
 
 
@@ -98,27 +98,27 @@ def mechanical_energy_J(q, v, p, ball_d, psi0):
     pedestal penetration), work of the constant loads and gravity.
     """
     Z = ball_d.shape[0]
-    mi, mo, mb, g = p[K.P_MI], p[K.P_MO], p[K.P_MB], p[K.P_G]
+    mi, mo, mb, g = p[kern.P_MI], p[kern.P_MO], p[kern.P_MB], p[kern.P_G]
     kin = 0.5 * (mi * (v[0:3] ** 2).sum() + mo * (v[3:6] ** 2).sum() + mb * (v[6:] ** 2).sum())
     pot = 0.0
     c, s = np.cos(psi0), np.sin(psi0)
     ab, rb = q[6:6 + Z], q[6 + Z:]
-    for ring, (kk, ac, rc, rr) in enumerate(((K.P_KI, K.P_AIC, K.P_RIC, K.P_RI),
-                                              (K.P_KO, K.P_AOC, K.P_ROC, K.P_RO))):
+    for ring, (kk, ac, rc, rr) in enumerate(((kern.P_KI, kern.P_AIC, kern.P_RIC, kern.P_RI),
+                                              (kern.P_KO, kern.P_AOC, kern.P_ROC, kern.P_RO))):
         x, y, z = q[3 * ring:3 * ring + 3]
         length = np.hypot(p[ac] + x - ab, p[rc] + y * c + z * s - rb)
         pen = np.clip(length - (p[rr] - 0.5 * ball_d), 0.0, None)
         pot += (0.4 * p[kk] * pen ** 2.5).sum()
-    pot += 0.5 * p[K.P_KSY] * (q[1] - p[K.P_YREF]) ** 2 + 0.5 * p[K.P_KSZ] * (q[2] - p[K.P_ZREF]) ** 2
-    pot -= p[K.P_FSY] * q[1] + p[K.P_FSZ] * q[2]
-    pot += 0.5 * p[K.P_KAX] * q[3] ** 2
-    if p[K.P_BONDED] > 0.5:
-        pot += 0.5 * p[K.P_KP] * (q[4] ** 2 + q[5] ** 2)
+    pot += 0.5 * p[kern.P_KSY] * (q[1] - p[kern.P_YREF]) ** 2 + 0.5 * p[kern.P_KSZ] * (q[2] - p[kern.P_ZREF]) ** 2
+    pot -= p[kern.P_FSY] * q[1] + p[kern.P_FSZ] * q[2]
+    pot += 0.5 * p[kern.P_KAX] * q[3] ** 2
+    if p[kern.P_BONDED] > 0.5:
+        pot += 0.5 * p[kern.P_KP] * (q[4] ** 2 + q[5] ** 2)
     else:
-        pen = max(np.hypot(q[4], q[5]) - 0.5 * p[K.P_DELTA], 0.0)
-        pot += 0.5 * p[K.P_KP] * pen ** 2
-    pot -= p[K.P_FA] * q[0]
-    pot += p[K.P_FR] * q[2]
+        pen = max(np.hypot(q[4], q[5]) - 0.5 * p[kern.P_DELTA], 0.0)
+        pot += 0.5 * p[kern.P_KP] * pen ** 2
+    pot -= p[kern.P_FA] * q[0]
+    pot += p[kern.P_FR] * q[2]
     pot += g * (mi * q[2] + mo * q[5] + mb * (rb * s).sum())
     return kin + pot
 

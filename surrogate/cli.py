@@ -7,7 +7,8 @@ from typing import List, Optional
 
 import typer
 
-from highfi.cliutil import UserError, command_app, emit_json as _emit_json, load_params_option as _params, print_table
+from highfi.cliutil import (UserError, command_app, emit_json as _emit_json, load_params_option as _params, machine_flags,
+                            machine_option, machine_params, print_table)
 
 app = command_app()
 
@@ -20,7 +21,14 @@ def dataset(
     runs: int = typer.Option(200, "--runs", help="Number of design points (grid: levels^d, see --levels)."),
     seed: int = typer.Option(0, "--seed", min=0, help="Seed of the design and of the ball sets."),
     bounds: List[str] = typer.Option([], "--bounds", help="NAME=LOW:HIGH, repeatable; names: temperature_K, speed_rpm, "
-                                                          "initial_clearance_mm, friction, axial_load_N, radial_load_N."),
+                                                          "initial_clearance_mm and the machine inputs "
+                                                          "(balance_grade_mm_s, support_stiffness_y_N_m, rotor_mass_kg, "
+                                                          "friction, axial_load_N, …: highfi/domain.py)."),
+    fixed_machine: bool = typer.Option(False, "--fixed-machine", help="Vary only temperature, speed and clearance; "
+                                       "the machine is the --config file's (default: the machine inputs vary over "
+                                       "their design ranges too)."),
+    branches: str = typer.Option("worst", "--branches", help="worst: each point from rest and from two large-orbit "
+                                 "starts, keeping the worst branch; rest: from rest only (faster, lower branch)."),
     levels: int = typer.Option(5, "--levels", help="Grid levels per variable (--design grid)."),
     block_size: int = typer.Option(512, "--block-size", help="LHS block size (kept when a campaign is extended)."),
     duration_s: float = typer.Option(0.1, "--duration-s", help="Analysis window of each run (s)."),
@@ -49,12 +57,16 @@ def dataset(
     for name, v in (("--workers", workers), ("--dask-local", dask_local)):
         if v is not None and v < 1:
             raise UserError(f"{name} = {v} must be ≥ 1")
-    b = parse_bounds(bounds)
+    from surrogate.campaign.run import BRANCH_MODES
+
+    if branches not in BRANCH_MODES:
+        raise UserError(f"--branches = {branches!r}; allowed: {', '.join(BRANCH_MODES)}")
+    b = parse_bounds(bounds, fixed_machine=fixed_machine)
     kw = {"block_size": block_size} if design == "lhs" else ({"levels": levels} if design == "grid" else {})
     d = make_design(design, b, seed, **kw)
     summary = run_campaign(out, d, runs, _params(config), workers=workers, seed=seed, duration_s=duration_s,
                            timeout_s=timeout_s, scheduler=scheduler, dask_local=dask_local, command=command_line(),
-                           flush_every_s=flush_every_s)
+                           flush_every_s=flush_every_s, branches=branches)
     s = summary.to_dict()
     if as_json:
         _emit_json(s)
@@ -181,8 +193,19 @@ def query(
     confidence: float = typer.Option(0.95, "--confidence", help="Interval confidence level."),
     all_targets: bool = typer.Option(False, "--all-targets", help="Also peak velocity, harmonics, contact fraction.", metavar=""),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object (or array for a batch).", metavar=""),
+    config: Optional[Path] = typer.Option(None, "--config", help="Parameter file of the machine (.toml or .json): "
+                                          "its machine inputs are the query's (a batch's columns override them)."),
+    balance_grade_mm_s: Optional[float] = machine_option("balance_grade_mm_s"),
+    balance_reference_speed_rpm: Optional[float] = machine_option("balance_reference_speed_rpm"),
+    support_stiffness_y_N_m: Optional[float] = machine_option("support_stiffness_y_N_m"),
+    support_stiffness_z_N_m: Optional[float] = machine_option("support_stiffness_z_N_m"),
+    rotor_mass_kg: Optional[float] = machine_option("rotor_mass_kg"),
+    radial_load_N: Optional[float] = machine_option("radial_load_N"),
+    axial_load_N: Optional[float] = machine_option("axial_load_N"),
+    friction: Optional[float] = machine_option("friction"),
 ) -> None:
-    """What-if: predicted RMS vibration with its interval at one point or a batch."""
+    """What-if: predicted RMS vibration with its interval at one point or a batch, for the
+    surrogate's machine or the one given (--config, the machine flags)."""
     import warnings
 
     from highfi.cliutil import check_output_path
@@ -195,6 +218,11 @@ def query(
             raise UserError("--output writes batch predictions: give --input FILE too")
         check_output_path(output_file, "--output", (".parquet", ".csv"), not_same_as=input_file)
     sur = load_surrogate(model, expect_digest)
+    flags = machine_flags(locals())
+    if config is not None or any(v is not None for v in flags.values()):
+        from highfi.cliutil import load_params_option
+
+        sur = sur.for_machine(machine_params(load_params_option(config) if config is not None else sur.params, flags))
     if input_file is not None:
         if not input_file.is_file():
             raise UserError(f"input file not found: {input_file}")

@@ -5,6 +5,18 @@ Each member is trained by Gaussian negative log-likelihood from its own seed (de
 ``random_state``) on a bootstrap-free full data set with its own initialisation and batch
 order. The prediction is the mixture: mean of the member means, variance = mean of the
 member variances (noise, heteroscedastic) + variance of the member means (model).
+
+The mixture's spread is then calibrated (split conformal, Vovk et al. 2005; Kuleshov et
+al. 2018): ``calibration_fraction`` of the rows (seeded) are kept out of training, and the
+standard deviation is scaled by ``sd_scale_`` so that 95 % of their standardised errors
+fall inside ±1.96 — an ensemble's own spread is usually too narrow (measured on the
+machine-domain dataset: 95 % intervals covered 0.69–0.83 of fresh runs before it).
+
+Training uses torch; inference is a float64 numpy forward pass over the saved weights
+(:func:`_forward`, four matrix products and a SiLU): loading and answering a what-if then
+costs no torch import (≈ 1 s of a cold ``fitadvisor query``), and a point's prediction does
+not depend on the batch it comes in (float32 products in torch did: scikit-learn's
+subset-invariance check). The weights are saved as plain arrays (safetensors, numpy).
 """
 from __future__ import annotations
 
@@ -13,11 +25,33 @@ from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 
-def _double(nets):
-    """float64 copies of trained nets, for inference."""
-    import copy
+def _weights(nets) -> list[list[np.ndarray]]:
+    """The trained nets' parameters as float64 arrays, per member [W1, b1, W2, b2, …]
+    (``nn.Linear`` layout: W is out × in)."""
+    return [[v.detach().double().numpy().copy() for v in net.state_dict().values()] for net in nets]
 
-    return [copy.deepcopy(net).double().eval() for net in nets]
+
+def _forward(layers: list[np.ndarray], X: np.ndarray) -> np.ndarray:
+    """The MLP of :func:`_mlp` in numpy: (Linear → SiLU) × hidden layers, then Linear → (n, 2)."""
+    h = X
+    n_lin = len(layers) // 2
+    for i in range(n_lin):
+        h = h @ layers[2 * i].T + layers[2 * i + 1]
+        if i < n_lin - 1:
+            h = h / (1.0 + np.exp(-h))   # SiLU: x·σ(x)
+    return h
+
+
+def _nets_from(weights, d_in: int, hidden: int, layers: int):
+    """torch nets holding ``weights`` (float32), to train further (:meth:`MLPEnsemble.fine_tune`)."""
+    import torch
+
+    nets = []
+    for w in weights:
+        net = _mlp(d_in, hidden, layers)
+        net.load_state_dict({k: torch.tensor(v, dtype=torch.float32) for k, v in zip(net.state_dict(), w)})
+        nets.append(net)
+    return nets
 
 
 def _mlp(d_in: int, hidden: int, layers: int):
@@ -33,12 +67,18 @@ def _mlp(d_in: int, hidden: int, layers: int):
 
 class MLPEnsemble(RegressorMixin, BaseEstimator):
     """``n_members`` MLPs (``hidden`` units × ``layers``), Adam(``learning_rate``),
-    ``epochs`` passes in mini-batches of ``batch_size``, weight decay ``weight_decay``."""
+    ``epochs`` passes in mini-batches of ``batch_size``, weight decay ``weight_decay``;
+    ``calibration_fraction`` of the rows calibrate the interval width (module docs; none
+    below 100 rows)."""
 
-    def __init__(self, n_members: int = 5, hidden: int = 64, layers: int = 3, epochs: int = 400,
-                 batch_size: int = 128, learning_rate: float = 3e-3, weight_decay: float = 1e-5,
-                 random_state: int = 0):
+    #: Fewest rows for which a calibration split is made.
+    MIN_CALIBRATION_ROWS = 100
+
+    def __init__(self, n_members: int = 5, hidden: int = 64, layers: int = 3, epochs: int = 300,
+                 batch_size: int = 256, learning_rate: float = 3e-3, weight_decay: float = 1e-5,
+                 calibration_fraction: float = 0.15, random_state: int = 0):
         self.n_members = n_members
+        self.calibration_fraction = calibration_fraction
         self.hidden = hidden
         self.layers = layers
         self.epochs = epochs
@@ -47,30 +87,30 @@ class MLPEnsemble(RegressorMixin, BaseEstimator):
         self.weight_decay = weight_decay
         self.random_state = random_state
 
-    def fit(self, X, y, sample_noise_var=None):
-        """Train the ensemble members on features ``X`` and targets ``y`` (Gaussian negative log-
-        likelihood)."""
+    def _split(self, X, y):
+        """(training rows, calibration rows) of ``X``, ``y``: a seeded ``calibration_fraction``."""
+        cal = np.zeros(len(y), bool)
+        if self.calibration_fraction > 0 and len(y) >= self.MIN_CALIBRATION_ROWS:
+            rng = np.random.default_rng(int(self.random_state) + 7919)
+            cal[rng.permutation(len(y))[:int(round(self.calibration_fraction * len(y)))]] = True
+        return (X[~cal], y[~cal]), (X[cal], y[cal])
+
+    def _train(self, nets, X, y, epochs: int, learning_rate: float) -> None:
+        """``epochs`` passes of Adam on the Gaussian negative log-likelihood for each net
+        (scaled data; member m's batch order from seed random_state·1000 + m)."""
         import torch
 
-        X, y = validate_data(self, X, y, y_numeric=True, dtype=float)
-        if self.n_members < 1:
-            raise ValueError("n_members must be ≥ 1")
-        self.x_mean_, self.x_scale_ = X.mean(0), X.std(0)
-        self.x_scale_[self.x_scale_ == 0] = 1.0
-        self.y_mean_, self.y_scale_ = float(y.mean()), float(y.std()) or 1.0
         Xt = torch.tensor((X - self.x_mean_) / self.x_scale_, dtype=torch.float32)
         yt = torch.tensor((y - self.y_mean_) / self.y_scale_, dtype=torch.float32)
         n = len(yt)
-        self.members_ = []
         torch.set_num_threads(1)
-        for m in range(self.n_members):
+        for m, net in enumerate(nets):
             gen = torch.Generator().manual_seed(int(self.random_state) * 1000 + m)
-            torch.manual_seed(int(self.random_state) * 1000 + m)
-            net = _mlp(X.shape[1], self.hidden, self.layers)
-            opt = torch.optim.Adam(net.parameters(), lr=self.learning_rate, weight_decay=self.weight_decay)
-            sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=max(self.epochs, 1))
+            net.train()
+            opt = torch.optim.Adam(net.parameters(), lr=learning_rate, weight_decay=self.weight_decay)
+            sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=max(epochs, 1))
             bs = min(self.batch_size, n)
-            for _ in range(self.epochs):
+            for _ in range(epochs):
                 perm = torch.randperm(n, generator=gen)
                 for i in range(0, n, bs):
                     idx = perm[i:i + bs]
@@ -82,60 +122,99 @@ class MLPEnsemble(RegressorMixin, BaseEstimator):
                     opt.step()
                 sched.step()
             net.eval()
-            self.members_.append(net)
-        self.members64_ = _double(self.members_)
-        return self
 
-    def _member_outputs(self, X):
-        """Member outputs in float64 (``members64_``, double copies of the trained nets):
-        float32 matrix products depend on the batch size, so a point's prediction would
-        depend on the batch it comes in (scikit-learn's subset-invariance check)."""
+    def _calibrate(self, nets, X_cal, y_cal) -> None:
+        """The inference weights of ``nets`` (``weights_``), and ``sd_scale_``: the factor
+        that puts 95 % of the calibration rows' standardised errors inside ±1.96 (1 without
+        calibration rows)."""
+        self.weights_ = _weights(nets)
+        self.sd_scale_ = 1.0
+        if len(y_cal):
+            mu, sd = self.predict(X_cal, return_std=True)
+            self.sd_scale_ = max(float(np.quantile(np.abs(y_cal - mu) / sd, 0.95)) / 1.959964, 1e-3)
+
+    def fit(self, X, y, sample_noise_var=None):
+        """Train the ensemble members on features ``X`` and targets ``y`` (Gaussian negative
+        log-likelihood), then calibrate the interval width on the held-back rows.
+        ``sample_noise_var`` is accepted for the GP's signature and not used: each member
+        learns the noise as its variance head."""
         import torch
 
-        Xs = torch.tensor((X - self.x_mean_) / self.x_scale_, dtype=torch.float64)
-        with torch.no_grad():
-            outs = torch.stack([net(Xs) for net in self.members64_])  # (M, n, 2)
-        mu = outs[..., 0].double().numpy()
-        var = outs[..., 1].clamp(-12, 6).exp().double().numpy()
-        return mu, var
+        X, y = validate_data(self, X, y, y_numeric=True, dtype=float)
+        if self.n_members < 1:
+            raise ValueError("n_members must be ≥ 1")
+        if not 0.0 <= self.calibration_fraction < 0.5:
+            raise ValueError("calibration_fraction must lie in [0, 0.5)")
+        (X, y), (X_cal, y_cal) = self._split(X, y)
+        self.x_mean_, self.x_scale_ = X.mean(0), X.std(0)
+        self.x_scale_[self.x_scale_ == 0] = 1.0
+        self.y_mean_, self.y_scale_ = float(y.mean()), float(y.std()) or 1.0
+        nets = []
+        for m in range(self.n_members):
+            torch.manual_seed(int(self.random_state) * 1000 + m)
+            nets.append(_mlp(X.shape[1], self.hidden, self.layers))
+        self._train(nets, X, y, self.epochs, self.learning_rate)
+        self._calibrate(nets, X_cal, y_cal)
+        return self
+
+    def fine_tune(self, X, y, epochs: int = 20, learning_rate_factor: float = 0.1) -> "MLPEnsemble":
+        """A copy of this fitted ensemble trained ``epochs`` more passes on ``X``, ``y`` at
+        ``learning_rate_factor`` × its learning rate, keeping its scaling, then calibrated
+        again: the warm start of the retraining pipeline's ``ci`` budget (seconds, where a
+        fresh fit takes minutes). The calibration rows are the same seeded fraction of the
+        new data, which the old members may have seen: the width is then optimistic."""
+        import copy
+
+        check_is_fitted(self, "weights_")
+        X, y = validate_data(self, X, y, y_numeric=True, dtype=float, reset=False)
+        out = copy.deepcopy(self)
+        (Xt, yt), (X_cal, y_cal) = out._split(X, y)
+        nets = _nets_from(out.weights_, X.shape[1], self.hidden, self.layers)
+        out._train(nets, Xt, yt, int(epochs), self.learning_rate * learning_rate_factor)
+        out._calibrate(nets, X_cal, y_cal)
+        return out
+
+    def _member_outputs(self, X):
+        """Member means and variances (scaled space) in float64 numpy (:func:`_forward`)."""
+        Xs = (X - self.x_mean_) / self.x_scale_
+        outs = np.stack([_forward(w, Xs) for w in self.weights_])  # (M, n, 2)
+        return outs[..., 0], np.exp(np.clip(outs[..., 1], -12.0, 6.0))
 
     def predict(self, X, return_std: bool = False):
-        """Mean (and, with ``return_std``, the sd of the mixture of members) at feature rows ``X``."""
-        check_is_fitted(self, "members_")
+        """Mean (and, with ``return_std``, the calibrated sd of the mixture of members) at
+        feature rows ``X``, in the target's units."""
+        check_is_fitted(self, "weights_")
         X = validate_data(self, X, dtype=float, reset=False)
         mu, var = self._member_outputs(X)
         mean = mu.mean(0)
         if not return_std:
             return mean * self.y_scale_ + self.y_mean_
         total = var.mean(0) + mu.var(0)
-        return mean * self.y_scale_ + self.y_mean_, np.sqrt(total) * self.y_scale_
+        return mean * self.y_scale_ + self.y_mean_, np.sqrt(total) * self.y_scale_ * getattr(self, "sd_scale_", 1.0)
 
-    # -- persistence: safetensors state dicts + JSON ---------------------------------
+    # -- persistence: safetensors arrays + JSON --------------------------------------
     def state(self) -> tuple[dict, dict]:
-        """Arrays and tensors (safetensors) and metadata (model card) of the fitted ensemble."""
-        check_is_fitted(self, "members_")
-        tensors = {}
-        for m, net in enumerate(self.members_):
-            for k, v in net.state_dict().items():
-                tensors[f"member{m}.{k}"] = v.detach().clone().contiguous()
+        """Arrays (safetensors: the scaling and every member's layers, ``member{m}.{i}``)
+        and metadata (model card) of the fitted ensemble."""
+        check_is_fitted(self, "weights_")
         arrays = {"x_mean": self.x_mean_, "x_scale": self.x_scale_}
+        for m, w in enumerate(self.weights_):
+            for i, a in enumerate(w):
+                arrays[f"member{m}.{i}"] = np.ascontiguousarray(a)
         meta = {"params": self.get_params(), "y_mean": self.y_mean_, "y_scale": self.y_scale_,
-                "n_features_in": int(self.n_features_in_)}
-        return {"arrays": arrays, "tensors": tensors}, meta
+                "sd_scale": float(self.sd_scale_), "n_features_in": int(self.n_features_in_),
+                "layers_per_member": len(self.weights_[0])}
+        return arrays, meta
 
     @classmethod
-    def from_state(cls, state: dict, meta: dict) -> "MLPEnsemble":
-        """The ensemble saved by :meth:`state`."""
+    def from_state(cls, arrays: dict, meta: dict) -> "MLPEnsemble":
+        """The ensemble saved by :meth:`state` (no torch needed)."""
         est = cls(**meta["params"])
-        est.x_mean_, est.x_scale_ = state["arrays"]["x_mean"], state["arrays"]["x_scale"]
+        est.x_mean_, est.x_scale_ = np.asarray(arrays["x_mean"], float), np.asarray(arrays["x_scale"], float)
         est.y_mean_, est.y_scale_ = float(meta["y_mean"]), float(meta["y_scale"])
+        est.sd_scale_ = float(meta.get("sd_scale", 1.0))
         est.n_features_in_ = int(meta["n_features_in"])
-        est.members_ = []
-        for m in range(est.n_members):
-            net = _mlp(est.n_features_in_, est.hidden, est.layers)
-            prefix = f"member{m}."
-            net.load_state_dict({k[len(prefix):]: v for k, v in state["tensors"].items() if k.startswith(prefix)})
-            net.eval()
-            est.members_.append(net)
-        est.members64_ = _double(est.members_)
+        n_layers = int(meta.get("layers_per_member", 2 * (est.layers + 1)))
+        est.weights_ = [[np.asarray(arrays[f"member{m}.{i}"], dtype=np.float64) for i in range(n_layers)]
+                        for m in range(est.n_members)]
         return est

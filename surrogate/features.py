@@ -1,9 +1,18 @@
-"""Physics-informed features of the surrogates, from the user inputs (K, rpm, mm).
+"""Physics-informed features of the surrogates, from the user inputs (K, rpm, mm, and the
+machine inputs in the units of their names).
 
 The clearance δ(T) (article eq. (20), from ``highfi``) is what really changes with
 temperature, so it is a feature of its own; the rotation frequency and the unbalance
 force scale carry the speed dependence; the ratio of the radial play δ/2 to the rotor's
 unbalance excursion says whether the ring can rattle or is held.
+
+Where the machine varies (issue #24), its eight inputs enter through the dimensionless
+groups that decide the response rather than one by one: the speed over each support
+critical speed Ω/√(k/m) (a resonance sits at 1 whatever k and m are), the mass
+eccentricity e = G/Ω_ref of ISO 21940-11 (the balance grade and its reference speed only
+act through it: U = m·e), and the static load pressing the ring on the bore over the
+unbalance force, log((F_r + m·g)/(m·e·Ω²)) (above 0 the ring is held down). The raw
+inputs follow (log of those that span decades), so the network can correct the groups.
 """
 from __future__ import annotations
 
@@ -13,7 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from highfi.domain import MODEL_LIMITS
+from highfi.domain import MACHINE_INPUTS, MODEL_LIMITS, machine_values
 from highfi.params import ModelParams, ParameterError
 from highfi.thermal import fit_clearance_m
 
@@ -22,9 +31,14 @@ if TYPE_CHECKING:
 
 #: The inputs a surrogate is queried with.
 INPUTS = ["temperature_K", "speed_rpm", "initial_clearance_mm"]
-#: Optional inputs: used as features only if they vary in the training data.
-OPTIONAL_INPUTS = ["friction", "axial_load_N", "radial_load_N"]
+#: Optional inputs: the machine inputs (:data:`highfi.domain.MACHINE_INPUTS`), used as
+#: features only if they vary in the training data.
+OPTIONAL_INPUTS = list(MACHINE_INPUTS)
 FEATURES = ["temperature_K", "speed_krpm", "initial_clearance_mm", "clearance_mm", "play_over_excursion"]
+#: The groups added when any of these varied in the training data.
+MACHINE_GROUPS = ["speed_over_support_y", "speed_over_support_z", "log_eccentricity_um", "log_static_over_unbalance"]
+_DYNAMIC = {"balance_grade_mm_s", "balance_reference_speed_rpm", "support_stiffness_y_N_m", "support_stiffness_z_N_m",
+            "rotor_mass_kg", "radial_load_N"}
 
 
 def validate_inputs(df: pd.DataFrame, columns=INPUTS) -> pd.DataFrame:
@@ -52,20 +66,41 @@ def check_point(q: dict) -> None:
             raise ParameterError(f"{c} must lie in {lb}{r.low:g}, {r.high:g}] {r.unit} ({r.description})")
 
 
+def feature_names(extra: list[str] | None = None) -> list[str]:
+    """Names of the columns :func:`physics_features` returns for these optional inputs."""
+    extra = list(extra or [])
+    names = list(FEATURES)
+    if _DYNAMIC & set(extra):
+        names += MACHINE_GROUPS
+    return names + [f"log_{c}" if MACHINE_INPUTS[c].log_scale else c for c in extra]
+
+
 def physics_features(inputs: pd.DataFrame, params: ModelParams | None = None,
                      extra: list[str] | None = None) -> np.ndarray:
-    """Feature matrix (n × len(FEATURES) + len(extra)) of validated inputs."""
+    """Feature matrix (n × len(:func:`feature_names`)) of validated inputs; the machine inputs
+    named in ``extra`` come from ``inputs``, the others from ``params``."""
     params = params or ModelParams()
+    extra = list(extra or [])
     T = np.asarray(inputs["temperature_K"], float)
     n = np.asarray(inputs["speed_rpm"], float)
     d0 = np.asarray(inputs["initial_clearance_mm"], float)
+    fixed = machine_values(params)
+    mach = {k: (np.asarray(inputs[k], float) if k in extra else np.full(T.shape, fixed[k])) for k in MACHINE_INPUTS}
     delta_mm = fit_clearance_m(T, params, 0.0) * 1e3 + d0  # δ(T) = δ0 + δp − δo, eq. (20)
     omega = n * 2 * math.pi / 60
-    dyn = params.dynamics
-    k_s = max(0.5 * (dyn.support_stiffness_y_N_m + dyn.support_stiffness_z_N_m), 1e5)
-    excursion_mm = dyn.unbalance_kg_m * omega ** 2 / k_s * 1e3 + 1e-4
+    m = mach["rotor_mass_kg"]
+    ecc_m = mach["balance_grade_mm_s"] * 1e-3 / (mach["balance_reference_speed_rpm"] * 2 * math.pi / 60)  # e = G/Ω_ref
+    k_s = np.maximum(0.5 * (mach["support_stiffness_y_N_m"] + mach["support_stiffness_z_N_m"]), 1e5)
+    excursion_mm = m * ecc_m * omega ** 2 / k_s * 1e3 + 1e-4
     ratio = np.log1p(np.clip(0.5 * delta_mm, 0.0, None) / excursion_mm)
     cols = [T, n / 1000.0, d0, delta_mm, ratio]
-    for c in extra or []:
-        cols.append(np.asarray(inputs[c], float))
+    if _DYNAMIC & set(extra):
+        g = params.loads.gravity_m_s2
+        cols += [omega / np.sqrt(np.maximum(mach["support_stiffness_y_N_m"], 1.0) / m),
+                 omega / np.sqrt(np.maximum(mach["support_stiffness_z_N_m"], 1.0) / m),
+                 np.log(np.maximum(ecc_m, 1e-9) * 1e6),
+                 np.log((mach["radial_load_N"] + m * g) / np.maximum(m * ecc_m * omega ** 2, 1e-9))]
+    for c in extra:
+        v = np.asarray(inputs[c], float)
+        cols.append(np.log(np.maximum(v, 1e-300)) if MACHINE_INPUTS[c].log_scale else v)
     return np.column_stack(cols)

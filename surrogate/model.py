@@ -26,8 +26,12 @@ if TYPE_CHECKING:
     import pandas as pd
 
 MAIN_TARGET = "rms_velocity_mm_s"
-ALL_TARGETS = [MAIN_TARGET, "peak_velocity_mm_s"] + [f"harmonic_{k}x_mm_s" for k in range(1, 7)] + ["contact_fraction"]
-#: Velocities are learned as log(x + floor) (mm/s); fractions as logit of the clipped value.
+#: The bore targets (issue #25): what the loose ring does to the pedestal bore.
+BORE_TARGETS = ["impacts_per_s", "max_pedestal_force_N"]
+ALL_TARGETS = ([MAIN_TARGET, "peak_velocity_mm_s"] + [f"harmonic_{k}x_mm_s" for k in range(1, 7)] + ["contact_fraction"]
+               + BORE_TARGETS)
+#: Velocities, impact rates and forces are learned as log(x + floor) (mm/s, 1/s, N: 0.01 is
+#: far below anything that matters in each); fractions as logit of the clipped value.
 VELOCITY_FLOOR_MM_S = 0.01
 FRACTION_CLIP = 1e-3
 #: A query is in the domain if inside the training bounds and its nearest training point
@@ -85,14 +89,15 @@ class Domain:
     max_distance: float
 
     @classmethod
-    def from_inputs(cls, X: np.ndarray, bounds: dict | None = None) -> "Domain":
+    def from_inputs(cls, X: np.ndarray, bounds: dict | None = None, names: Sequence[str] = INPUTS) -> "Domain":
         """Bounds: the design's box where given (the campaign sampled it), else the data's
-        min/max; always widened to contain every training point."""
+        min/max; always widened to contain every training point. ``names``: the columns of
+        ``X`` (the three inputs, then the machine inputs the model reads)."""
         from sklearn.neighbors import NearestNeighbors
 
         lo, hi = X.min(0), X.max(0)
         if bounds:
-            for i, name in enumerate(INPUTS):
+            for i, name in enumerate(names):
                 if name in bounds:
                     lo[i] = min(lo[i], float(bounds[name][0]))
                     hi[i] = max(hi[i], float(bounds[name][1]))
@@ -128,8 +133,28 @@ class VibrationSurrogate:
             raise ParameterError(f"targets must include {MAIN_TARGET} and come from {', '.join(ALL_TARGETS)}")
 
     def _extra_defaults(self) -> dict:
-        loads = self.params.loads
-        return {"friction": loads.friction, "axial_load_N": loads.axial_load_N, "radial_load_N": loads.radial_load_N}
+        """The machine inputs of the parameter set: what a query that does not give one means."""
+        from highfi.domain import machine_values
+
+        return machine_values(self.params)
+
+    def _columns(self, inputs) -> dict:
+        """The three inputs and every optional input this model reads (``extra_inputs_``) as
+        arrays: from ``inputs`` where given, else the parameter set's value."""
+        extra = getattr(self, "extra_inputs_", [])
+        n = len(np.atleast_1d(np.asarray(inputs["temperature_K"])))
+        src = {k: np.atleast_1d(np.asarray(inputs[k], float)) for k in INPUTS}
+        defaults = self._extra_defaults() if extra else {}
+        for c in extra:
+            v = np.atleast_1d(np.asarray(inputs[c], float)) if c in inputs else np.full(n, float(defaults[c]))
+            if not np.all(np.isfinite(v)):
+                raise ParameterError(f"{c} must be finite numbers")
+            src[c] = np.broadcast_to(v, (n,)) if v.size == 1 else v
+        return src
+
+    def domain_inputs(self) -> list[str]:
+        """The columns of the training domain: the three inputs and the machine inputs read."""
+        return list(INPUTS) + list(getattr(self, "extra_inputs_", []))
 
     def features(self, inputs) -> np.ndarray:
         """Physics features of validated inputs; optional inputs that varied in the training
@@ -137,24 +162,24 @@ class VibrationSurrogate:
         extra = getattr(self, "extra_inputs_", [])
         if not extra:
             return physics_features(inputs, self.params)
-        n = len(np.atleast_1d(np.asarray(inputs["temperature_K"])))
-        src = {k: np.asarray(inputs[k], float) for k in INPUTS}
-        defaults = self._extra_defaults()
-        for c in extra:
-            v = np.asarray(inputs[c], float) if c in inputs else np.full(n, float(defaults[c]))
-            if not np.all(np.isfinite(v)):
-                raise ParameterError(f"{c} must be finite numbers")
-            src[c] = v
-        return physics_features(src, self.params, extra)
+        return physics_features(self._columns(inputs), self.params, extra)
+
+    def in_domain(self, inputs) -> np.ndarray:
+        """Per query row: inside the training box and near the training points (every
+        domain input, the machine's included)."""
+        src = self._columns(inputs)
+        return self.domain_.check(np.column_stack([src[k] for k in self.domain_inputs()]))
 
     def fit(self, data: pd.DataFrame, progress=None, design_bounds: dict | None = None,
-            warm_start: "VibrationSurrogate | None" = None) -> "VibrationSurrogate":
+            warm_start: "VibrationSurrogate | None" = None, critical_speeds: bool = True) -> "VibrationSurrogate":
         """Fit on dataset rows (successful runs only are used). ``progress(message)`` is
         told before each target and at the end (a fit takes minutes). ``design_bounds`` (the
         campaign design's box, from the dataset metadata) sets the domain's bounds.
-        ``warm_start`` (a GP surrogate of the same targets): keep its kernel
-        hyper-parameters and only condition on the new data (the retraining pipeline's
-        ``ci`` budget: seconds instead of minutes)."""
+        ``warm_start`` (a surrogate of the same kind): a GP keeps its kernel
+        hyper-parameters and is only conditioned on the new data, an ensemble trains a few
+        more epochs from its weights (:meth:`MLPEnsemble.fine_tune`) — the retraining
+        pipeline's ``ci`` budget: seconds instead of minutes. ``critical_speeds=False`` skips the
+        modal analysis stored with the model (scoring studies that only predict)."""
         from highfi.runner import heartbeat
 
         from .campaign import store
@@ -174,7 +199,8 @@ class VibrationSurrogate:
         from highfi.metrics import SCATTER_SUBWINDOWS
 
         noise = (scatter / (rms + VELOCITY_FLOOR_MM_S)) ** 2 / SCATTER_SUBWINDOWS
-        self.domain_ = Domain.from_inputs(inputs[INPUTS].to_numpy(float), design_bounds)
+        self.domain_ = Domain.from_inputs(np.column_stack([self._columns(inputs)[k] for k in self.domain_inputs()]),
+                                          design_bounds, self.domain_inputs())
         box = self._feature_box(X) if self.kind == "gp" else None
         t0 = time.perf_counter()
         for k, target in enumerate(self.targets):
@@ -187,10 +213,16 @@ class VibrationSurrogate:
                          f"({k + 1}/{len(self.targets)}, {time.perf_counter() - t0:.0f} s so far)")
             est = make_estimator(self.kind, self.random_state + k, **kw)
             y = to_latent(target, ok[target].to_numpy(float))
+            warm_nn = (warm_start is not None and self.kind == "nn" and getattr(warm_start, "kind", None) == "nn"
+                       and target in getattr(warm_start, "estimators_", {})
+                       and warm_start.estimators_[target].n_features_in_ == X.shape[1])
             with heartbeat(progress, f"{target}: still fitting"):
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")  # sklearn's ConvergenceWarning on bounds
-                    est.fit(X, y, sample_noise_var=noise if target == MAIN_TARGET else None)
+                    if warm_nn:   # the ensemble's warm start: a few more epochs from its weights
+                        est = warm_start.estimators_[target].fine_tune(X, y)
+                    else:
+                        est.fit(X, y, sample_noise_var=noise if target == MAIN_TARGET else None)
                 if box is not None:
                     # the fast path: the posterior on a grid over the active features (intervals
                     # are published for the main target only, so only it tabulates the variance)
@@ -204,7 +236,8 @@ class VibrationSurrogate:
         # model so the advisor need not linearise the bearing again (highfi.modes)
         from highfi.modes import campbell_speeds_rpm, regime_crossings_cached
 
-        self.critical_speeds_ = regime_crossings_cached(self.params, campbell_speeds_rpm(tuple(self.domain_bounds()["speed_rpm"])))
+        self.critical_speeds_ = (regime_crossings_cached(self.params, campbell_speeds_rpm(tuple(self.domain_bounds()["speed_rpm"])))
+                                 if critical_speeds else None)
         self.n_train_ = len(ok)
         self.train_hash_ = store.dataset_hash(ok)
         return self
@@ -241,10 +274,17 @@ class VibrationSurrogate:
         out = {"vibration_mm_s": from_latent(MAIN_TARGET, mu),
                "lower_mm_s": np.clip(from_latent(MAIN_TARGET, mu - z * sd), 0.0, None),
                "upper_mm_s": from_latent(MAIN_TARGET, mu + z * sd),
-               "in_domain": self.domain_.check(np.column_stack([np.asarray(q[k], float) for k in INPUTS]))}
+               "in_domain": self.in_domain(q)}
         for target in targets:
             out[target] = from_latent(target, self.estimators_[target].predict(X))
         return out
+
+    def predict_interval(self, inputs, target: str, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
+        """(median, upper bound at ``confidence``, two-sided) of ``target`` for a fresh run
+        at each query row, in the target's units."""
+        z = _z(confidence)
+        mu, sd = self.estimators_[target].predict(self.features(inputs), return_std=True)
+        return from_latent(target, mu), from_latent(target, mu + z * sd)
 
     def predict_frame(self, inputs: pd.DataFrame, confidence: float = 0.95, warn: bool = True,
                       all_targets: bool = False) -> pd.DataFrame:
@@ -263,10 +303,22 @@ class VibrationSurrogate:
         return out
 
     def predict(self, temperature_K: float, speed_rpm: float, initial_clearance_mm: float,
-                confidence: float = 0.95, all_targets: bool = False) -> dict:
+                confidence: float = 0.95, all_targets: bool = False, **machine: float) -> dict:
         """One what-if point → dict with the query keys (``vibration_mm_s``, ``lower_mm_s``,
-        ``upper_mm_s``, ``in_domain``) and the inputs echoed; the fast path (no pandas)."""
+        ``upper_mm_s``, ``in_domain``) and the inputs echoed; the fast path (no pandas).
+        ``machine``: machine inputs by name (``balance_grade_mm_s=2.5``, …); one this model
+        does not read (it was trained on a fixed value) must equal the parameter set's."""
         vals = {"temperature_K": temperature_K, "speed_rpm": speed_rpm, "initial_clearance_mm": initial_clearance_mm}
+        read = set(getattr(self, "extra_inputs_", []))
+        fixed = self._extra_defaults()
+        for k, v in machine.items():
+            if k not in fixed:
+                raise ParameterError(f"unknown machine input {k!r}; allowed: {', '.join(fixed)}")
+            if k in read:
+                vals[k] = v
+            elif float(v) != fixed[k]:
+                raise ParameterError(f"{k} = {float(v):g}: this surrogate was trained with {k} fixed at {fixed[k]:g}; "
+                                     "train one on a dataset that varies it (fitadvisor dataset)")
         q = {}
         for k, v in vals.items():
             try:
@@ -275,7 +327,7 @@ class VibrationSurrogate:
                 raise ParameterError(f"{k} must be a number, got {v!r}") from None
         check_point(q)
         res = self._predict_arrays(q, confidence, self.targets[1:] if all_targets else ())
-        d = {k: float(q[k][0]) for k in INPUTS}
+        d = {k: float(q[k][0]) for k in q}
         for k, v in res.items():
             d[k] = bool(v[0]) if k == "in_domain" else float(v[0])
         d["confidence"] = confidence
@@ -284,6 +336,54 @@ class VibrationSurrogate:
                           stacklevel=2)
         return d
 
+    def machine_differences(self, params: ModelParams) -> dict[str, tuple[float, float]]:
+        """The machine inputs where ``params`` differs from the training parameter set:
+        {input: (trained, given)}. Raises :class:`ParameterError` (one line) where ``params``
+        differs in anything else — another bearing, material or pedestal — or sets a
+        machine input this model was trained with fixed, or one outside its domain."""
+        from highfi.domain import MACHINE_INPUTS, machine_values
+
+        fields_of = {m.field: m.name for m in MACHINE_INPUTS.values()}
+        mine, theirs = self.params.to_dict(), params.to_dict()
+        other = [f"{sec}.{k}" for sec in mine for k in mine[sec]
+                 if mine[sec][k] != theirs[sec][k] and f"{sec}.{k}" not in fields_of]
+        if other:
+            shown = ", ".join(other[:3]) + (f" and {len(other) - 3} more" if len(other) > 3 else "")
+            raise ParameterError(f"the parameters differ from the surrogate's in {shown}, which it does not take as "
+                                 "an input: build a model for this machine (fitadvisor build --config ...)")
+        trained, given = machine_values(self.params), machine_values(params)
+        read = set(getattr(self, "extra_inputs_", []))
+        bounds = self.domain_bounds()
+        out = {}
+        for k in MACHINE_INPUTS:
+            if given[k] == trained[k]:
+                continue
+            if k not in read:
+                raise ParameterError(f"{k} = {given[k]:g}: this surrogate was trained with it fixed at {trained[k]:g}; "
+                                     "build a model for this machine (fitadvisor build --config ...)")
+            lo, hi = bounds[k]
+            if not lo <= given[k] <= hi:
+                raise ParameterError(f"{k} = {given[k]:g} lies outside the surrogate's domain [{lo:g}, {hi:g}]: build "
+                                     "a model for this machine (fitadvisor build --config ...)")
+            out[k] = (trained[k], given[k])
+        return out
+
+    def for_machine(self, params: ModelParams) -> "VibrationSurrogate":
+        """This surrogate answering for the machine of ``params`` (its balance grade,
+        supports, rotor mass, loads, friction: :meth:`machine_differences` checks them):
+        a query that gives no machine input means this machine's. The estimators are shared;
+        the stored critical speeds are dropped when the machine differs (they belong to the
+        training parameter set)."""
+        import copy
+
+        diff = self.machine_differences(params)
+        out = copy.copy(self)
+        out.trained_params_ = getattr(self, "trained_params_", self.params)
+        out.params = params
+        if diff:
+            out.critical_speeds_ = None
+        return out
+
     def query_inputs(self) -> list[str]:
         """The columns a query may carry that this model reads: the three inputs and the
         optional inputs it was trained on (``extra_inputs_``)."""
@@ -291,7 +391,8 @@ class VibrationSurrogate:
 
     def domain_bounds(self) -> dict:
         """Training-domain bounds {input: [low, high]} in the users' units (K, rpm, mm)."""
-        return {k: [float(self.domain_.lower[i]), float(self.domain_.upper[i])] for i, k in enumerate(INPUTS)}
+        return {k: [float(self.domain_.lower[i]), float(self.domain_.upper[i])]
+                for i, k in enumerate(self.domain_inputs())}
 
 
 def cross_validate(data: pd.DataFrame, kind: str, folds: int = 3, random_state: int = 0,

@@ -4,7 +4,7 @@ Layout::
 
     MODEL_DIR/model_card.json          schema, kind, targets, parameters, domain, metrics,
                                        training-data hash and size, code version, file hashes
-    MODEL_DIR/<target>.safetensors     one per target (GP arrays, or torch state dicts)
+    MODEL_DIR/<target>.safetensors     one per target (GP posterior or ensemble weights, arrays)
     MODEL_DIR/domain.safetensors       training inputs for the domain check
 
     MODEL_DIR/critical_speeds.json     the critical speeds of each contact regime (highfi.modes)
@@ -183,19 +183,8 @@ def save_model(model, out_dir: str | Path, metrics: dict | None = None, extra: d
         files, estimators = {}, {}
         for target, est in model.estimators_.items():
             name = f"{target}.safetensors"
-            if model.kind == "gp":
-                arrays, meta = est.state()
-                _save_arrays(tmp / name, arrays)
-            else:
-                from safetensors.torch import save_file
-
-                state, meta = est.state()
-                tensors = dict(state["tensors"])
-                import torch
-
-                for k, v in state["arrays"].items():
-                    tensors[f"__array__.{k}"] = torch.tensor(np.asarray(v, dtype=np.float64))
-                save_file(tensors, str(tmp / name))
+            arrays, meta = est.state()   # GP posterior or ensemble weights: plain arrays either way
+            _save_arrays(tmp / name, arrays)
             estimators[target] = {"file": name, "meta": meta}
         dom = model.domain_
         _save_arrays(tmp / "domain.safetensors", {"lower": dom.lower, "upper": dom.upper, "x_train_scaled": dom.x_train_scaled,
@@ -337,6 +326,11 @@ def _check_card_structure(card: dict, path: Path) -> None:
             raise bad(f"{key!r} is not a table")
     if not isinstance(card.get("extra_inputs", []), list) or not all(isinstance(x, str) for x in card.get("extra_inputs", [])):
         raise bad("'extra_inputs' is not a list of names")
+    from highfi.domain import MACHINE_INPUTS
+
+    unknown = [x for x in card.get("extra_inputs", []) if x not in MACHINE_INPUTS]
+    if unknown:
+        raise bad(f"'extra_inputs' names {unknown[0][:40]!r}, not a machine input")
     if isinstance(card.get("random_state", 0), bool) or not isinstance(card.get("random_state", 0), int):
         raise bad("'random_state' is not a whole number")
 
@@ -389,14 +383,9 @@ def load_model(model_dir: str | Path):
 
                 model.estimators_[target] = GPPosterior.from_state(_load_arrays(path), info["meta"])
             else:
-                from safetensors.torch import load_file
-
                 from .ensemble import MLPEnsemble
 
-                tensors = load_file(str(path))
-                arrays = {k.split(".", 1)[1]: v.numpy() for k, v in tensors.items() if k.startswith("__array__.")}
-                tensors = {k: v for k, v in tensors.items() if not k.startswith("__array__.")}
-                model.estimators_[target] = MLPEnsemble.from_state({"arrays": arrays, "tensors": tensors}, info["meta"])
+                model.estimators_[target] = MLPEnsemble.from_state(_load_arrays(path), info["meta"])
         dom = _load_arrays(d / "domain.safetensors")
         model.domain_ = Domain(dom["lower"], dom["upper"], dom["x_train_scaled"], float(dom["max_distance"][0]))
         if CRITICAL_SPEEDS in card["files"]:
@@ -420,10 +409,11 @@ def _probe(model) -> None:
     re-digested) fails here, at load, not at the first query."""
     import warnings
 
-    from .model import INPUTS
-
+    names = model.domain_inputs()
+    if len(names) != model.domain_.lower.size:
+        raise ModelFileError(f"the card names {len(names)} domain inputs; its domain has {model.domain_.lower.size}")
     q = {k: np.array([0.5 * (float(model.domain_.lower[i]) + float(model.domain_.upper[i]))])
-         for i, k in enumerate(INPUTS)}
+         for i, k in enumerate(names)}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         out = model._predict_arrays(q, 0.95)   # the main target: the features are the same for all

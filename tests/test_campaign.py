@@ -16,6 +16,7 @@ from highfi import ModelParams
 from surrogate.campaign import store
 from surrogate.campaign.run import run_campaign
 from surrogate.campaign.design import DEFAULT_BOUNDS, FullGrid, LatinHypercube, Sobol, make_design, validate_bounds
+from highfi.domain import DESIGN_BOUNDS, MACHINE_INPUTS
 from highfi.params import ParameterError
 
 FAST_BOUNDS = {"temperature_K": (100.0, 600.0), "speed_rpm": (20000.0, 40000.0), "initial_clearance_mm": (-0.02, 0.05)}
@@ -23,16 +24,31 @@ FAST_BOUNDS = {"temperature_K": (100.0, 600.0), "speed_rpm": (20000.0, 40000.0),
 
 @pytest.mark.parametrize("kind", ["lhs", "sobol", "grid"])
 def test_design_bounds_and_seed(kind):
-    d = make_design(kind, DEFAULT_BOUNDS, seed=3)
+    d = make_design(kind, DESIGN_BOUNDS, seed=3)
     pts = d(125)
-    for name, (lo, hi) in DEFAULT_BOUNDS.items():
+    for name, (lo, hi) in DESIGN_BOUNDS.items():
         assert pts[name].between(lo, hi).all()
-    assert pts.equals(make_design(kind, DEFAULT_BOUNDS, seed=3)(125))
+    assert pts.equals(make_design(kind, DESIGN_BOUNDS, seed=3)(125))
     if kind != "grid":
-        assert not pts.equals(make_design(kind, DEFAULT_BOUNDS, seed=4)(125))
+        assert not pts.equals(make_design(kind, DESIGN_BOUNDS, seed=4)(125))
 
 
-@pytest.mark.parametrize("design", [LatinHypercube(DEFAULT_BOUNDS, 1, block_size=256), Sobol(DEFAULT_BOUNDS, 1)])
+def test_machine_domain_design_samples_decades_in_log():
+    """The default design varies the machine inputs over their declared ranges; the ones
+    that span decades (stiffness, balance grade, mass) uniformly in their logarithm, so
+    half the points lie below the geometric middle, not the arithmetic one."""
+    d = make_design("sobol", DEFAULT_BOUNDS, seed=0)
+    pts = d(512)
+    assert set(MACHINE_INPUTS) <= set(pts.columns)
+    for name, m in MACHINE_INPUTS.items():
+        lo, hi = m.design
+        assert pts[name].between(lo, hi).all()
+        mid = np.sqrt(lo * hi) if m.log_scale else 0.5 * (lo + hi)
+        assert abs((pts[name] < mid).mean() - 0.5) < 0.05, name
+    assert d.spec()["log_scaled"] == [k for k, m in MACHINE_INPUTS.items() if m.log_scale]
+
+
+@pytest.mark.parametrize("design", [LatinHypercube(DESIGN_BOUNDS, 1, block_size=256), Sobol(DESIGN_BOUNDS, 1)])
 def test_space_filling_better_than_random(design):
     n = 256
     u = design.unit(n)
@@ -41,7 +57,7 @@ def test_space_filling_better_than_random(design):
     assert qmc.discrepancy(u) < 0.5 * random_cd
 
 
-@pytest.mark.parametrize("design", [LatinHypercube(DEFAULT_BOUNDS, 2, block_size=64), Sobol(DEFAULT_BOUNDS, 2)])
+@pytest.mark.parametrize("design", [LatinHypercube(DESIGN_BOUNDS, 2, block_size=64), Sobol(DESIGN_BOUNDS, 2)])
 def test_extension_keeps_old_points(design):
     small, big = design(100), design(300)
     pd.testing.assert_frame_equal(small, big.iloc[:100])

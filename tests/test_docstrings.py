@@ -1,19 +1,14 @@
 """Every public class, function, method and property of the three packages has a
-docstring, and the numpydoc sections it uses are well formed (an ``ast`` walk, #22)."""
+docstring, and the numpydoc sections it uses are well formed (an ``ast`` walk, #22). The
+hashed physics modules are held to it too: the model code version hashes their syntax
+trees without docstrings (highfi.version), so documenting them invalidates no data."""
 import ast
 import re
 from pathlib import Path
 
 import pytest
 
-from highfi.version import PHYSICS_MODULES
-
 ROOT = Path(__file__).resolve().parents[1]
-#: The hashed physics modules (highfi.version.PHYSICS_MODULES): a docstring edit there
-#: changes the model code version and so invalidates every shipped dataset row. Their
-#: missing docstrings are written with the next physics change, which regenerates the
-#: data anyway (issue #23); until then they are listed here, not silently skipped.
-DEFERRED = {f"highfi/{m}" for m in PHYSICS_MODULES}
 SECTIONS = {"Parameters", "Returns", "Yields", "Raises", "Warns", "See Also", "Notes", "References", "Examples",
             "Attributes", "Methods", "Other Parameters"}
 
@@ -36,8 +31,6 @@ def _files():
 @pytest.mark.parametrize("path", list(_files()), ids=lambda p: str(p.relative_to(ROOT)))
 def test_public_api_is_documented(path):
     rel = str(path.relative_to(ROOT))
-    if rel in DEFERRED:
-        pytest.skip("hashed physics module: docstrings land with the next physics change (#23)")
     tree = ast.parse(path.read_text(encoding="utf-8"))
     assert ast.get_docstring(tree), f"{rel} has no module docstring"
     missing = [name for name, node in _public(tree) if not ast.get_docstring(node)]

@@ -256,3 +256,30 @@ def test_floating_state_found_where_a_direct_solve_stalls(params):
     assert np.max(np.abs(acc * _masses(p, asm.ball_d.size))) < 1e-6 * p[kern.P_FA]
     assert diag[kern.D_CONTACT] == 0.0     # off the bore
     assert modal_analysis(params, temperature_K=200.0, speed_rpm=14000.0).modes
+
+
+def test_resting_ring_modes_do_not_depend_on_the_friction_regularisation():
+    """Issue #23.2: the ring at rest on the bore is linearised as a sticking contact (Mindlin's
+    tangential stiffness, highfi.modes.mindlin_tangential_ratio), not through the numerical
+    friction regularisation: the 100 K modes change by less than 2 % over v_ε = 1e-4…1e-2 m/s
+    (before: the rotor-y mode was 1735 / 605 / 640 Hz)."""
+    freqs = []
+    for v_eps in (1e-4, 1e-3, 1e-2):
+        p = ModelParams().replace(**{"dynamics.friction_regularisation_m_s": v_eps})
+        r = modal_analysis(p, temperature_K=100.0, speed_rpm=20000.0)
+        assert r.regime == "resting"
+        freqs.append({m.name: m.frequency_Hz for m in r.modes})
+    for name in freqs[0]:
+        vals = [f[name] for f in freqs]
+        assert max(vals) / min(vals) - 1 < 0.02, (name, vals)
+
+
+def test_mindlin_ratio_by_hand():
+    """κ_M = 4 / (E*·Σ(2−ν)/G) for Si3N4 on steel (Johnson 1985 §7.2), by hand: E* = 138.8 GPa,
+    Σ(2−ν)/G = 1.73/122.0 + 1.70/83.08 GPa⁻¹ → 0.832; identical materials give 2(1−ν)/(2−ν)."""
+    from highfi.modes import mindlin_tangential_ratio
+    from highfi.params import pedestal_steel, silicon_nitride
+
+    assert mindlin_tangential_ratio(silicon_nitride(), pedestal_steel()) == pytest.approx(0.832, abs=0.002)
+    s = pedestal_steel()
+    assert mindlin_tangential_ratio(s, s) == pytest.approx(2 * (1 - 0.3) / (2 - 0.3), rel=1e-12)

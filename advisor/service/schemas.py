@@ -54,15 +54,36 @@ class Point(_Strict):
     initial_clearance_mm: Clearance
 
 
-class Batch(_Strict):
-    """A batch of points (at most ``MAX_BATCH``) and the interval confidence."""
+class Machine(_Strict):
+    """The machine inputs (:data:`highfi.domain.MACHINE_INPUTS`), each optional: a field not
+    sent keeps the loaded surrogate's value. The surrogate answers for them inside its
+    domain; outside it, or for one it was trained with fixed, the answer is a 422."""
+
+    balance_grade_mm_s: Optional[_num("balance_grade_mm_s")] = None
+    balance_reference_speed_rpm: Optional[_num("balance_reference_speed_rpm")] = None
+    support_stiffness_y_N_m: Optional[_num("support_stiffness_y_N_m")] = None
+    support_stiffness_z_N_m: Optional[_num("support_stiffness_z_N_m")] = None
+    rotor_mass_kg: Optional[_num("rotor_mass_kg")] = None
+    radial_load_N: Optional[_num("radial_load_N")] = None
+    axial_load_N: Optional[_num("axial_load_N")] = None
+    friction: Optional[_num("friction")] = None
+
+    def machine_values(self) -> dict:
+        """The machine inputs that were sent, by name."""
+        return {k: getattr(self, k) for k in Machine.model_fields if getattr(self, k) is not None}
+
+
+class Batch(Machine):
+    """A batch of points (at most ``MAX_BATCH``), the interval confidence and, optionally,
+    the machine (every point's)."""
 
     points: list[Point]
     confidence: Confidence = 0.95
 
 
-class PointRequest(Point):
-    """One point and the interval confidence (the single-point /predict body)."""
+class PointRequest(Point, Machine):
+    """One point, the interval confidence and, optionally, the machine (the single-point
+    /predict body)."""
 
     confidence: Confidence = 0.95
 
@@ -83,8 +104,9 @@ class ClearanceRequest(_Strict):
     ring_temperature_K: Optional[Temperature] = None
 
 
-class AdviseRequest(_Strict):
-    """The /advise body: the same inputs as ``fitadvisor advise`` (units in the names)."""
+class AdviseRequest(Machine):
+    """The /advise body: the same inputs as ``fitadvisor advise`` (units in the names),
+    the machine's included."""
 
     temperature_range_K: tuple[Temperature, Temperature] = ADVICE_DEFAULTS["temperature_range_K"]
     speed_range_rpm: tuple[Speed, Speed] = ADVICE_DEFAULTS["speed_range_rpm"]
@@ -95,6 +117,8 @@ class AdviseRequest(_Strict):
     assembly_temperature_K: _bounded(ge=200.0, le=400.0) = ADVICE_DEFAULTS["assembly_temperature_K"]
     confidence: _bounded(ge=0.5, le=0.999) = 0.95
     margin_pct: Optional[_bounded(ge=0.0, le=50.0)] = None
+    max_impacts_per_s: Optional[_bounded(ge=0.0, le=1e6)] = None
+    max_bore_force_N: Optional[_bounded(gt=0.0, le=1e7)] = None
 
     @model_validator(mode="after")
     def _ordered(self):

@@ -16,14 +16,15 @@ from typing import Mapping
 import numpy as np
 import pandas as pd
 
-from highfi.domain import DESIGN_BOUNDS, MODEL_LIMITS, WORK_LIMITS
+from highfi.domain import DESIGN_BOUNDS, MACHINE_DESIGN_BOUNDS, MACHINE_INPUTS, MODEL_LIMITS, WORK_LIMITS
 from highfi.params import ParameterError
 
 #: Variables a design may vary, with their hard limits (what the high-fi model accepts,
 #: :data:`highfi.domain.MODEL_LIMITS`).
 VARIABLE_LIMITS = {name: r.bounds for name, r in MODEL_LIMITS.items()}
-#: Default bounds: the shipped design domain, :data:`highfi.domain.DESIGN_BOUNDS`.
-DEFAULT_BOUNDS = dict(DESIGN_BOUNDS)
+#: Default bounds: the shipped design domain, :data:`highfi.domain.MACHINE_DESIGN_BOUNDS`
+#: (the operating point and the machine inputs).
+DEFAULT_BOUNDS = dict(MACHINE_DESIGN_BOUNDS)
 
 
 def validate_bounds(bounds: Mapping[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
@@ -45,9 +46,10 @@ def validate_bounds(bounds: Mapping[str, tuple[float, float]]) -> dict[str, tupl
     return out
 
 
-def parse_bounds(items: list[str]) -> dict[str, tuple[float, float]]:
-    """``["temperature_K=100:600", "speed_rpm=9000:40000"]`` → bounds dict (defaults for the rest)."""
-    bounds = dict(DEFAULT_BOUNDS)
+def parse_bounds(items: list[str], fixed_machine: bool = False) -> dict[str, tuple[float, float]]:
+    """``["temperature_K=100:600", "speed_rpm=9000:40000"]`` → bounds dict (defaults for the
+    rest: :data:`DEFAULT_BOUNDS`, or with ``fixed_machine`` the operating point's only)."""
+    bounds = dict(DESIGN_BOUNDS if fixed_machine else DEFAULT_BOUNDS)
     for item in items:
         try:
             name, rng = item.split("=", 1)
@@ -78,14 +80,28 @@ class _Design:
     def names(self) -> list[str]:
         return list(self.bounds)
 
+    @property
+    def log_scaled(self) -> list[str]:
+        """Variables sampled uniformly in their logarithm: the machine inputs that span
+        decades (:attr:`highfi.domain.MachineInput.log_scale`) where their low bound is > 0."""
+        return [k for k, (lo, _) in self.bounds.items()
+                if k in MACHINE_INPUTS and MACHINE_INPUTS[k].log_scale and lo > 0]
+
     def _scale(self, unit: np.ndarray) -> pd.DataFrame:
         lo = np.array([b[0] for b in self.bounds.values()])
         hi = np.array([b[1] for b in self.bounds.values()])
-        return pd.DataFrame(lo + unit * (hi - lo), columns=self.names)
+        out = lo + unit * (hi - lo)
+        for j, k in enumerate(self.names):
+            if k in self.log_scaled:
+                out[:, j] = np.exp(np.log(lo[j]) + unit[:, j] * (np.log(hi[j]) - np.log(lo[j])))
+        return pd.DataFrame(out, columns=self.names)
 
     def spec(self) -> dict:
         """JSON-ready description that :func:`design_from_spec` turns back into this design."""
-        return {"kind": self.kind, "bounds": {k: list(v) for k, v in self.bounds.items()}, "seed": self.seed}
+        out = {"kind": self.kind, "bounds": {k: list(v) for k, v in self.bounds.items()}, "seed": self.seed}
+        if self.log_scaled:
+            out["log_scaled"] = self.log_scaled
+        return out
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from highfi.domain import MACHINE_INPUTS, machine_values
 from highfi.io import ensure_folder, output_target
 from highfi.params import ModelParams, ParameterError
 from highfi.runner import DaskBackend, default_workers, run_tasks
@@ -69,19 +70,30 @@ class RunTimeout(Exception):
     pass
 
 
-def execute_run(params: ModelParams, timeout_s: float | None, dt_s: float | None, inputs: dict) -> dict:
-    """One campaign run: inputs → a row (inputs, metrics, status, error, wall time).
+#: How a campaign runs each point: ``worst`` — from rest and from two large-orbit starts
+#: where the ring is loose, keeping the worst branch (:mod:`highfi.branches`, the default
+#: of the shipped data); ``rest`` — from rest only (the lower branch where two exist; 2–3×
+#: faster, for tests and quick looks).
+BRANCH_MODES = ("worst", "rest")
 
-    Any exception, a non-finite metric or the per-run timeout gives ``status = "failed"``
-    with the message. The timeout uses SIGALRM where the run owns the main thread (local
-    worker processes); in threaded Dask workers it is not enforced.
+
+def execute_run(params: ModelParams, timeout_s: float | None, dt_s: float | None, branches: str,
+                inputs: dict) -> dict:
+    """One campaign run: inputs → a row (inputs, metrics of the worst branch, the branch
+    columns, status, error, wall time).
+
+    The machine inputs of the row (balance grade, supports, rotor mass, loads, friction)
+    replace the parameter set's. Any exception, a non-finite metric or the per-run timeout
+    gives ``status = "failed"`` with the message. The timeout uses SIGALRM where the run
+    owns the main thread (local worker processes); in threaded Dask workers it is not
+    enforced.
     """
+    from highfi.branches import simulate_branches
+    from highfi.domain import with_machine
     from highfi.simulation import DEFAULT_DT_S, simulate
 
     row = dict(inputs)
-    p = params
-    if inputs["axial_load_N"] != params.loads.axial_load_N or inputs["radial_load_N"] != params.loads.radial_load_N:
-        p = params.replace(**{"loads.axial_load_N": inputs["axial_load_N"], "loads.radial_load_N": inputs["radial_load_N"]})
+    p = with_machine(params, {k: inputs[k] for k in MACHINE_INPUTS if k in inputs})
     use_alarm = bool(timeout_s) and threading.current_thread() is threading.main_thread() and hasattr(signal, "setitimer")
     t0 = time.perf_counter()
     old = None
@@ -91,18 +103,25 @@ def execute_run(params: ModelParams, timeout_s: float | None, dt_s: float | None
                 raise RunTimeout(f"run exceeded the per-run timeout of {timeout_s:g} s")
             old = signal.signal(signal.SIGALRM, _alarm)
             signal.setitimer(signal.ITIMER_REAL, float(timeout_s))
-        res = simulate(p, temperature_K=inputs["temperature_K"], speed_rpm=inputs["speed_rpm"],
-                       initial_clearance_mm=inputs["initial_clearance_mm"], friction=inputs["friction"],
-                       duration_s=inputs["duration_s"], seed=int(inputs["seed"]), dt_s=dt_s or DEFAULT_DT_S)
+        point = dict(temperature_K=inputs["temperature_K"], speed_rpm=inputs["speed_rpm"],
+                     initial_clearance_mm=inputs["initial_clearance_mm"], friction=inputs["friction"],
+                     duration_s=inputs["duration_s"], seed=int(inputs["seed"]), dt_s=dt_s or DEFAULT_DT_S)
+        if branches == "worst":
+            runs = simulate_branches(p, **point)
+            res, branch = runs.worst, runs.summary()
+        else:
+            res = simulate(p, **point)
+            branch = {"branch": "rest", "rest_rms_velocity_mm_s": res.metrics.rms_velocity_mm_s, "multivalued": False}
         metrics = res.metrics.to_flat_dict()
         bad = [k for k, v in metrics.items() if not math.isfinite(v)]
         if bad:
             raise FloatingPointError(f"non-finite metrics: {', '.join(bad)}")
         row.update(metrics)
+        row.update(branch)
         row.update(status=store.STATUS_OK, error="", dt_s=res.dt_s, settle_s=res.settle_s)
     except Exception as exc:  # recorded, never fatal
         row.update(status=store.STATUS_FAILED, error=f"{type(exc).__name__}: {exc}"[:500], dt_s=float("nan"),
-                   settle_s=float("nan"))
+                   settle_s=float("nan"), branch="", rest_rms_velocity_mm_s=float("nan"), multivalued=False)
     finally:
         if use_alarm:
             signal.setitimer(signal.ITIMER_REAL, 0.0)
@@ -116,13 +135,10 @@ def design_rows(design: _Design, n_runs: int, params: ModelParams, seed: int, du
     from ``params``) and their run ids."""
     pts = design(n_runs)
     n = len(pts)
-    rows = pd.DataFrame({
-        "temperature_K": np.full(n, np.nan), "speed_rpm": np.full(n, np.nan),
-        "initial_clearance_mm": np.full(n, params.thermal.initial_clearance_m * 1e3),
-        "friction": np.full(n, params.loads.friction), "axial_load_N": np.full(n, params.loads.axial_load_N),
-        "radial_load_N": np.full(n, params.loads.radial_load_N), "seed": np.full(n, float(seed)),
-        "duration_s": np.full(n, float(duration_s)),
-    })
+    fixed = {"temperature_K": np.nan, "speed_rpm": np.nan,
+             "initial_clearance_mm": params.thermal.initial_clearance_m * 1e3, **machine_values(params),
+             "seed": float(seed), "duration_s": float(duration_s)}
+    rows = pd.DataFrame({c: np.full(n, fixed[c]) for c in store.INPUT_COLUMNS})
     for c in pts.columns:
         rows[c] = pts[c].to_numpy(dtype=float)
     missing = [c for c in ("temperature_K", "speed_rpm") if rows[c].isna().any()]
@@ -161,12 +177,16 @@ def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelPar
                  workers: int | None = None, seed: int = 0, duration_s: float = 0.1,
                  timeout_s: float | None = 120.0, dt_s: float | None = None, scheduler: str | None = None,
                  dask_local: int | None = None, flush_every_s: float = 5.0, progress: bool = True,
-                 command: str | None = None) -> CampaignSummary:
+                 command: str | None = None, branches: str = "worst") -> CampaignSummary:
     """Run (or resume, or extend) a campaign into the Parquet file at ``out``.
 
     ``seed`` is the ball-set seed of every run (the design has its own seed). Existing
     rows with the same run id are skipped; the design and parameters must match the file's.
+    ``branches``: :data:`BRANCH_MODES` (``worst``: the worst of the run from rest and the
+    large-orbit starts, :mod:`highfi.branches`).
     """
+    if branches not in BRANCH_MODES:
+        raise ParameterError(f"branches = {branches!r}; allowed: {', '.join(BRANCH_MODES)}")
     params = params or ModelParams()
     path = store.resolve_path(out)
     output_target(path)   # a link loop or a file in the way: one line before any work
@@ -178,13 +198,16 @@ def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelPar
     if path.exists():
         existing, meta = store.read_dataset(path)
         _check_compatible(meta, design, params, path, seed, duration_s)
+        if meta.get("branches", "rest") != branches:
+            raise store.DatasetError(f"{path} was made with --branches {meta.get('branches', 'rest')}; resume with "
+                                     "the same value or write to another --out")
         meta["n_runs"] = max(int(meta.get("n_runs", 0)), int(n_runs))
         meta.setdefault("history", []).append({"time": now, "command": command, "n_runs": int(n_runs),
                                                "machine": machine_facts()})
     else:
         existing = store.empty_frame()
         meta = {"params": params.to_dict(), "design": design.spec(), "n_runs": int(n_runs), "seed": int(seed),
-                "duration_s": float(duration_s), "code_version": code_version(), "created": now,
+                "duration_s": float(duration_s), "branches": branches, "code_version": code_version(), "created": now,
                 "machine": machine_facts(),
                 "command": command or "surrogate.campaign.run_campaign(...)", "history": []}
     meta["code_version_last"] = code_version()
@@ -222,7 +245,7 @@ def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelPar
     dask = DaskBackend(scheduler, dask_local) if (scheduler or dask_local) else None
     try:
         with (dask if dask is not None else _nullcontext()):
-            for i, row in run_tasks(execute_run, tasks, (params, timeout_s, dt_s), workers=workers, dask=dask,
+            for i, row in run_tasks(execute_run, tasks, (params, timeout_s, dt_s, branches), workers=workers, dask=dask,
                                     progress=progress, desc="campaign", initial=skipped, total=len(rows),
                                     postfix=postfix):
                 row.update(run_id=ids[i], design_index=index[i])

@@ -23,18 +23,27 @@ SCHEMA_VERSION = 1
 META_KEY = b"fitadvisor.dataset"
 DATASET_KIND = "fitadvisor.dataset"
 
-INPUT_COLUMNS = ["temperature_K", "speed_rpm", "initial_clearance_mm", "friction", "axial_load_N",
-                 "radial_load_N", "seed", "duration_s"]
+from highfi.domain import MACHINE_INPUTS
+
+#: The inputs of a run: the operating point, every machine input
+#: (:data:`highfi.domain.MACHINE_INPUTS`: balance grade, supports, rotor mass, loads,
+#: friction), the ball-set seed and the analysis window.
+INPUT_COLUMNS = (["temperature_K", "speed_rpm", "initial_clearance_mm"]
+                 + [m for m in MACHINE_INPUTS if m not in ("friction", "axial_load_N", "radial_load_N")]
+                 + ["friction", "axial_load_N", "radial_load_N", "seed", "duration_s"])
 _H = [f"harmonic_{k}x_mm_s" for k in range(1, 7)]
 METRIC_COLUMNS = (["rms_velocity_mm_s", "peak_velocity_mm_s"] + _H
                   + [f"harmonic_y_{k}x_mm_s" for k in range(1, 7)] + [f"harmonic_z_{k}x_mm_s" for k in range(1, 7)]
                   + ["rotation_frequency_Hz", "clearance_mm", "contact_fraction", "impacts_per_s",
                      "max_impact_speed_mm_s", "max_pedestal_force_N", "max_ball_force_N", "track_coverage",
                      "rms_velocity_scatter_mm_s"])
+#: Which start gave the row's metrics (the worst branch, :mod:`highfi.branches`), the RMS of
+#: the run from rest, and whether the starts disagreed (a multi-valued response).
+BRANCH_COLUMNS = ["branch", "rest_rms_velocity_mm_s", "multivalued"]
 RUN_COLUMNS = ["run_id", "design_index", "status", "error", "wall_s", "dt_s", "settle_s"]
 #: Columns a dataset written before they existed may lack (filled with NaN on reading).
 LATER_COLUMNS = ("settle_s",)
-ALL_COLUMNS = RUN_COLUMNS + INPUT_COLUMNS + METRIC_COLUMNS
+ALL_COLUMNS = RUN_COLUMNS + INPUT_COLUMNS + METRIC_COLUMNS + BRANCH_COLUMNS
 STATUS_OK = "ok"
 STATUS_FAILED = "failed"
 
@@ -63,8 +72,9 @@ def resolve_path(out: str | Path) -> Path:
 def empty_frame() -> pd.DataFrame:
     """A dataset frame with every column and no rows."""
     df = pd.DataFrame({c: pd.Series(dtype="float64") for c in ALL_COLUMNS})
-    for c in ("run_id", "status", "error"):
+    for c in ("run_id", "status", "error", "branch"):
         df[c] = df[c].astype("object")
+    df["multivalued"] = df["multivalued"].astype("bool")
     df["design_index"] = df["design_index"].astype("int64")
     return df
 

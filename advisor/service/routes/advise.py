@@ -22,8 +22,15 @@ def compute_advice(model, body: AdviseRequest, allow_ungated: bool) -> dict:
                         required_speed_rpm=body.required_speed_rpm, vibration_ratio=body.vibration_ratio,
                         vibration_limit_mm_s=body.vibration_limit_mm_s, machine_class=body.machine_class,
                         assembly_temperature_K=body.assembly_temperature_K, confidence=body.confidence,
-                        margin_pct=body.margin_pct, allow_ungated=allow_ungated)
-    return clean(run_advise(req, model).to_dict())
+                        margin_pct=body.margin_pct, allow_ungated=allow_ungated,
+                        max_impacts_per_s=body.max_impacts_per_s, max_bore_force_N=body.max_bore_force_N)
+    given = body.machine_values()
+    params = None
+    if given:
+        from highfi.domain import with_machine
+
+        params = with_machine(model.params, given)
+    return clean(run_advise(req, model, params=params).to_dict())
 
 
 @router.post("/advise", response_model=AdviceResponse, responses=error_responses(400, 413, 422, 429))

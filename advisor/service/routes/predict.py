@@ -36,12 +36,32 @@ def answer_batch(model, body: Batch) -> Response:
                     media_type="application/json")
 
 
+def for_body_machine(model, body):
+    """The surrogate answering for the machine the body names (its machine fields), or an
+    :class:`ErrorBody` 422 naming the field when the surrogate cannot (outside its domain,
+    trained with the input fixed)."""
+    from highfi.domain import with_machine
+    from highfi.params import ParameterError
+
+    given = body.machine_values()
+    if not given:
+        return model, None
+    try:
+        return model.for_machine(with_machine(model.params, given)), None
+    except ParameterError as exc:
+        field = next((k for k in given if str(exc).startswith(k)), "body")
+        return None, error_response(422, str(exc), field)
+
+
 def answer_raw(model, raw: bytes) -> Response:
     """Parse, validate and answer one /predict body (runs in a worker thread)."""
     try:
         body = PREDICT_BODY.validate_json(raw or b"null")
     except ValidationError as exc:
         return invalid_response(list(exc.errors()), raw)
+    model, refused = for_body_machine(model, body)
+    if refused is not None:
+        return refused
     if isinstance(body, Batch):
         if len(body.points) > MAX_BATCH:
             return error_response(413, f"batch of {len(body.points)} points exceeds the limit of {MAX_BATCH}", "points")

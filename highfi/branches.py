@@ -1,0 +1,153 @@
+"""Both branches of a multi-valued response (issue #23.1): the worst of a run from rest and
+runs started from a large orbit.
+
+Where the ring is loose, the response above the support critical speeds can be
+multi-valued — the hardening resonance of rotor and ring whirling together in the bore
+bends over: at 600 K and the default clearance a run-up reaches 345 / 415 / 511 mm/s at
+30000 / 32000 / 35000 rpm while a run-down (and a run from rest) stays near 110–117 mm/s.
+A machine that accelerates through that range sits on the upper branch, so the dataset,
+the surrogate and the advice take the worst branch.
+
+The upper branch is a synchronous whirl of the rotor *and* the ring (both ≈ 0.8·δ/2 off
+centre, lagging the unbalance force by ≈ 150°, the phase above a resonance). A run started
+from that orbit lands on it; one started from rest, or with the ring alone displaced, falls
+onto the lower branch. Starts measured at 400/500/600 K × 20000–40000 rpm (2000 rpm steps,
+default machine; the numbers in docs/calibration.md, "Both branches"): the worst of the run
+from rest and two orbit starts — radius ORBIT_RADIUS_FRACTION·δ/2, lag 150° and 180° — finds
+the run-up branch at every multi-valued point but one (600 K, 32000 rpm: 118 vs 414 mm/s),
+and above the run-up's own jump-down it finds a higher branch still (400 K, 38000–40000
+rpm: 411–445 vs 157–240 mm/s). Time-integration multi-start was chosen over a harmonic-
+balance continuation: the rattling ring's orbits are not periodic (chaotic impacts), where a
+harmonic balance has no solution to continue; the starts reuse the compiled kernel.
+
+References
+----------
+.. [1] "Effect of Thermal-Related Fit Clearance between Outer Ring and Pedestal on the
+   Vibration of Full Ceramic Ball Bearing", Shock and Vibration 2019, 8357807.
+.. [2] Ehrich, F. F., *Handbook of Rotordynamics*, 1992, ch. 6: bistable response of a rotor
+   in a clearance (jump phenomena of run-up and run-down).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _kernels as kern
+from .assembly import assemble, operating_point
+from .params import ModelParams
+from .simulation import RunState, SimulationResult, simulate
+
+#: Radius of the orbit the starts begin on, as a fraction of the radial play δ/2. 1.2: the
+#: orbit presses the ring into the bore at the first step; measured at 600 K, 33000 and 36000
+#: rpm it lands on the upper branch at every lag tried (1.6–3.7 rad), where 0.8 and 1.0 land
+#: on it at one lag in five.
+ORBIT_RADIUS_FRACTION = 1.2
+#: Lags of the start orbit behind the unbalance force (rad): 150° and 180°, about the phase
+#: of the upper branch measured above the support resonance.
+ORBIT_LAGS_RAD = (math.radians(150.0), math.pi)
+#: A point is called multi-valued where the worst start's RMS exceeds the lowest by this
+#: factor: twice the 99th percentile of the run-to-run scatter of a rattling ring between
+#: ball sets (|log ratio| 0.128 → ×1.14, docs/reproducibility).
+MULTIVALUED_RATIO = 1.3
+#: Names of the starts, in the order they are run.
+STARTS = ("rest", "orbit150", "orbit180")
+#: An orbit start is a branch only if its motion is sustained: the RMS ring speed of the
+#: window's second half at least this fraction of the first half's. A start whose motion
+#: is still decaying is a transient the steady-state test let through (it decays by < 10 %
+#: per 10 ms block) and is dropped. Measured on 40 multi-valued rows of a first dataset:
+#: the dropped ones had ratios 0.16–0.81 and fell to the run from rest's RMS after 0.6 s of
+#: settling (e.g. 0.18 → 0.037 mm/s; 274 → 122 mm/s); the kept ones 0.91–1.10 and stayed.
+SUSTAINED_RATIO = 0.85
+
+
+def sustained(res: SimulationResult) -> bool:
+    """Whether a run's ring motion holds over its window (second-half RMS ≥
+    SUSTAINED_RATIO × first-half RMS) rather than decaying from its start."""
+    v = np.hypot(res.series["vy_o_m_s"], res.series["vz_o_m_s"])
+    half = v.size // 2
+    first = float(np.sqrt(np.mean(v[:half] ** 2)))
+    second = float(np.sqrt(np.mean(v[half:2 * half] ** 2)))
+    return first == 0.0 or second >= SUSTAINED_RATIO * first
+
+
+def orbit_state(params: ModelParams, temperature_K: float, speed_rpm: float, initial_clearance_mm: float | None,
+                friction: float | None, seed: int | None, lag_rad: float) -> RunState | None:
+    """A start on the large orbit: rotor and ring both displaced by ORBIT_RADIUS_FRACTION·δ/2
+    at ``lag_rad`` behind the unbalance force (which points along +y at t = 0), moving on
+    the forward synchronous whirl (velocity Ω × displacement); balls at their static
+    equilibrium. None where the ring is not loose (δ ≤ 0: bonded, one branch)."""
+    op = operating_point(params, temperature_K, speed_rpm, initial_clearance_mm, friction)
+    if op.clearance_m <= 0.0:
+        return None
+    asm = assemble(params, op, seed)
+    q = asm.equilibrium.q.copy()
+    v = np.zeros_like(q)
+    r = ORBIT_RADIUS_FRACTION * 0.5 * op.clearance_m
+    phi = -lag_rad
+    for iy, iz in ((kern.Q_YI, kern.Q_ZI), (kern.Q_YO, kern.Q_ZO)):
+        q[iy] += r * math.cos(phi)
+        q[iz] += r * math.sin(phi)
+        v[iy] = -op.speed_rad_s * r * math.sin(phi)
+        v[iz] = op.speed_rad_s * r * math.cos(phi)
+    return RunState(q, v, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class BranchRuns:
+    """The runs of one operating point from each start (the orbit starts whose motion was
+    sustained: :func:`sustained`), and the worst of them; ``dropped`` names the starts whose
+    motion decayed (transients, not branches)."""
+
+    runs: dict[str, SimulationResult]
+    dropped: tuple[str, ...] = ()
+
+    @property
+    def worst_start(self) -> str:
+        """The start whose run has the largest RMS velocity."""
+        return max(self.runs, key=lambda k: self.runs[k].metrics.rms_velocity_mm_s)
+
+    @property
+    def worst(self) -> SimulationResult:
+        """The run of the worst branch."""
+        return self.runs[self.worst_start]
+
+    @property
+    def rest(self) -> SimulationResult:
+        """The run from rest (the lower branch where two exist)."""
+        return self.runs["rest"]
+
+    @property
+    def multivalued(self) -> bool:
+        """Whether the starts disagree by more than MULTIVALUED_RATIO."""
+        rms = [r.metrics.rms_velocity_mm_s for r in self.runs.values()]
+        return max(rms) > MULTIVALUED_RATIO * max(min(rms), 1e-9)
+
+    def summary(self) -> dict:
+        """Flat JSON-ready fields: the start of the worst branch, the RMS from rest, the flag."""
+        return {"branch": self.worst_start, "rest_rms_velocity_mm_s": float(self.rest.metrics.rms_velocity_mm_s),
+                "multivalued": bool(self.multivalued)}
+
+
+def simulate_branches(params: ModelParams | None = None, *, temperature_K: float, speed_rpm: float,
+                      initial_clearance_mm: float | None = None, friction: float | None = None,
+                      seed: int | None = 0, **kwargs) -> BranchRuns:
+    """Run one operating point from rest and, where the ring is loose (δ > 0), from the two
+    large-orbit starts (:func:`orbit_state`), keeping those whose motion is sustained
+    (:func:`sustained`); the keyword arguments go to :func:`highfi.simulation.simulate`.
+    Units: K, rpm, mm."""
+    params = params or ModelParams()
+    common = dict(temperature_K=temperature_K, speed_rpm=speed_rpm, initial_clearance_mm=initial_clearance_mm,
+                  friction=friction, seed=seed, **kwargs)
+    runs = {"rest": simulate(params, **common)}
+    dropped = []
+    if runs["rest"].op.clearance_m > 0.0:
+        for name, lag in zip(STARTS[1:], ORBIT_LAGS_RAD):
+            start = orbit_state(params, temperature_K, speed_rpm, initial_clearance_mm, friction, seed, lag)
+            res = simulate(params, initial_state=start, **common)
+            if sustained(res):
+                runs[name] = res
+            else:
+                dropped.append(name)
+    return BranchRuns(runs, tuple(dropped))

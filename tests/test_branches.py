@@ -1,0 +1,34 @@
+"""Both branches of a multi-valued response (issue #23.1, highfi.branches).
+
+At 600 K and the default clearance the run-up branch is ≈ 3× the run from rest from 30000
+rpm up (345 vs 110 mm/s at 30000 rpm): a difference of branches, far outside the chaotic
+scatter between ball sets (|log ratio| p99 0.13, docs/reproducibility), so the assertions
+below hold on any CPU with margin (they were also run under NUMBA_CPU_NAME=generic).
+"""
+import pytest
+
+from highfi import ModelParams
+from highfi.branches import MULTIVALUED_RATIO, STARTS, simulate_branches
+from highfi.sweep import RunSpec, run_metrics
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_large_orbit_start_finds_the_upper_branch(seed):
+    runs = simulate_branches(temperature_K=600.0, speed_rpm=30000.0, seed=seed)
+    assert set(runs.runs) == set(STARTS)
+    assert runs.multivalued
+    assert runs.worst_start != "rest"
+    assert runs.worst.metrics.rms_velocity_mm_s > 2.0 * runs.rest.metrics.rms_velocity_mm_s
+    assert runs.summary()["rest_rms_velocity_mm_s"] == runs.rest.metrics.rms_velocity_mm_s
+
+
+def test_one_branch_where_the_ring_is_bonded():
+    """An interference bonds the ring: one branch, one run, nothing flagged."""
+    runs = simulate_branches(temperature_K=300.0, speed_rpm=20000.0, initial_clearance_mm=-0.2)
+    assert list(runs.runs) == ["rest"] and not runs.multivalued
+
+
+def test_run_spec_worst_branch_row_carries_the_branch_columns():
+    row = run_metrics(ModelParams(), RunSpec(600.0, 30000.0, branches="worst"))
+    assert row["status"] == "ok" and row["multivalued"] and row["branch"] in STARTS[1:]
+    assert row["rms_velocity_mm_s"] > MULTIVALUED_RATIO * row["rest_rms_velocity_mm_s"]

@@ -1,0 +1,119 @@
+"""The machine as an input (issue #24): declared once, sampled by the dataset, read by the
+surrogate, and given by a designer through --config, the CLI flags and the HTTP fields."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from highfi import ModelParams
+from highfi.domain import MACHINE_INPUTS, MODEL_LIMITS, machine_values, with_machine
+from highfi.params import ParameterError
+
+
+def test_machine_inputs_are_declared_once_with_a_reason():
+    p = ModelParams()
+    values = machine_values(p)
+    for name, m in MACHINE_INPUTS.items():
+        lo, hi = m.design
+        lim = MODEL_LIMITS[name]
+        assert lim.low <= lo < hi <= lim.high, name
+        assert lo < values[name] < hi or name == "radial_load_N" and lo <= values[name] < hi, name
+        assert len(m.reason) > 30, name
+        sec, field = m.field.split(".")
+        assert hasattr(getattr(p, sec), field), m.field
+
+
+def test_with_machine_sets_only_the_named_inputs():
+    p = ModelParams()
+    q = with_machine(p, {"balance_grade_mm_s": 2.5, "rotor_mass_kg": 4.0, "temperature_K": 400.0})
+    assert q.dynamics.balance_grade_mm_s == 2.5 and q.dynamics.rotor_mass_kg == 4.0
+    assert q.dynamics.unbalance_kg_m == pytest.approx(2.5e-3 * 4.0 / (15000 * 2 * math.pi / 60))
+    assert with_machine(p, {}) is p
+    changed = {k for k, v in machine_values(q).items() if v != machine_values(p)[k]}
+    assert changed == {"balance_grade_mm_s", "rotor_mass_kg"}
+
+
+@pytest.fixture(scope="module")
+def reference():
+    from surrogate.persist import load_reference
+
+    return load_reference()
+
+
+def test_shipped_surrogate_reads_every_machine_input(reference):
+    assert set(reference.extra_inputs_) == set(MACHINE_INPUTS)
+    b = reference.domain_bounds()
+    for name, m in MACHINE_INPUTS.items():
+        assert b[name][0] <= m.design[0] + 1e-9 and b[name][1] >= m.design[1] - 1e-9
+
+
+def test_a_better_balanced_rotor_is_predicted_quieter(reference):
+    """G 2.5 instead of G 40 (16× less unbalance): the 300 K, 20000 rpm prediction falls, and
+    the surrogate answers through for_machine exactly as through the keyword."""
+    point = dict(temperature_K=300.0, speed_rpm=20000.0, initial_clearance_mm=0.05)
+    g40 = reference.predict(**point)
+    g25 = reference.predict(**point, balance_grade_mm_s=2.5)
+    assert g25["vibration_mm_s"] < 0.5 * g40["vibration_mm_s"]
+    via = reference.for_machine(with_machine(reference.params, {"balance_grade_mm_s": 2.5})).predict(**point)
+    assert via["vibration_mm_s"] == pytest.approx(g25["vibration_mm_s"], rel=1e-12)
+
+
+def test_for_machine_refuses_what_it_cannot_answer(reference):
+    p = reference.params
+    with pytest.raises(ParameterError, match="outside the surrogate's domain"):
+        reference.for_machine(with_machine(p, {"rotor_mass_kg": 20.0}))
+    with pytest.raises(ParameterError, match="fitadvisor build"):
+        reference.for_machine(p.replace(**{"bearing.ball_count": 15}))
+    with pytest.raises(ParameterError, match="unknown machine input"):
+        reference.predict(300.0, 20000.0, 0.05, colour=1.0)
+
+
+def test_query_cli_takes_the_machine_flags(capsys):
+    from advisor.cli import main
+
+    args = ["query", "--temperature-K", "300", "--speed-rpm", "20000", "--initial-clearance-mm", "0.05", "--json"]
+    assert main(args) == 0
+    base = json.loads(capsys.readouterr().out)
+    assert main(args + ["--balance-grade-mm-s", "2.5", "--rotor-mass-kg", "3"]) == 0
+    g25 = json.loads(capsys.readouterr().out)
+    assert g25["vibration_mm_s"] < base["vibration_mm_s"] and g25["balance_grade_mm_s"] == 2.5
+    assert main(args + ["--rotor-mass-kg", "20"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "rotor_mass_kg" in err[0] and "domain" in err[0]
+
+
+def test_advise_for_a_precision_spindle(tmp_path, reference):
+    """The issue's designer: G 2.5 in a config file answers from the shipped surrogate, and
+    the advice names the machine it was computed for."""
+    from advisor.advise import AdviceRequest, advise
+
+    cfg = tmp_path / "g25.toml"
+    cfg.write_text("[dynamics]\nbalance_grade_mm_s = 2.5\n", encoding="utf-8")
+    from highfi.params import load_params
+
+    a = advise(AdviceRequest(), reference, params=load_params(cfg))
+    d = a.to_dict()
+    assert d["machine"]["balance_grade_mm_s"] == 2.5
+    assert set(d["machine"]["changed_from_surrogate"]) == {"balance_grade_mm_s"}
+    assert "G 2.5" in d["recommendation"]
+    assert np.isfinite(d["machine"]["support_critical_speeds_rpm"]).all()
+
+
+def test_http_machine_fields(reference):
+    pytest.importorskip("fastapi")
+    from fastapi.testclient import TestClient
+
+    from advisor.service import create_app
+
+    c = TestClient(create_app())
+    point = {"temperature_K": 300.0, "speed_rpm": 20000.0, "initial_clearance_mm": 0.05}
+    base = c.post("/predict", json=point).json()
+    g25 = c.post("/predict", json={**point, "balance_grade_mm_s": 2.5}).json()
+    assert g25["vibration_mm_s"] < base["vibration_mm_s"]
+    batch = c.post("/predict", json={"points": [point], "balance_grade_mm_s": 2.5}).json()
+    assert batch["predictions"][0]["vibration_mm_s"] == pytest.approx(g25["vibration_mm_s"])
+    r = c.post("/predict", json={**point, "rotor_mass_kg": 20.0})
+    assert r.status_code == 422 and r.json()["detail"][0]["field"] == "rotor_mass_kg"
+    r = c.post("/predict", json={**point, "rotor_mass_kg": -1.0})
+    assert r.status_code == 422
