@@ -1,12 +1,13 @@
 """Speed of the reference surrogate: model load, one what-if query, a 1e5-point batch
 (with intervals, and the mean alone), the default advice and the cold CLI — each against
-its target (issues #6, #7, #12, #13), with the old path (the exact GP) timed on the same
-points, the held-out accuracy of both, and the high-fidelity run a query replaces.
+its target (issues #6, #7, #12, #13, #24), with the previous reference surrogate (the
+three-input GP of commit PREVIOUS_COMMIT, read from git) timed on the same points in the
+same run, and the high-fidelity run a query replaces.
 
-    python benchmarks/surrogate_speed.py [--also-nn]
+    python benchmarks/surrogate_speed.py [--previous-commit 776f8ec] [--also-nn]
 
 ``--also-nn`` also trains a torch-ensemble surrogate on the same data (≈ 30 s) and times
-its batch and single query, for comparison with the GP.
+its batch and single query, for comparison.
 """
 from __future__ import annotations
 
@@ -18,6 +19,9 @@ import time
 import numpy as np
 import pandas as pd
 
+#: The commit whose shipped reference surrogate is "the previous model" (the three-input GP
+#: before the machine inputs, issue #24).
+PREVIOUS_COMMIT = "776f8ec"
 TARGETS = {"import_s": float("inf"), "load_s": 0.5, "single_query_s": 1e-3, "batch_1e5_s": 0.5,
            "batch_1e5_mean_s": 0.2, "default_advice_s": 2.0, "cli_help_s": 0.5, "cli_query_s": 1.5,
            "cli_advise_s": 6.0}
@@ -60,6 +64,41 @@ def nn_batch_seconds() -> tuple[float, float]:
     return batch, statistics.median(t)
 
 
+def previous_model(commit: str):
+    """The reference surrogate shipped at ``commit`` (git archive into a temporary folder,
+    loaded with its hashes checked), or None where git or the commit is not available."""
+    import io
+    import tarfile
+    import tempfile
+    from pathlib import Path
+
+    from surrogate.persist import load_model
+
+    root = Path(__file__).resolve().parents[1]
+    try:
+        blob = subprocess.run(["git", "-C", str(root), "archive", commit, "data/reference_surrogate"],
+                              capture_output=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    d = Path(tempfile.mkdtemp(prefix="previous-model-"))
+    with tarfile.open(fileobj=io.BytesIO(blob)) as tar:
+        tar.extractall(d, filter="data")
+    return load_model(d / "data" / "reference_surrogate")
+
+
+def timed_model(m, q) -> dict:
+    """Single query (median of 200) and the 1e5 batch with intervals, for model ``m``."""
+    m.predict(450, 27000, 0.005)
+    t = []
+    for _ in range(200):
+        t0 = time.perf_counter()
+        m.predict(450.0, 27000.0, 0.005)
+        t.append(time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    m.predict_frame(q, warn=False)
+    return {"single_query_s": statistics.median(t), "batch_1e5_s": time.perf_counter() - t0}
+
+
 def exact_path_report(m, est, X) -> str:
     """The old path (the exact GP, no posterior grid) on the same points, and the held-out
     accuracy of both paths."""
@@ -95,6 +134,7 @@ def exact_path_report(m, est, X) -> str:
 
 def main() -> int:
     also_nn = "--also-nn" in sys.argv
+    prev_commit = sys.argv[sys.argv.index("--previous-commit") + 1] if "--previous-commit" in sys.argv else PREVIOUS_COMMIT
     code = ("import time; t=time.perf_counter(); from surrogate.persist import load_reference; "
             "import surrogate.model, surrogate.gp_posterior; t1=time.perf_counter(); "
             "load_reference().predict(450.0, 27000.0, 0.005); print(t1-t, time.perf_counter()-t1)")
@@ -155,6 +195,20 @@ def main() -> int:
     if exact is not None:
         print(exact)
     print(f"one high-fidelity run at the same point: {hf:.3f} s → a query is {hf / single:.0f}× faster")
+    prev = previous_model(prev_commit)
+    if prev is not None:
+        from surrogate.campaign.store import read_dataset, successful
+        from surrogate.evaluate import evaluate
+        from surrogate.persist import holdout_dataset_path
+
+        p = timed_model(prev, q)
+        hold = successful(read_dataset(holdout_dataset_path())[0])
+        new_s, old_s = evaluate(m, hold), evaluate(prev, hold)
+        print(f"previous reference ({prev.kind}, inputs {', '.join(prev.query_inputs())}, commit {prev_commit}), "
+              f"timed in this run on the same points: single query {p['single_query_s'] * 1e3:.2f} ms (now "
+              f"{single * 1e3:.2f}), batch 1e5 {p['batch_1e5_s']:.3f} s (now {batch:.3f}); on today's hold-out over "
+              f"the machine domain ({len(hold)} runs): previous R² {old_s['r2_log']:.4f}, coverage "
+              f"{old_s['coverage_95']:.3f}; now R² {new_s['r2_log']:.4f}, coverage {new_s['coverage_95']:.3f}")
     if also_nn:
         b, s1 = nn_batch_seconds()
         print(f"torch ensemble (5 members) on the same data: batch 1e5 {b:.3f} s "

@@ -37,6 +37,27 @@ def table(df, col: str, edges) -> list[dict]:
     return out
 
 
+def runup_check(temperatures_K=(400.0, 500.0, 600.0), speeds_rpm=tuple(range(20000, 40001, 2000))) -> list[dict]:
+    """The default machine's run-up branch (each speed from the previous one's final state)
+    against the worst of the starts (:func:`highfi.branches.simulate_branches`): where the
+    run-up finds a higher branch than the starts do, the starts miss it."""
+    from highfi.branches import simulate_branches
+    from highfi.simulation import simulate
+
+    rows = []
+    for t in temperatures_K:
+        state = None
+        for n in speeds_rpm:
+            up = simulate(temperature_K=t, speed_rpm=float(n), initial_state=state)
+            state = up.final_state
+            b = simulate_branches(temperature_K=t, speed_rpm=float(n))
+            rows.append({"temperature_K": t, "speed_rpm": float(n), "run_up_mm_s": round(up.metrics.rms_velocity_mm_s, 1),
+                         "rest_mm_s": round(b.rest.metrics.rms_velocity_mm_s, 1),
+                         "worst_start_mm_s": round(b.worst.metrics.rms_velocity_mm_s, 1), "worst_start": b.worst_start,
+                         "dropped_starts": list(b.dropped)})
+    return rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--dataset", default=str(ROOT / "data" / "reference_dataset.parquet"))
@@ -64,6 +85,14 @@ def main(argv=None) -> int:
         "code_version": code_version(),
         "command": " ".join(shlex.quote(a) for a in ["python", "docs/branches.py", *sys.argv[1:]]),
     }
+    rows = runup_check()
+    missed = [r for r in rows if r["run_up_mm_s"] > MULTIVALUED_RATIO * r["worst_start_mm_s"]]
+    beyond = [r for r in rows if r["worst_start_mm_s"] > MULTIVALUED_RATIO * r["run_up_mm_s"]]
+    summary["run_up_vs_starts"] = {"rows": rows, "run_up_higher_than_the_starts": len(missed),
+                                   "starts_higher_than_the_run_up": len(beyond),
+                                   "multivalued_points": sum(r["worst_start_mm_s"] > MULTIVALUED_RATIO * r["rest_mm_s"]
+                                                             or r["run_up_mm_s"] > MULTIVALUED_RATIO * r["rest_mm_s"]
+                                                             for r in rows)}
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
 
     import matplotlib
@@ -92,6 +121,7 @@ def main(argv=None) -> int:
     fig.tight_layout()
     atomic_write(out / "multivalued.png", lambda p: fig.savefig(p, dpi=110, format="png"))
     print(json.dumps({k: summary[k] for k in ("rows", "multivalued_fraction", "worst_start_counts")}))
+    print(json.dumps({k: v for k, v in summary["run_up_vs_starts"].items() if k != "rows"}))
     return 0
 
 

@@ -330,7 +330,7 @@ def check_8(r: Readings) -> tuple[str, bool]:
         bin_hz = float(run["freq_Hz"][1] - run["freq_Hz"][0])
         peaks.append((g[0].temperature_K, top, all(any(abs(f - p) <= bin_hz for f in top) for p in FIG8_PEAKS_HZ)))
     rises = bool(np.all(np.diff(H, axis=0) > 0))
-    return (f"three largest peaks: " + "; ".join(f"{t:g} K {[round(f) for f in top]} Hz" for t, top, _ in peaks)
+    return ("three largest peaks: " + "; ".join(f"{t:g} K {[round(f) for f in top]} Hz" for t, top, _ in peaks)
             + f"; 1…3× amplitudes{_ensemble_note(r.plan['fig8'])}: "
             + ", ".join(f"{g[0].temperature_K:g} K {np.round(h, 2).tolist()}" for g, h in zip(groups, H)) + " mm/s",
             all(ok for *_, ok in peaks) and rises)

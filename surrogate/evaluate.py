@@ -12,7 +12,7 @@ import pandas as pd
 from scipy.stats import norm
 
 from .campaign import store
-from .features import INPUTS, validate_inputs
+from .features import validate_inputs
 from .model import MAIN_TARGET, from_latent, to_latent
 
 NOMINAL_LEVELS = (0.5, 0.68, 0.8, 0.9, 0.95, 0.99)
@@ -55,7 +55,18 @@ def evaluate(model, holdout: pd.DataFrame) -> dict:
                             "n": r["n"], "rmse_log": round(r["rmse_log"], 3), "mae_mm_s": round(r["mae_mm_s"], 2),
                             "coverage_95": round(r["coverage_95"], 2)})
     res["by_region"] = regions
-    res["in_domain_fraction"] = float(model.domain_.check(q[INPUTS].to_numpy(float)).mean())
+    res["in_domain_fraction"] = float(model.in_domain(q).mean())
+    # every other target's held-out accuracy in its latent space (log, or logit for fractions)
+    res["other_targets"] = {}
+    for target in model.targets:
+        if target == MAIN_TARGET or target not in ok:
+            continue
+        yt = to_latent(target, ok[target].to_numpy(float))
+        mt, st = model.estimators_[target].predict(model.features(q), return_std=True)
+        e = yt - mt
+        res["other_targets"][target] = {"rmse_latent": round(float(np.sqrt(np.mean(e ** 2))), 4),
+                                        "r2_latent": round(float(1 - np.mean(e ** 2) / max(np.var(yt), 1e-12)), 4),
+                                        "coverage_95": round(float(np.mean(np.abs(e) <= 1.959964 * st)), 3)}
     return res
 
 

@@ -372,7 +372,7 @@ def load_model(model_dir: str | Path):
             raise ModelFileError(f"{d}: {name} does not match the hash in the model card (tampered or corrupt); "
                                  "refusing to load")
     try:
-        model = VibrationSurrogate(card["kind"], card["targets"], ModelParams.from_dict(card["params"]),
+        model = VibrationSurrogate(card["kind"], card["targets"], ModelParams.from_dict(card_params(card)),
                                    card["random_state"], card.get("estimator_params"))
         model.estimators_ = {}
         model.extra_inputs_ = list(card.get("extra_inputs", []))
@@ -401,6 +401,17 @@ def load_model(model_dir: str | Path):
     model.selection_ = card.get("selection")
     model.card_ = card
     return model
+
+
+#: Parameter fields a model card may carry that the model no longer has: the cage geometry
+#: (validated but never read, removed in issue #22); dropped when an older card is read.
+REMOVED_PARAMETER_FIELDS = {"bearing": ("cage_bore_m", "cage_thickness_m", "cage_width_m")}
+
+
+def card_params(card: dict) -> dict:
+    """The card's parameter set without :data:`REMOVED_PARAMETER_FIELDS`."""
+    return {sec: {k: v for k, v in vals.items() if k not in REMOVED_PARAMETER_FIELDS.get(sec, ())}
+            if isinstance(vals, dict) else vals for sec, vals in card["params"].items()}
 
 
 def _probe(model) -> None:

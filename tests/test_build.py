@@ -1,0 +1,47 @@
+"""``fitadvisor build`` (issue #24.4): a gated model for a machine the shipped surrogate does
+not cover — refused with one line when nothing passes the gates, nothing written to --out."""
+import json
+
+
+def test_build_refuses_a_model_that_fails_the_gates(tmp_path, capsys):
+    """Sixteen start runs cannot make a surrogate that passes the hold-out gates: the command
+    says why on one line, exits 1, and --out stays absent."""
+    from advisor.cli import main
+
+    cfg = tmp_path / "b15.toml"
+    cfg.write_text("[bearing]\nball_count = 15\n", encoding="utf-8")
+    out = tmp_path / "model15"
+    rc = main(["build", "--config", str(cfg), "--out", str(out), "--initial-runs", "16", "--holdout-runs", "16",
+               "--refine-runs", "0", "--workers", "2"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 1 and "no model passed the gates" in err[-1]
+    assert not out.exists()
+    card = json.loads((tmp_path / "model15-build" / "first-model" / "model_card.json").read_text())
+    assert card["params"]["bearing"]["ball_count"] == 15 and card["extra_inputs"] == []
+
+
+def test_build_checks_its_inputs_before_any_run(tmp_path, capsys):
+    from advisor.cli import main
+
+    own = tmp_path / "mine"
+    own.mkdir()
+    (own / "notes.txt").write_text("mine", encoding="utf-8")
+    cfg = tmp_path / "b.toml"
+    cfg.write_text("[bearing]\nball_count = 15\n", encoding="utf-8")
+    assert main(["build", "--config", str(cfg), "--out", str(own)]) == 2
+    assert (own / "notes.txt").read_text(encoding="utf-8") == "mine"
+    assert main(["build", "--config", str(cfg), "--out", str(tmp_path / "m"), "--initial-runs", "3"]) == 2
+    assert not (tmp_path / "m-build").exists()
+
+
+def test_shipped_surrogate_points_another_bearing_at_build(tmp_path, capsys):
+    """Another bearing cannot be answered from the shipped surrogate: one line naming the
+    field and the build command, exit 2."""
+    from advisor.cli import main
+
+    cfg = tmp_path / "b15.toml"
+    cfg.write_text("[bearing]\nball_count = 15\n", encoding="utf-8")
+    assert main(["query", "--temperature-K", "300", "--speed-rpm", "20000", "--initial-clearance-mm", "0.05",
+                 "--config", str(cfg)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "bearing.ball_count" in err[0] and "fitadvisor build" in err[0]
