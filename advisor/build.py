@@ -84,9 +84,9 @@ def build(params: ModelParams, out: str | Path, req=None, work_dir: str | Path |
     log(f"build: {initial_runs} start runs + {holdout_runs} hold-out runs at the machine of the parameter file …")
     data_path, hold_path = work / "dataset.parquet", work / "holdout.parquet"
     s1 = run_campaign(data_path, Sobol(DESIGN_BOUNDS, seed), int(initial_runs), params, workers=workers, seed=seed,
-                      command=command + " (start design)", progress=True)
+                      command=command + " (start design)", progress=True, ball_seeds="per-run")
     s2 = run_campaign(hold_path, Sobol(DESIGN_BOUNDS, seed + 1), int(holdout_runs), params, workers=workers,
-                      seed=seed, command=command + " (hold-out)", progress=True)
+                      seed=seed + 1, command=command + " (hold-out)", progress=True, ball_seeds="per-run")
     from surrogate.campaign.store import read_dataset
 
     hold, _ = read_dataset(hold_path)

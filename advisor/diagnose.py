@@ -26,15 +26,18 @@ def diagnose(prob: Problem, admissible, adm_info, t_req, required, req):
     if not admissible.any():
         binding.append("fit_admissibility (" + "; ".join(sorted({w for a in adm_info for w in a[1]})) + ")")
         return binding, {}, Solution(False, None, None, -np.inf), t_req
-    vib_only = prob.bin_ok(prob.fine_ok(t_req, use_margin=False)) & admissible[:, None]
-    marg_only = prob.bin_ok(prob.fine_ok(t_req, use_limit=False)) & admissible[:, None]
+    vib_only = prob.bin_ok(prob.fine_ok(t_req, use_margin=False, use_bore=False)) & admissible[:, None]
+    marg_only = prob.bin_ok(prob.fine_ok(t_req, use_limit=False, use_bore=False)) & admissible[:, None]
+    bore_only = prob.bin_ok(prob.fine_ok(t_req, use_limit=False, use_margin=False)) & admissible[:, None]
     both = prob.bin_ok(prob.fine_ok(t_req)) & admissible[:, None]
     if not has_window(vib_only):
         binding.append("vibration_limit")
     if not has_window(marg_only):
         binding.append("critical_speed_margin")
-    if has_window(vib_only) and has_window(marg_only) and not has_window(both):
-        binding.append("vibration_limit + critical_speed_margin together")
+    if not has_window(bore_only):
+        binding.append("bore_limit (impacts_per_s or max_pedestal_force_N)")
+    if has_window(vib_only) and has_window(marg_only) and has_window(bore_only) and not has_window(both):
+        binding.append("vibration_limit + critical_speed_margin + bore_limit together")
     if required is not None and has_window(both):
         binding.append("required_speed_range")
     relax: dict = {}

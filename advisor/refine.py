@@ -197,7 +197,7 @@ def run_points(points: np.ndarray, path: Path, meta: dict, params, provenance: d
     summary = run_campaign(path, design, len(design.points), params, workers=workers,
                            seed=int(meta.get("seed", 0)), duration_s=float(meta.get("duration_s", 0.1)),
                            scheduler=scheduler, dask_local=dask_local, progress=progress, command=command,
-                           branches=meta.get("branches", "rest"))
+                           branches=meta.get("branches", "rest"), ball_seeds=meta.get("ball_seeds", "fixed"))
     return design, read_dataset(path)[0], summary
 
 

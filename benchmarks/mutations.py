@@ -67,10 +67,10 @@ MUTATIONS = [
     Mutation("api-slope-17to16", "advisor/critical.py", "base = 17.0 * (1.0", "base = 16.0 * (1.0",
              tests=(T_HAND + "::test_api684_margins_at_their_bounds",)),
     # masses, modes, regimes
-    Mutation("modes-ring-mass-x2", "highfi/modes.py", "[p[kern.P_MO]] * 3", "[2 * p[kern.P_MO]] * 3",
+    Mutation("modes-ring-mass-x2", "highfi/assembly.py", "[p[kern.P_MO]] * 3", "[2 * p[kern.P_MO]] * 3",
              tests=(T_HAND + "::test_masses_by_hand",)),
-    Mutation("assembly-ring-mass-x2", "highfi/assembly.py", "p[K.P_MO] = b.outer_ring_mass_kg(params.ring_material)",
-             "p[K.P_MO] = 2 * b.outer_ring_mass_kg(params.ring_material)", tests=(T_HAND + "::test_masses_by_hand",)),
+    Mutation("assembly-ring-mass-x2", "highfi/assembly.py", "p[kern.P_MO] = b.outer_ring_mass_kg(params.ring_material)",
+             "p[kern.P_MO] = 2 * b.outer_ring_mass_kg(params.ring_material)", tests=(T_HAND + "::test_masses_by_hand",)),
     Mutation("floating-delta-not-half", "highfi/modes.py", "0.5 * clearance_m > dyn.unbalance_kg_m",
              "clearance_m > dyn.unbalance_kg_m", tests=(T_HAND + "::test_floating_rule_at_twice_the_mass_eccentricity",)),
     Mutation("floating-always-lifts", "highfi/modes.py", "lifts = dyn.unbalance_kg_m * omega ** 2 > w_ring",

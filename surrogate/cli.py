@@ -29,6 +29,9 @@ def dataset(
                                        "their design ranges too)."),
     branches: str = typer.Option("worst", "--branches", help="worst: each point from rest and from two large-orbit "
                                  "starts, keeping the worst branch; rest: from rest only (faster, lower branch)."),
+    ball_seeds: str = typer.Option("per-run", "--ball-seeds", help="per-run: each run its own ball set (seeded from "
+                                   "--seed; a surrogate learns the scatter between bearings); fixed: every run the "
+                                   "ball set of --seed."),
     levels: int = typer.Option(5, "--levels", help="Grid levels per variable (--design grid)."),
     block_size: int = typer.Option(512, "--block-size", help="LHS block size (kept when a campaign is extended)."),
     duration_s: float = typer.Option(0.1, "--duration-s", help="Analysis window of each run (s)."),
@@ -61,12 +64,16 @@ def dataset(
 
     if branches not in BRANCH_MODES:
         raise UserError(f"--branches = {branches!r}; allowed: {', '.join(BRANCH_MODES)}")
+    from surrogate.campaign.run import BALL_SEED_MODES
+
+    if ball_seeds not in BALL_SEED_MODES:
+        raise UserError(f"--ball-seeds = {ball_seeds!r}; allowed: {', '.join(BALL_SEED_MODES)}")
     b = parse_bounds(bounds, fixed_machine=fixed_machine)
     kw = {"block_size": block_size} if design == "lhs" else ({"levels": levels} if design == "grid" else {})
     d = make_design(design, b, seed, **kw)
     summary = run_campaign(out, d, runs, _params(config), workers=workers, seed=seed, duration_s=duration_s,
                            timeout_s=timeout_s, scheduler=scheduler, dask_local=dask_local, command=command_line(),
-                           flush_every_s=flush_every_s, branches=branches)
+                           flush_every_s=flush_every_s, branches=branches, ball_seeds=ball_seeds)
     s = summary.to_dict()
     if as_json:
         _emit_json(s)

@@ -12,11 +12,12 @@ standard deviation is scaled by ``sd_scale_`` so that 95 % of their standardised
 fall inside ±1.96 — an ensemble's own spread is usually too narrow (measured on the
 machine-domain dataset: 95 % intervals covered 0.69–0.83 of fresh runs before it).
 
-Training uses torch; inference is a float64 numpy forward pass over the saved weights
-(:func:`_forward`, four matrix products and a SiLU): loading and answering a what-if then
-costs no torch import (≈ 1 s of a cold ``fitadvisor query``), and a point's prediction does
-not depend on the batch it comes in (float32 products in torch did: scikit-learn's
-subset-invariance check). The weights are saved as plain arrays (safetensors, numpy).
+Training uses torch; inference is a numpy forward pass over the weights
+(:class:`surrogate.ensemble_posterior.EnsemblePosterior`, what a saved model loads as):
+answering a what-if then costs neither a torch nor a scikit-learn import (≈ 1 s each of a
+cold ``fitadvisor query``), and a small batch's predictions do not depend on the batch
+(float32 products in torch did: scikit-learn's subset-invariance check). The weights are
+saved as plain arrays (safetensors, numpy).
 """
 from __future__ import annotations
 
@@ -24,22 +25,13 @@ import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from .ensemble_posterior import FLOAT32_FROM_ROWS, EnsemblePosterior, forward  # noqa: F401 (re-exported)
+
 
 def _weights(nets) -> list[list[np.ndarray]]:
     """The trained nets' parameters as float64 arrays, per member [W1, b1, W2, b2, …]
     (``nn.Linear`` layout: W is out × in)."""
     return [[v.detach().double().numpy().copy() for v in net.state_dict().values()] for net in nets]
-
-
-def _forward(layers: list[np.ndarray], X: np.ndarray) -> np.ndarray:
-    """The MLP of :func:`_mlp` in numpy: (Linear → SiLU) × hidden layers, then Linear → (n, 2)."""
-    h = X
-    n_lin = len(layers) // 2
-    for i in range(n_lin):
-        h = h @ layers[2 * i].T + layers[2 * i + 1]
-        if i < n_lin - 1:
-            h = h / (1.0 + np.exp(-h))   # SiLU: x·σ(x)
-    return h
 
 
 def _nets_from(weights, d_in: int, hidden: int, layers: int):
@@ -174,47 +166,29 @@ class MLPEnsemble(RegressorMixin, BaseEstimator):
         out._calibrate(nets, X_cal, y_cal)
         return out
 
-    def _member_outputs(self, X):
-        """Member means and variances (scaled space) in float64 numpy (:func:`_forward`)."""
-        Xs = (X - self.x_mean_) / self.x_scale_
-        outs = np.stack([_forward(w, Xs) for w in self.weights_])  # (M, n, 2)
-        return outs[..., 0], np.exp(np.clip(outs[..., 1], -12.0, 6.0))
+    def posterior(self) -> EnsemblePosterior:
+        """The fitted ensemble's inference object (numpy only): what a saved model loads as."""
+        check_is_fitted(self, "weights_")
+        return EnsemblePosterior(self.get_params(), self.x_mean_, self.x_scale_, self.y_mean_, self.y_scale_,
+                                 getattr(self, "sd_scale_", 1.0), self.weights_, int(self.n_features_in_))
 
     def predict(self, X, return_std: bool = False):
         """Mean (and, with ``return_std``, the calibrated sd of the mixture of members) at
         feature rows ``X``, in the target's units."""
         check_is_fitted(self, "weights_")
         X = validate_data(self, X, dtype=float, reset=False)
-        mu, var = self._member_outputs(X)
-        mean = mu.mean(0)
-        if not return_std:
-            return mean * self.y_scale_ + self.y_mean_
-        total = var.mean(0) + mu.var(0)
-        return mean * self.y_scale_ + self.y_mean_, np.sqrt(total) * self.y_scale_ * getattr(self, "sd_scale_", 1.0)
+        return self.posterior().predict(X, return_std)
 
-    # -- persistence: safetensors arrays + JSON --------------------------------------
     def state(self) -> tuple[dict, dict]:
-        """Arrays (safetensors: the scaling and every member's layers, ``member{m}.{i}``)
-        and metadata (model card) of the fitted ensemble."""
-        check_is_fitted(self, "weights_")
-        arrays = {"x_mean": self.x_mean_, "x_scale": self.x_scale_}
-        for m, w in enumerate(self.weights_):
-            for i, a in enumerate(w):
-                arrays[f"member{m}.{i}"] = np.ascontiguousarray(a)
-        meta = {"params": self.get_params(), "y_mean": self.y_mean_, "y_scale": self.y_scale_,
-                "sd_scale": float(self.sd_scale_), "n_features_in": int(self.n_features_in_),
-                "layers_per_member": len(self.weights_[0])}
-        return arrays, meta
+        """Arrays (safetensors) and metadata (model card): :meth:`EnsemblePosterior.state`."""
+        return self.posterior().state()
 
     @classmethod
-    def from_state(cls, arrays: dict, meta: dict) -> "MLPEnsemble":
-        """The ensemble saved by :meth:`state` (no torch needed)."""
-        est = cls(**meta["params"])
-        est.x_mean_, est.x_scale_ = np.asarray(arrays["x_mean"], float), np.asarray(arrays["x_scale"], float)
-        est.y_mean_, est.y_scale_ = float(meta["y_mean"]), float(meta["y_scale"])
-        est.sd_scale_ = float(meta.get("sd_scale", 1.0))
-        est.n_features_in_ = int(meta["n_features_in"])
-        n_layers = int(meta.get("layers_per_member", 2 * (est.layers + 1)))
-        est.weights_ = [[np.asarray(arrays[f"member{m}.{i}"], dtype=np.float64) for i in range(n_layers)]
-                        for m in range(est.n_members)]
+    def from_posterior(cls, post: EnsemblePosterior) -> "MLPEnsemble":
+        """A fitted estimator holding a loaded ensemble's weights, to train further
+        (:meth:`fine_tune`, the pipeline's warm start)."""
+        est = cls(**post.params)
+        est.x_mean_, est.x_scale_, est.y_mean_, est.y_scale_ = post.x_mean_, post.x_scale_, post.y_mean_, post.y_scale_
+        est.sd_scale_, est.weights_, est.n_features_in_ = post.sd_scale_, [list(w) for w in post.weights_], \
+            post.n_features_in_
         return est

@@ -203,7 +203,21 @@ class VibrationSurrogate:
                                           design_bounds, self.domain_inputs())
         box = self._feature_box(X) if self.kind == "gp" else None
         t0 = time.perf_counter()
+        if self.kind == "nn" and warm_start is None and len(self.targets) > 1:
+            # the ensembles of the targets are independent: one per worker process (torch
+            # trains each on one thread), in the order of the targets
+            from highfi.runner import run_ordered
+
+            tasks = [(self.random_state + k, dict(self.estimator_params), to_latent(t, ok[t].to_numpy(float)))
+                     for k, t in enumerate(self.targets)]
+            if progress:
+                progress(f"fitting {len(tasks)} ensembles on {len(ok)} runs in parallel …")
+            with heartbeat(progress, "ensembles: still fitting"):
+                fitted = run_ordered(fit_ensemble, tasks, (X,), progress=progress is not None, desc="targets")
+            self.estimators_ = dict(zip(self.targets, fitted))
         for k, target in enumerate(self.targets):
+            if target in self.estimators_:
+                continue
             kw = dict(self.estimator_params)
             if warm_start is not None and self.kind == "gp" and getattr(warm_start, "kind", None) == "gp" \
                     and target in getattr(warm_start, "estimators_", {}):
@@ -220,7 +234,10 @@ class VibrationSurrogate:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")  # sklearn's ConvergenceWarning on bounds
                     if warm_nn:   # the ensemble's warm start: a few more epochs from its weights
-                        est = warm_start.estimators_[target].fine_tune(X, y)
+                        from .ensemble import MLPEnsemble
+
+                        prev = warm_start.estimators_[target]
+                        est = (prev if isinstance(prev, MLPEnsemble) else MLPEnsemble.from_posterior(prev)).fine_tune(X, y)
                     else:
                         est.fit(X, y, sample_noise_var=noise if target == MAIN_TARGET else None)
                 if box is not None:
@@ -393,6 +410,16 @@ class VibrationSurrogate:
         """Training-domain bounds {input: [low, high]} in the users' units (K, rpm, mm)."""
         return {k: [float(self.domain_.lower[i]), float(self.domain_.upper[i])]
                 for i, k in enumerate(self.domain_inputs())}
+
+
+def fit_ensemble(X: np.ndarray, task: tuple) -> object:
+    """One target's ensemble: ``task`` = (random state, estimator parameters, latent targets);
+    module-level so that a worker process can run it (:meth:`VibrationSurrogate.fit`)."""
+    random_state, kw, y = task
+    est = make_estimator("nn", random_state, **kw)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return est.fit(X, y)
 
 
 def cross_validate(data: pd.DataFrame, kind: str, folds: int = 3, random_state: int = 0,

@@ -383,9 +383,9 @@ def load_model(model_dir: str | Path):
 
                 model.estimators_[target] = GPPosterior.from_state(_load_arrays(path), info["meta"])
             else:
-                from .ensemble import MLPEnsemble
+                from .ensemble_posterior import EnsemblePosterior
 
-                model.estimators_[target] = MLPEnsemble.from_state(_load_arrays(path), info["meta"])
+                model.estimators_[target] = EnsemblePosterior.from_state(_load_arrays(path), info["meta"])
         dom = _load_arrays(d / "domain.safetensors")
         model.domain_ = Domain(dom["lower"], dom["upper"], dom["x_train_scaled"], float(dom["max_distance"][0]))
         if CRITICAL_SPEEDS in card["files"]:

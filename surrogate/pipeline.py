@@ -81,7 +81,8 @@ def _fresh_dataset(src: Path, work: Path, name: str, log) -> Path:
         dst.unlink()
     s = run_campaign(dst, design, int(meta["n_runs"]), params, seed=int(meta.get("seed", 0)),
                      duration_s=float(meta.get("duration_s", 0.1)), progress=True,
-                     command=f"fitadvisor pipeline (from {src})")
+                     command=f"fitadvisor pipeline (from {src})", branches=meta.get("branches", "rest"),
+                     ball_seeds=meta.get("ball_seeds", "fixed"))
     log(f"{dst}: {s.done} runs made, {s.skipped} already there, {s.failed} failed")
     return dst
 

@@ -117,3 +117,36 @@ def test_http_machine_fields(reference):
     assert r.status_code == 422 and r.json()["detail"][0]["field"] == "rotor_mass_kg"
     r = c.post("/predict", json={**point, "rotor_mass_kg": -1.0})
     assert r.status_code == 422
+
+
+def test_robust_window_holds_for_every_variant(reference):
+    """--robust: a window usable for every variant machine is usable for the machine itself,
+    so it is never wider than the window for the machine alone; the sensitivity rows name
+    each variant, and the sentence says what the window is robust to."""
+    from advisor.advise import AdviceRequest, advise
+
+    base = advise(AdviceRequest(), reference).to_dict()
+    rob = advise(AdviceRequest(robust=True, variations=("rotor_mass_kg=2.7:3.3",)), reference).to_dict()
+    rows = rob["sensitivity"]["variations"]
+    assert [r["side"] for r in rows] == ["low", "high"] and rows[0]["changes"] == {"rotor_mass_kg": 2.7}
+    assert rob["robust"] and "robust to rotor_mass_kg" in rob["recommendation"]
+    if rob["feasible"]:
+        w, wb = rob["speed_window_rpm"], base["speed_window_rpm"]
+        assert w[1] - w[0] <= wb[1] - wb[0]
+    assert rob["sensitivity"]["robust"]["speed_window_rpm"] == rob.get("speed_window_rpm")
+
+
+def test_the_bore_is_judged_and_can_bind(reference):
+    """The advice reports what the loose ring does to the bore in its window (the surrogate's
+    bore targets), and a bore-force limit below that makes it a constraint that binds."""
+    from advisor.advise import AdviceRequest, advise
+
+    d = advise(AdviceRequest(), reference).to_dict()
+    b = d["bore"]
+    assert b["impacts_per_s"]["upper"] >= b["impacts_per_s"]["median"] >= 0
+    assert b["max_pedestal_force_N"]["upper"] > 0 and "hits the bore" in d["recommendation"]
+    tight = advise(AdviceRequest(max_bore_force_N=0.5 * b["max_pedestal_force_N"]["upper"]), reference).to_dict()
+    if tight["feasible"]:
+        assert tight["bore"]["max_pedestal_force_N"]["upper"] <= 0.5 * b["max_pedestal_force_N"]["upper"] + 1e-9
+    else:
+        assert "bore" in " ".join(tight["binding_constraints"]) or tight["temperature_bands"]

@@ -220,3 +220,54 @@ def test_varied_optional_input_becomes_a_feature(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         pd.testing.assert_frame_equal(load_model(tmp_path / "m").predict_frame(q), out)
+
+
+def test_ensemble_calibration_and_warm_start():
+    """The split-conformal width puts 95 % of fresh noisy observations inside the interval
+    (module docs of surrogate.ensemble), and fine_tune — the pipeline's warm start — leaves a
+    fitted ensemble's predictions close and its width calibrated, without touching the
+    original."""
+    rng = np.random.default_rng(3)
+    X, _, y = _analytic(600, rng, noise=0.2)
+    Xt, _, yt = _analytic(2000, rng, noise=0.2)
+    est = MLPEnsemble(n_members=3, epochs=150, random_state=0).fit(X, y)
+    mu, sd = est.predict(Xt, return_std=True)
+    assert 0.90 <= np.mean(np.abs(yt - mu) <= 1.96 * sd) <= 0.99
+    before = est.predict(Xt[:10])
+    tuned = est.fine_tune(X, y, epochs=5)
+    assert np.array_equal(est.predict(Xt[:10]), before)
+    assert np.max(np.abs(tuned.predict(Xt[:10]) - before)) < 0.2
+    mu2, sd2 = tuned.predict(Xt, return_std=True)
+    assert 0.90 <= np.mean(np.abs(yt - mu2) <= 1.96 * sd2) <= 0.99
+
+
+def test_large_batches_agree_with_the_float64_path():
+    """From FLOAT32_FROM_ROWS rows the forward pass runs in float32: the same numbers as the
+    float64 path to ≈ 1e-5 (in the target's latent units)."""
+    from surrogate.ensemble import FLOAT32_FROM_ROWS
+
+    rng = np.random.default_rng(4)
+    X, _, y = _analytic(300, rng)
+    est = MLPEnsemble(n_members=2, epochs=30, random_state=0).fit(X, y)
+    Xb = rng.uniform(-1, 1, (FLOAT32_FROM_ROWS, 2))
+    big = est.predict(Xb, return_std=True)
+    small = [np.concatenate(p) for p in zip(*(est.predict(Xb[i:i + 1000], return_std=True)
+                                              for i in range(0, len(Xb), 1000)))]
+    assert np.allclose(big[0], small[0], atol=1e-4) and np.allclose(big[1], small[1], rtol=1e-3)
+
+
+def test_per_run_ball_sets(tmp_path):
+    """A campaign with per-run ball sets gives each run its own seed (seeded, distinct) and
+    refuses to be resumed with fixed ones."""
+    from surrogate.campaign.design import Sobol
+    from surrogate.campaign.run import BALL_SEED_STRIDE, run_campaign
+    from surrogate.campaign.store import DatasetError
+
+    d = Sobol({"temperature_K": (300.0, 600.0), "speed_rpm": (20000.0, 30000.0)}, 0)
+    run_campaign(tmp_path / "f.parquet", d, 3, workers=1, duration_s=0.02, progress=False, seed=2,
+                 ball_seeds="per-run", branches="rest")
+    df, meta = read_dataset(tmp_path / "f.parquet")
+    assert sorted(df.seed) == [2 * BALL_SEED_STRIDE + i for i in range(3)] and meta["ball_seeds"] == "per-run"
+    with pytest.raises(DatasetError, match="ball-seeds"):
+        run_campaign(tmp_path / "f.parquet", d, 4, workers=1, duration_s=0.02, progress=False, seed=2,
+                     ball_seeds="fixed", branches="rest")

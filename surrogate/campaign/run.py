@@ -130,9 +130,21 @@ def execute_run(params: ModelParams, timeout_s: float | None, dt_s: float | None
     return row
 
 
-def design_rows(design: _Design, n_runs: int, params: ModelParams, seed: int, duration_s: float) -> pd.DataFrame:
+#: How the runs of a campaign draw their ball sets: ``per-run`` — run i of the design uses
+#: ball-set seed ``seed·BALL_SEED_STRIDE + i`` (the shipped data: a surrogate then learns the
+#: scatter between ball sets of one grade as noise, and its interval covers a fresh bearing;
+#: trained on one ball set, the 95 % interval covered 0.80 of fresh runs made with another,
+#: 0.58 at the lowest balance grades where the ball-set excitation dominates); ``fixed`` —
+#: every run uses ball-set seed ``seed`` (one bearing, e.g. the replication's studies).
+BALL_SEED_MODES = ("per-run", "fixed")
+BALL_SEED_STRIDE = 1_000_003
+
+
+def design_rows(design: _Design, n_runs: int, params: ModelParams, seed: int, duration_s: float,
+                ball_seeds: str = "fixed") -> pd.DataFrame:
     """The design's first ``n_runs`` points with every input column filled (fixed inputs
-    from ``params``) and their run ids."""
+    from ``params``; the ball-set seeds by ``ball_seeds``, :data:`BALL_SEED_MODES`) and
+    their run ids."""
     pts = design(n_runs)
     n = len(pts)
     fixed = {"temperature_K": np.nan, "speed_rpm": np.nan,
@@ -141,6 +153,8 @@ def design_rows(design: _Design, n_runs: int, params: ModelParams, seed: int, du
     rows = pd.DataFrame({c: np.full(n, fixed[c]) for c in store.INPUT_COLUMNS})
     for c in pts.columns:
         rows[c] = pts[c].to_numpy(dtype=float)
+    if ball_seeds == "per-run":
+        rows["seed"] = float(seed) * BALL_SEED_STRIDE + np.arange(n, dtype=float)
     missing = [c for c in ("temperature_K", "speed_rpm") if rows[c].isna().any()]
     if missing:
         raise ParameterError(f"the design must vary or fix {', '.join(missing)}")
@@ -177,27 +191,32 @@ def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelPar
                  workers: int | None = None, seed: int = 0, duration_s: float = 0.1,
                  timeout_s: float | None = 120.0, dt_s: float | None = None, scheduler: str | None = None,
                  dask_local: int | None = None, flush_every_s: float = 5.0, progress: bool = True,
-                 command: str | None = None, branches: str = "worst") -> CampaignSummary:
+                 command: str | None = None, branches: str = "worst", ball_seeds: str = "fixed") -> CampaignSummary:
     """Run (or resume, or extend) a campaign into the Parquet file at ``out``.
 
     ``seed`` is the ball-set seed of every run (the design has its own seed). Existing
     rows with the same run id are skipped; the design and parameters must match the file's.
     ``branches``: :data:`BRANCH_MODES` (``worst``: the worst of the run from rest and the
-    large-orbit starts, :mod:`highfi.branches`).
+    large-orbit starts, :mod:`highfi.branches`). ``ball_seeds``: :data:`BALL_SEED_MODES`.
     """
     if branches not in BRANCH_MODES:
         raise ParameterError(f"branches = {branches!r}; allowed: {', '.join(BRANCH_MODES)}")
+    if ball_seeds not in BALL_SEED_MODES:
+        raise ParameterError(f"ball_seeds = {ball_seeds!r}; allowed: {', '.join(BALL_SEED_MODES)}")
     params = params or ModelParams()
     path = store.resolve_path(out)
     output_target(path)   # a link loop or a file in the way: one line before any work
     workers = default_workers() if workers is None else int(workers)
     if workers < 1:
         raise ParameterError(f"workers = {workers} must be ≥ 1")
-    rows = design_rows(design, n_runs, params, seed, duration_s)
+    rows = design_rows(design, n_runs, params, seed, duration_s, ball_seeds)
     now = dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")
     if path.exists():
         existing, meta = store.read_dataset(path)
         _check_compatible(meta, design, params, path, seed, duration_s)
+        if meta.get("ball_seeds", "fixed") != ball_seeds:
+            raise store.DatasetError(f"{path} was made with --ball-seeds {meta.get('ball_seeds', 'fixed')}; resume "
+                                     "with the same value or write to another --out")
         if meta.get("branches", "rest") != branches:
             raise store.DatasetError(f"{path} was made with --branches {meta.get('branches', 'rest')}; resume with "
                                      "the same value or write to another --out")
@@ -207,7 +226,7 @@ def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelPar
     else:
         existing = store.empty_frame()
         meta = {"params": params.to_dict(), "design": design.spec(), "n_runs": int(n_runs), "seed": int(seed),
-                "duration_s": float(duration_s), "branches": branches, "code_version": code_version(), "created": now,
+                "duration_s": float(duration_s), "branches": branches, "ball_seeds": ball_seeds, "code_version": code_version(), "created": now,
                 "machine": machine_facts(),
                 "command": command or "surrogate.campaign.run_campaign(...)", "history": []}
     meta["code_version_last"] = code_version()

@@ -1,0 +1,119 @@
+"""Inference of a trained deep ensemble (:class:`surrogate.ensemble.MLPEnsemble`) in numpy
+only: what a saved ensemble model loads as, so a what-if query imports neither torch nor
+scikit-learn (tests/test_startup.py).
+
+The forward pass is the MLP of training — (Linear → SiLU) × hidden layers, then Linear to a
+mean and a log-variance — over the saved weights; the prediction is the mixture of the
+members (mean of the means; mean of the variances + variance of the means), its sd scaled by
+the split-conformal factor ``sd_scale_`` found at training. Written by hand (four matrix
+products and a SiLU) because the library that trained it, torch, costs ≈ 1 s to import on
+the query path.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+#: From this many rows on, the forward pass runs in float32 (the weights were trained in
+#: float32): twice as fast for the 1e5-point batches, differences ≈ 1e-6 of the float64
+#: result; smaller batches (a query, scikit-learn's estimator checks) stay float64, where a
+#: row's result does not depend on the batch it comes in.
+FLOAT32_FROM_ROWS = 4096
+
+
+def _forward(layers: list[np.ndarray], X: np.ndarray) -> np.ndarray:
+    """The MLP of :func:`_mlp` in numpy: (Linear → SiLU) × hidden layers, then Linear → (n, 2)."""
+    dtype = np.float32 if X.shape[0] >= FLOAT32_FROM_ROWS else np.float64
+    h = X.astype(dtype, copy=False)
+    n_lin = len(layers) // 2
+    for i in range(n_lin):
+        h = h @ layers[2 * i].T.astype(dtype, copy=False) + layers[2 * i + 1].astype(dtype, copy=False)
+        if i < n_lin - 1:   # SiLU x·σ(x) = x / (1 + e^(−x)), in place
+            t = np.negative(h)
+            np.exp(t, out=t)
+            t += 1.0
+            np.divide(h, t, out=h)
+    return h.astype(np.float64, copy=False)
+
+
+
+
+def forward(layers: list[np.ndarray], X: np.ndarray) -> np.ndarray:
+    """One member's outputs (n × 2: mean, log-variance) at scaled rows ``X``: (Linear → SiLU)
+    × hidden layers, then Linear (``nn.Linear`` layout, W is out × in)."""
+    dtype = np.float32 if X.shape[0] >= FLOAT32_FROM_ROWS else np.float64
+    h = X.astype(dtype, copy=False)
+    n_lin = len(layers) // 2
+    for i in range(n_lin):
+        h = h @ layers[2 * i].T.astype(dtype, copy=False) + layers[2 * i + 1].astype(dtype, copy=False)
+        if i < n_lin - 1:   # SiLU x·σ(x) = x / (1 + e^(−x)), in place
+            t = np.negative(h)
+            np.exp(t, out=t)
+            t += 1.0
+            np.divide(h, t, out=h)
+    return h.astype(np.float64, copy=False)
+
+
+class EnsemblePosterior:
+    """A trained ensemble's weights and scaling, answering queries (module docs).
+
+    Parameters
+    ----------
+    params : dict
+        The estimator's hyper-parameters (``MLPEnsemble.get_params()``).
+    x_mean, x_scale : ndarray
+        Feature scaling (the training rows' mean and sd).
+    y_mean, y_scale : float
+        Target scaling.
+    sd_scale : float
+        The split-conformal factor of the interval width.
+    weights : list of list of ndarray
+        Per member, [W1, b1, W2, b2, …] (float64).
+    n_features_in : int
+        Number of features.
+    """
+
+    def __init__(self, params: dict, x_mean, x_scale, y_mean: float, y_scale: float, sd_scale: float, weights,
+                 n_features_in: int):
+        self.params = dict(params)
+        self.x_mean_, self.x_scale_ = np.asarray(x_mean, float), np.asarray(x_scale, float)
+        self.y_mean_, self.y_scale_, self.sd_scale_ = float(y_mean), float(y_scale), float(sd_scale)
+        self.weights_ = weights
+        self.n_features_in_ = int(n_features_in)
+
+    def member_outputs(self, X) -> tuple[np.ndarray, np.ndarray]:
+        """Member means and variances (scaled target units), arrays M × n."""
+        Xs = (np.asarray(X, float) - self.x_mean_) / self.x_scale_
+        with np.errstate(over="ignore"):   # e^(−x) overflows to inf for x ≪ 0: SiLU → −0, as it should
+            outs = np.stack([forward(w, Xs) for w in self.weights_])  # (M, n, 2)
+        return outs[..., 0], np.exp(np.clip(outs[..., 1], -12.0, 6.0))
+
+    def predict(self, X, return_std: bool = False):
+        """Mean (and, with ``return_std``, the calibrated sd of the mixture) at feature rows ``X``."""
+        X = np.asarray(X, float)
+        if X.ndim != 2 or X.shape[1] != self.n_features_in_:
+            raise ValueError(f"X has {X.shape[-1] if X.ndim else 0} features; the ensemble expects {self.n_features_in_}")
+        mu, var = self.member_outputs(X)
+        mean = mu.mean(0) * self.y_scale_ + self.y_mean_
+        if not return_std:
+            return mean
+        return mean, np.sqrt(var.mean(0) + mu.var(0)) * self.y_scale_ * self.sd_scale_
+
+    def state(self) -> tuple[dict, dict]:
+        """Arrays (the scaling and every member's layers, ``member{m}.{i}``) and metadata."""
+        arrays = {"x_mean": self.x_mean_, "x_scale": self.x_scale_}
+        for m, w in enumerate(self.weights_):
+            for i, a in enumerate(w):
+                arrays[f"member{m}.{i}"] = np.ascontiguousarray(a)
+        meta = {"params": self.params, "y_mean": self.y_mean_, "y_scale": self.y_scale_, "sd_scale": self.sd_scale_,
+                "n_features_in": self.n_features_in_, "layers_per_member": len(self.weights_[0])}
+        return arrays, meta
+
+    @classmethod
+    def from_state(cls, arrays: dict, meta: dict) -> "EnsemblePosterior":
+        """The ensemble :meth:`state` saved."""
+        n_members = int(meta["params"].get("n_members", 5))
+        n_layers = int(meta.get("layers_per_member", 2 * (int(meta["params"].get("layers", 3)) + 1)))
+        weights = [[np.asarray(arrays[f"member{m}.{i}"], dtype=np.float64) for i in range(n_layers)]
+                   for m in range(n_members)]
+        return cls(meta["params"], arrays["x_mean"], arrays["x_scale"], meta["y_mean"], meta["y_scale"],
+                   meta.get("sd_scale", 1.0), weights, meta["n_features_in"])
