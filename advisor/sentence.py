@@ -55,10 +55,10 @@ def _bore_text(out: dict) -> str:
     lim = [f"≤ {i['limit']:g}/s" if i.get("limit") is not None else "",
            f"≤ {f['limit']:g} N" if f.get("limit") is not None else ""]
     lims = " and ".join(x for x in lim if x)
-    return (f" In the window the ring hits the bore up to {i['upper']:.0f} times a second with a peak bore force up to "
-            f"{f['upper']:.0f} N ({out['confidence']:.0%} upper bounds; static load through the ring "
-            f"{b['static_load_through_ring_N']:.0f} N)" + (f", within the limits {lims}." if lims else "; not limited "
-                                                             "(--max-impacts-per-s, --max-bore-force-N)."))
+    return (f" In the window the ring hits the bore ≈ {i['median']:.0f} times a second ({out['confidence']:.0%} upper "
+            f"bound {i['upper']:.3g}) with a peak bore force ≈ {f['median']:.0f} N (upper bound {f['upper']:.0f} N; "
+            f"static load through the ring {b['static_load_through_ring_N']:.0f} N)"
+            + (f", within the limits {lims}." if lims else "; not limited (--max-impacts-per-s, --max-bore-force-N)."))
 
 
 def _iso_scope_note(out: dict) -> str:

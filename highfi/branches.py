@@ -11,12 +11,15 @@ the surrogate and the advice take the worst branch.
 The upper branch is a synchronous whirl of the rotor *and* the ring (both ≈ 0.8·δ/2 off
 centre, lagging the unbalance force by ≈ 150°, the phase above a resonance). A run started
 from that orbit lands on it; one started from rest, or with the ring alone displaced, falls
-onto the lower branch. Starts measured at 400/500/600 K × 20000–40000 rpm (2000 rpm steps,
-default machine; the numbers in docs/calibration.md, "Both branches"): the worst of the run
-from rest and two orbit starts — radius ORBIT_RADIUS_FRACTION·δ/2, lag 150° and 180° — finds
-the run-up branch at every multi-valued point but one (600 K, 32000 rpm: 118 vs 414 mm/s),
-and above the run-up's own jump-down it finds a higher branch still (400 K, 38000–40000
-rpm: 411–445 vs 157–240 mm/s). Time-integration multi-start was chosen over a harmonic-
+onto the lower branch. Measured against the run-up branch on the default machine at 400 /
+500 / 600 K × 20000–40000 rpm, 2000 rpm steps (``python docs/branches.py``,
+docs/branches/summary.json): of the 12 points where either is more than MULTIVALUED_RATIO
+above the run from rest, the worst start finds the run-up branch at 8 and misses it at 4
+(400 K 36000 rpm: 142 vs 342 mm/s; 500 K 32000 and 36000 rpm; 600 K 38000 rpm) — at two of
+those the start that found it was dropped as not sustained; at 2 points the starts find a
+branch above the run-up's (400 K, 38000–40000 rpm: 407–419 vs 157–240 mm/s). The starts
+are a lower bound of the worst branch, not a proof of it.
+Time-integration multi-start was chosen over a harmonic-
 balance continuation: the rattling ring's orbits are not periodic (chaotic impacts), where a
 harmonic balance has no solution to continue; the starts reuse the compiled kernel.
 

@@ -66,7 +66,7 @@ class MLPEnsemble(RegressorMixin, BaseEstimator):
     #: Fewest rows for which a calibration split is made.
     MIN_CALIBRATION_ROWS = 100
 
-    def __init__(self, n_members: int = 5, hidden: int = 64, layers: int = 3, epochs: int = 300,
+    def __init__(self, n_members: int = 5, hidden: int = 32, layers: int = 3, epochs: int = 300,
                  batch_size: int = 256, learning_rate: float = 3e-3, weight_decay: float = 1e-5,
                  calibration_fraction: float = 0.15, random_state: int = 0):
         self.n_members = n_members

@@ -35,8 +35,14 @@ INPUTS = ["temperature_K", "speed_rpm", "initial_clearance_mm"]
 #: features only if they vary in the training data.
 OPTIONAL_INPUTS = list(MACHINE_INPUTS)
 FEATURES = ["temperature_K", "speed_krpm", "initial_clearance_mm", "clearance_mm", "play_over_excursion"]
-#: The groups added when any of these varied in the training data.
-MACHINE_GROUPS = ["speed_over_support_y", "speed_over_support_z", "log_eccentricity_um", "log_static_over_unbalance"]
+#: The groups added when any of these varied in the training data: the support resonances,
+#: the unbalance, the static load against it, and the fit's state — loose (δ > 0) or bonded,
+#: and the log of the radial play: the response jumps at δ = 0 (a bonded ring barely moves,
+#: one with 1 µm of play rattles), which a smooth function of δ cannot follow (measured:
+#: without them the shipped ensemble predicted 0.21 mm/s at 100 K, 9000 rpm, δ0 = 3 µm
+#: where the high-fidelity model gives 1.2 mm/s, outside its 95 % interval).
+MACHINE_GROUPS = ["speed_over_support_y", "speed_over_support_z", "log_eccentricity_um", "log_static_over_unbalance",
+                  "loose", "log_play_um"]
 _DYNAMIC = {"balance_grade_mm_s", "balance_reference_speed_rpm", "support_stiffness_y_N_m", "support_stiffness_z_N_m",
             "rotor_mass_kg", "radial_load_N"}
 
@@ -99,7 +105,9 @@ def physics_features(inputs: pd.DataFrame, params: ModelParams | None = None,
         cols += [omega / np.sqrt(np.maximum(mach["support_stiffness_y_N_m"], 1.0) / m),
                  omega / np.sqrt(np.maximum(mach["support_stiffness_z_N_m"], 1.0) / m),
                  np.log(np.maximum(ecc_m, 1e-9) * 1e6),
-                 np.log((mach["radial_load_N"] + m * g) / np.maximum(m * ecc_m * omega ** 2, 1e-9))]
+                 np.log((mach["radial_load_N"] + m * g) / np.maximum(m * ecc_m * omega ** 2, 1e-9)),
+                 (delta_mm > 0).astype(float),
+                 np.log(np.maximum(0.5 * delta_mm * 1e3, 0.1))]
     for c in extra:
         v = np.asarray(inputs[c], float)
         cols.append(np.log(np.maximum(v, 1e-300)) if MACHINE_INPUTS[c].log_scale else v)

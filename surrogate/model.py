@@ -38,6 +38,12 @@ FRACTION_CLIP = 1e-3
 #: (scaled inputs) is closer than DOMAIN_DISTANCE_FACTOR × the 95th percentile of the
 #: training points' own nearest-neighbour distances.
 DOMAIN_DISTANCE_FACTOR = 2.0
+#: The nearest-neighbour test reads the first NEAR_DIMS domain columns, the operating point
+#: (temperature, speed, δ0); the machine inputs only the box. Measured on the shipped
+#: 11-input domain: in all eleven dimensions every one of 20 000 random points of the box
+#: lay within the test distance of a training point (the test cannot find a hole there at
+#: this density), and the 11-D tree query took 2.2 s for 1e5 points against 0.05 s in 3-D.
+NEAR_DIMS = 3
 
 
 def to_latent(target: str, y):
@@ -81,7 +87,9 @@ def make_estimator(kind: str, random_state: int = 0, **kw):
 
 @dataclass
 class Domain:
-    """The training domain: the input box and the training points (scaled), for ``in_domain``."""
+    """The training domain: the input box (every domain input) and the training points
+    (scaled), whose nearest neighbour in the operating point (:data:`NEAR_DIMS`) a query must
+    be near, for ``in_domain``."""
 
     lower: np.ndarray
     upper: np.ndarray
@@ -102,7 +110,7 @@ class Domain:
                     lo[i] = min(lo[i], float(bounds[name][0]))
                     hi[i] = max(hi[i], float(bounds[name][1]))
         Xs = (X - lo) / np.where(hi > lo, hi - lo, 1.0)
-        d, _ = NearestNeighbors(n_neighbors=2).fit(Xs).kneighbors(Xs)
+        d, _ = NearestNeighbors(n_neighbors=2).fit(Xs[:, :NEAR_DIMS]).kneighbors(Xs[:, :NEAR_DIMS])
         return cls(lo, hi, Xs, float(DOMAIN_DISTANCE_FACTOR * np.percentile(d[:, 1], 95)))
 
     def check(self, X: np.ndarray) -> np.ndarray:
@@ -113,8 +121,8 @@ class Domain:
         inside = np.all((X >= self.lower - 1e-9 * span) & (X <= self.upper + 1e-9 * span), axis=1)
         Xs = (X - self.lower) / span
         if not hasattr(self, "_tree"):
-            self._tree = cKDTree(self.x_train_scaled)
-        d, _ = self._tree.query(Xs, k=1, workers=-1 if len(Xs) > 4096 else 1)
+            self._tree = cKDTree(self.x_train_scaled[:, :NEAR_DIMS])
+        d, _ = self._tree.query(Xs[:, :NEAR_DIMS], k=1, workers=-1 if len(Xs) > 4096 else 1)
         return inside & (d <= self.max_distance)
 
 
