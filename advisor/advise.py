@@ -118,6 +118,16 @@ def required_bins(prob: Problem, rv: Resolved, step: float):
     return (max(a, 0), min(max(b, a), len(prob.bins) - 1))
 
 
+def machine_sensitivity(model, req: AdviceRequest, rv: Resolved, say) -> dict | None:
+    """The windows of the variant machines and the robust problem (:mod:`advisor.sensitivity`)
+    when the request asks for them (``sensitivity``, ``robust`` or ``variations``), else None."""
+    if not (req.sensitivity or req.robust or req.variations):
+        return None
+    from .sensitivity import parse_variations, sensitivity
+
+    return sensitivity(model, req, rv, model.params, parse_variations(list(req.variations)), say)
+
+
 def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, params=None, progress=None) -> Advice:
     """Recommend the fit and the speed window(s); returns an :class:`advisor.advice.Advice`.
 
@@ -154,13 +164,9 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
     say = progress or (lambda message: None)
     rv = validate(req, model.domain_bounds())
     prob, listing, admissible, rejected, crossings = build_problem(model, req, rv, say)
-    sens = None
-    if req.sensitivity or req.robust or req.variations:
-        from .sensitivity import parse_variations, sensitivity
-
-        sens = sensitivity(model, req, rv, model.params, parse_variations(list(req.variations)), say)
-        if req.robust:   # the window below must hold for every variant machine
-            prob = sens["_robust_problem"]
+    sens = machine_sensitivity(model, req, rv, say)
+    if sens is not None and req.robust:   # the window below must hold for every variant machine
+        prob = sens["_robust_problem"]
     say(f"advise: map of {len(prob.sample_clearances)} clearances × {len(prob.fine)} speeds × {len(prob.temps_all)} "
         "temperatures; solving the window …")
     t_req = np.ones(len(prob.temps_all), bool)
@@ -179,8 +185,10 @@ def advise(req: AdviceRequest | None = None, model=None, verify: bool = False, p
                            sol.feasible, trust, model, HoldSearch(model, prob, crossings, req, rv)))
     out["limit_sensitivity"] = limit_sensitivity(prob, admissible, t_req, prob.criterion)
     if sens is not None:
-        out["sensitivity"] = {k: v for k, v in sens.items() if not k.startswith("_")}
-        out["robust"] = bool(req.robust)
+        from .sentence import sentence
+
+        out.update(sensitivity={k: v for k, v in sens.items() if not k.startswith("_")}, robust=bool(req.robust))
+        out["recommendation"] = sentence(out)   # it names what a robust window holds over
     out["solve_seconds"] = round(time.perf_counter() - t0, 3)
     advice = Advice.from_dict(out, _map=prob)
     if verify and design.feasible:

@@ -38,6 +38,22 @@ REFINE_RUNS = 96
 
 
 @dataclass(frozen=True)
+class BuildSizes:
+    """The runs a build spends: the start design, the hold-out set, the refinement."""
+
+    initial_runs: int = INITIAL_RUNS
+    holdout_runs: int = HOLDOUT_RUNS
+    refine_runs: int = REFINE_RUNS
+
+    def check(self) -> None:
+        """Whole numbers: ≥ 16 start and hold-out runs (a GP and a score need them), ≥ 0 refinement runs."""
+        for name, v, lo in (("--initial-runs", self.initial_runs, 16), ("--holdout-runs", self.holdout_runs, 16),
+                            ("--refine-runs", self.refine_runs, 0)):
+            if isinstance(v, bool) or int(v) != v or v < lo:
+                raise ParameterError(f"{name} = {v!r} must be a whole number ≥ {lo}")
+
+
+@dataclass(frozen=True)
 class BuildResult:
     """What ``build`` did: the runs, the two models' hold-out scores, which was promoted."""
 
@@ -56,8 +72,7 @@ class BuildResult:
 
 
 def build(params: ModelParams, out: str | Path, req=None, work_dir: str | Path | None = None,
-          initial_runs: int = INITIAL_RUNS, holdout_runs: int = HOLDOUT_RUNS, refine_runs: int = REFINE_RUNS,
-          seed: int = 0, workers: int | None = None, log=print) -> BuildResult:
+          sizes: BuildSizes = BuildSizes(), seed: int = 0, workers: int | None = None, log=print) -> BuildResult:
     """Build, gate and promote a surrogate for the machine of ``params`` (module docs)."""
     import time
 
@@ -70,12 +85,11 @@ def build(params: ModelParams, out: str | Path, req=None, work_dir: str | Path |
     from surrogate.persist import check_model_out, save_model
 
     from .advise import AdviceRequest
-    from .refine import refine
+    from .refine import RefineFiles, Runner, refine
 
     t0 = time.perf_counter()
-    for name, v in (("--initial-runs", initial_runs), ("--holdout-runs", holdout_runs), ("--refine-runs", refine_runs)):
-        if isinstance(v, bool) or int(v) != v or v < (0 if name == "--refine-runs" else 16):
-            raise ParameterError(f"{name} = {v!r} must be a whole number ≥ {0 if name == '--refine-runs' else 16}")
+    sizes.check()
+    initial_runs, holdout_runs, refine_runs = sizes.initial_runs, sizes.holdout_runs, sizes.refine_runs
     out = Path(out)
     check_model_out(out, "--out")   # before any run: never replaces what the user owns
     work = ensure_folder(Path(work_dir) if work_dir is not None else out.parent / f"{out.name}-build", "--work-dir")
@@ -104,8 +118,8 @@ def build(params: ModelParams, out: str | Path, req=None, work_dir: str | Path |
     keep = ("r2_log", "rmse_log", "coverage_95")
     refined, fails, promoted = None, [], ""
     if refine_runs > 0:
-        res = refine(int(refine_runs), req, model_dir=first_dir, dataset=data_path, holdout=hold_path,
-                     work_dir=work / "refine", model_out=out, workers=workers, seed=seed, log=log)
+        res = refine(int(refine_runs), req, RefineFiles(first_dir, data_path, hold_path, work / "refine", out),
+                     Runner(workers), seed=seed, log=log)
         refined = {k: res.scores["candidate"][k] for k in keep} | {"promoted": res.promoted}
         if res.promoted:
             promoted = "refined"

@@ -133,7 +133,10 @@ def advise(
     if refine_runs is not None:
         from advisor.refine import refine as run_refine
 
-        refined = run_refine(refine_runs, req, model_dir=model, log=lambda m: typer.echo(m, err=True), params=params)
+        from advisor.refine import RefineFiles
+
+        refined = run_refine(refine_runs, req, RefineFiles(model_dir=model), log=lambda m: typer.echo(m, err=True),
+                             params=params)
         if not refined.promoted:
             raise UserError("refinement refused, the model is unchanged: " + "; ".join(refined.gate_failures))
         sur = _load_surrogate(Path(refined.model_out))
@@ -195,9 +198,10 @@ def refine(
     req = AdviceRequest(temperature_range_K=_pair("--temperature-range-K", temperature_range_K, (100.0, 300.0)),
                         speed_range_rpm=_pair("--speed-range-rpm", speed_range_rpm, (9000.0, 40000.0)),
                         vibration_ratio=vibration_ratio, vibration_limit_mm_s=vibration_limit_mm_s)
-    res = run_refine(budget, req, model_dir=model, dataset=dataset, holdout=holdout, work_dir=work_dir,
-                     model_out=model_out, workers=workers, seed=seed, scheduler=scheduler,
-                     log=lambda m: typer.echo(m, err=True))
+    from advisor.refine import RefineFiles, Runner
+
+    res = run_refine(budget, req, RefineFiles(model, dataset, holdout, work_dir, model_out), Runner(workers, scheduler),
+                     seed=seed, log=lambda m: typer.echo(m, err=True))
     if as_json:
         _emit_json(res.to_dict())
     else:
@@ -231,13 +235,13 @@ def build(
 ) -> None:
     """Build a gated surrogate for a machine the shipped one does not cover (then advise --model OUT)."""
     from advisor.advise import AdviceRequest
-    from advisor.build import build as run_build
+    from advisor.build import BuildSizes, build as run_build
     from highfi.cliutil import load_params_option
 
     params = load_params_option(config)
     req = AdviceRequest(temperature_range_K=_pair("--temperature-range-K", temperature_range_K, (100.0, 300.0)))
-    res = run_build(params, out, req, work_dir=work_dir, initial_runs=initial_runs, holdout_runs=holdout_runs,
-                    refine_runs=refine_runs, seed=seed, workers=workers, log=lambda m: typer.echo(m, err=True))
+    res = run_build(params, out, req, work_dir, BuildSizes(initial_runs, holdout_runs, refine_runs), seed, workers,
+                    log=lambda m: typer.echo(m, err=True))
     if as_json:
         _emit_json(res.to_dict())
     elif res.promoted != "none":

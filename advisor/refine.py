@@ -264,33 +264,56 @@ def _changes(before: dict, after: dict) -> list[str]:
     return out or ["the advice did not change"]
 
 
-def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: str | Path | None = None,
-           holdout: str | Path | None = None, work_dir: str | Path = "refine-work",
-           model_out: str | Path | None = None, workers: int | None = None, seed: int = 0,
-           scheduler: str | None = None, dask_local: int | None = None, log=print, params=None) -> RefineResult:
-    """Spend ``budget`` high-fidelity runs where the advice is sensitive, retrain through
-    the pipeline's gates, re-advise. The input model and dataset are never modified; the
-    candidate goes to ``model_out`` (default ``WORK/model``) only if it passes the gates.
-    ``params``: the user's machine (inside the model's domain, :meth:`for_machine`): the
-    advice, the acquisition and the new runs are for it."""
+@dataclass(frozen=True)
+class RefineFiles:
+    """Where a refinement reads and writes: the current model (default: the shipped
+    reference), its training dataset and the hold-out set of the gates (default: the
+    shipped ones), the work directory, and where a candidate that passes goes (default
+    ``WORK/model``)."""
+
+    model_dir: str | Path | None = None
+    dataset: str | Path | None = None
+    holdout: str | Path | None = None
+    work_dir: str | Path = "refine-work"
+    model_out: str | Path | None = None
+
+
+@dataclass(frozen=True)
+class Runner:
+    """Where the high-fidelity runs go: local worker processes, or a Dask scheduler or
+    local cluster (:class:`highfi.runner.DaskBackend`)."""
+
+    workers: int | None = None
+    scheduler: str | None = None
+    dask_local: int | None = None
+
+
+@dataclass(frozen=True)
+class _Inputs:
+    """The checked inputs of a refinement."""
+
+    model: object
+    data: object
+    meta: dict
+    hold: object
+    hold_path: Path
+    work: Path
+    model_out: Path
+
+
+def _checked_inputs(files: RefineFiles) -> _Inputs:
+    """Load and check everything a refinement reads, and the places it writes, before any
+    run is spent: the dataset must be the model's own training data, of this physics code;
+    the work directory and ``model_out`` must be the tool's to write."""
     from highfi.cliutil import UserError, check_output_dir
-    from highfi.io import atomic_write_text, ensure_folder
+    from highfi.io import ensure_folder
     from highfi.version import code_version
     from surrogate.campaign.store import dataset_hash, read_dataset, successful
-    from surrogate.persist import (check_model_out, holdout_dataset_path, load_model, load_reference,
-                                   reference_dataset_path, save_model)
-    from surrogate.pipeline import judge, train_candidate
+    from surrogate.persist import check_model_out, holdout_dataset_path, load_model, load_reference, \
+        reference_dataset_path
 
-    from .advise import AdviceRequest, advise
-    from .criterion import resolve_criterion
-
-    if isinstance(budget, bool) or int(budget) != budget or budget < 1:
-        raise ParameterError(f"--budget = {budget!r}: give a positive whole number of high-fidelity runs")
-    budget = int(budget)
-    command = f"fitadvisor refine --budget {budget} --seed {seed}"
-    req = req or AdviceRequest()
-    model = load_model(model_dir) if model_dir is not None else load_reference()
-    src = Path(dataset) if dataset is not None else reference_dataset_path()
+    model = load_model(files.model_dir) if files.model_dir is not None else load_reference()
+    src = Path(files.dataset) if files.dataset is not None else reference_dataset_path()
     if not src.is_file():
         raise ParameterError(f"dataset not found: {src}")
     data, meta = read_dataset(src)
@@ -304,17 +327,40 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
     if data_hash != model.train_hash_:
         raise ParameterError(f"the surrogate was not trained on {src} (dataset hash {data_hash}, model's "
                              f"{model.train_hash_}): give the model's own training dataset with --dataset")
-    hold_path = Path(holdout) if holdout is not None else holdout_dataset_path()
+    hold_path = Path(files.holdout) if files.holdout is not None else holdout_dataset_path()
     hold, _ = read_dataset(hold_path)
-    work = Path(work_dir)
-    model_out = Path(model_out) if model_out is not None else work / "model"
+    work = Path(files.work_dir)
+    model_out = Path(files.model_out) if files.model_out is not None else work / "model"
     try:  # checked before any run is spent: a file in the way fails now, not at promotion
         check_output_dir(work, "work directory")
     except UserError as exc:
         raise ParameterError(str(exc)) from None
     check_model_out(model_out, "--model-out")   # new, empty, or a model directory fitadvisor wrote
     ensure_folder(work, "work directory")
+    return _Inputs(model, data, meta, hold, hold_path, work, model_out)
 
+
+def refine(budget: int, req=None, files: RefineFiles = RefineFiles(), runner: Runner = Runner(), seed: int = 0,
+           log=print, params=None) -> RefineResult:
+    """Spend ``budget`` high-fidelity runs where the advice is sensitive, retrain through
+    the pipeline's gates, re-advise. The input model and dataset are never modified; the
+    candidate goes to ``files.model_out`` only if it passes the gates. ``params``: the user's
+    machine (inside the model's domain, :meth:`for_machine`): the advice, the acquisition
+    and the new runs are for it."""
+    from highfi.io import atomic_write_text
+    from surrogate.persist import load_model, save_model
+    from surrogate.pipeline import judge, train_candidate
+
+    from .advise import AdviceRequest, advise
+    from .criterion import resolve_criterion
+
+    if isinstance(budget, bool) or int(budget) != budget or budget < 1:
+        raise ParameterError(f"--budget = {budget!r}: give a positive whole number of high-fidelity runs")
+    budget = int(budget)
+    command = f"fitadvisor refine --budget {budget} --seed {seed}"
+    req = req or AdviceRequest()
+    inp = _checked_inputs(files)
+    model = inp.model
     # the current model's advice decides where to run, it is not handed to anyone: a model
     # never judged (or failed) may be refined — the candidate must pass the gates either way
     machine = model.for_machine(params) if params is not None else model
@@ -328,29 +374,28 @@ def refine(budget: int, req=None, model_dir: str | Path | None = None, dataset: 
                   "min_spacing": MIN_SPACING, "model_card_sha256": (getattr(model, "card_", {}) or {}).get("card_sha256"),
                   "model_training_hash": model.train_hash_, "seed": seed, "budget": budget,
                   "request": before.data.get("request")}
-    runs_path = work / "refine_runs.parquet"
-    design, new, summary = run_points(pts, runs_path, meta, machine.params, provenance, seed, command, workers,
-                                      scheduler, dask_local)
+    runs_path = inp.work / "refine_runs.parquet"
+    design, new, summary = run_points(pts, runs_path, inp.meta, machine.params, provenance, seed, command,
+                                      runner.workers, runner.scheduler, runner.dask_local)
     log(f"refine: {summary.done} runs made, {summary.skipped} already there, {summary.failed} failed "
         f"({summary.runs_per_s:.1f} runs/s)")
-    comb_path = work / "dataset.parquet"
-    n_rows = combined_dataset(data, meta, new, design, runs_path, comb_path, command)
-
+    comb_path = inp.work / "dataset.parquet"
+    n_rows = combined_dataset(inp.data, inp.meta, new, design, runs_path, comb_path, command)
     log(f"refine: retraining on {n_rows} runs")
     cand = train_candidate(comb_path, model, "ci", log)
-    cand_scores, cur_scores, ok, fails = judge(cand, model, hold, "ci")
+    cand_scores, cur_scores, ok, fails = judge(cand, model, inp.hold, "ci")
     after = None
     if ok:  # the gates include the reference-quality ones (surrogate.evaluate.passes_gates)
-        save_model(cand, model_out, {"dataset": str(comb_path), "dataset_rows": n_rows, "holdout": str(hold_path),
-                                     "held_out": cand_scores, "reference_gates": {"pass": True, "failures": []}},
-                   {"command": command})
-        after = _summary(advise(req, load_model(model_out), params=params))   # the promoted model as saved
+        save_model(cand, inp.model_out, {"dataset": str(comb_path), "dataset_rows": n_rows,
+                                         "holdout": str(inp.hold_path), "held_out": cand_scores,
+                                         "reference_gates": {"pass": True, "failures": []}}, {"command": command})
+        after = _summary(advise(req, load_model(inp.model_out), params=params))   # the promoted model as saved
     b = _summary(before)
     keep = ("r2_log", "rmse_log", "coverage_95")
     res = RefineResult(budget, [dict(zip(INPUT_NAMES, map(float, p))) | {"straddle_score": float(s)}
                                 for p, s in zip(pts, scores)],
-                       summary.to_dict(), ok, fails, ok, str(model_out), str(comb_path),
+                       summary.to_dict(), ok, fails, ok, str(inp.model_out), str(comb_path),
                        {"candidate": {k: cand_scores[k] for k in keep}, "current": {k: cur_scores[k] for k in keep}},
                        b, after, _changes(b, after) if after else [])
-    atomic_write_text(work / "refine.json", json.dumps(res.to_dict(), indent=2, default=float))
+    atomic_write_text(inp.work / "refine.json", json.dumps(res.to_dict(), indent=2, default=float))
     return res

@@ -136,7 +136,7 @@ def main() -> int:
     also_nn = "--also-nn" in sys.argv
     prev_commit = sys.argv[sys.argv.index("--previous-commit") + 1] if "--previous-commit" in sys.argv else PREVIOUS_COMMIT
     code = ("import time; t=time.perf_counter(); from surrogate.persist import load_reference; "
-            "import surrogate.model, surrogate.gp_posterior; t1=time.perf_counter(); "
+            "import surrogate.model, surrogate.gp_posterior, surrogate.ensemble_posterior; t1=time.perf_counter(); "
             "load_reference().predict(450.0, 27000.0, 0.005); print(t1-t, time.perf_counter()-t1)")
     fresh = [[float(x) for x in subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                                                 check=True).stdout.split()] for _ in range(3)]
@@ -147,23 +147,15 @@ def main() -> int:
     from highfi.simulation import simulate
 
     m = load_reference()
-    m.predict(450, 27000, 0.005)
-    t = []
-    for _ in range(200):
-        t0 = time.perf_counter()
-        m.predict(450.0, 27000.0, 0.005)
-        t.append(time.perf_counter() - t0)
-    single = statistics.median(t)
     rng = np.random.default_rng(0)
     q = pd.DataFrame({"temperature_K": rng.uniform(100, 600, 100_000), "speed_rpm": rng.uniform(9000, 40000, 100_000),
                       "initial_clearance_mm": rng.uniform(-0.25, 0.25, 100_000)})
-    t0 = time.perf_counter()
-    m.predict_frame(q, warn=False)
-    batch = time.perf_counter() - t0
+    now = timed_model(m, q)
+    single, batch = now["single_query_s"], now["batch_1e5_s"]
     est = m.estimators_["rms_velocity_mm_s"]
     X = m.features(q)
     t0 = time.perf_counter()
-    m.domain_.check(q.to_numpy(float))
+    m.in_domain(q)
     est.predict(X)
     batch_mean = time.perf_counter() - t0
     exact = exact_path_report(m, est, X) if getattr(est, "grid", None) is not None else None

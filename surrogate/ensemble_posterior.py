@@ -20,23 +20,6 @@ import numpy as np
 FLOAT32_FROM_ROWS = 4096
 
 
-def _forward(layers: list[np.ndarray], X: np.ndarray) -> np.ndarray:
-    """The MLP of :func:`_mlp` in numpy: (Linear → SiLU) × hidden layers, then Linear → (n, 2)."""
-    dtype = np.float32 if X.shape[0] >= FLOAT32_FROM_ROWS else np.float64
-    h = X.astype(dtype, copy=False)
-    n_lin = len(layers) // 2
-    for i in range(n_lin):
-        h = h @ layers[2 * i].T.astype(dtype, copy=False) + layers[2 * i + 1].astype(dtype, copy=False)
-        if i < n_lin - 1:   # SiLU x·σ(x) = x / (1 + e^(−x)), in place
-            t = np.negative(h)
-            np.exp(t, out=t)
-            t += 1.0
-            np.divide(h, t, out=h)
-    return h.astype(np.float64, copy=False)
-
-
-
-
 def forward(layers: list[np.ndarray], X: np.ndarray) -> np.ndarray:
     """One member's outputs (n × 2: mean, log-variance) at scaled rows ``X``: (Linear → SiLU)
     × hidden layers, then Linear (``nn.Linear`` layout, W is out × in)."""
@@ -87,8 +70,10 @@ class EnsemblePosterior:
             outs = np.stack([forward(w, Xs) for w in self.weights_])  # (M, n, 2)
         return outs[..., 0], np.exp(np.clip(outs[..., 1], -12.0, 6.0))
 
-    def predict(self, X, return_std: bool = False):
-        """Mean (and, with ``return_std``, the calibrated sd of the mixture) at feature rows ``X``."""
+    def predict(self, X, return_std: bool = False, include_noise: bool = True):
+        """Mean (and, with ``return_std``, the calibrated sd of the mixture) at feature rows
+        ``X``; ``include_noise=False``: the spread of the member means alone (the model's own
+        uncertainty, what more runs reduce), as :meth:`GPPosterior.predict`'s latent sd."""
         X = np.asarray(X, float)
         if X.ndim != 2 or X.shape[1] != self.n_features_in_:
             raise ValueError(f"X has {X.shape[-1] if X.ndim else 0} features; the ensemble expects {self.n_features_in_}")
@@ -96,7 +81,8 @@ class EnsemblePosterior:
         mean = mu.mean(0) * self.y_scale_ + self.y_mean_
         if not return_std:
             return mean
-        return mean, np.sqrt(var.mean(0) + mu.var(0)) * self.y_scale_ * self.sd_scale_
+        spread = mu.var(0) + (var.mean(0) if include_noise else 0.0)
+        return mean, np.sqrt(spread) * self.y_scale_ * self.sd_scale_
 
     def state(self) -> tuple[dict, dict]:
         """Arrays (the scaling and every member's layers, ``member{m}.{i}``) and metadata."""

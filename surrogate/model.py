@@ -235,8 +235,10 @@ class VibrationSurrogate:
                          f"({k + 1}/{len(self.targets)}, {time.perf_counter() - t0:.0f} s so far)")
             est = make_estimator(self.kind, self.random_state + k, **kw)
             y = to_latent(target, ok[target].to_numpy(float))
+            # the main target is refitted from scratch even then: the gates judge it, and a
+            # fine-tuned ensemble keeps what it knew, so a degraded dataset would not show
             warm_nn = (warm_start is not None and self.kind == "nn" and getattr(warm_start, "kind", None) == "nn"
-                       and target in getattr(warm_start, "estimators_", {})
+                       and target != MAIN_TARGET and target in getattr(warm_start, "estimators_", {})
                        and warm_start.estimators_[target].n_features_in_ == X.shape[1])
             with heartbeat(progress, f"{target}: still fitting"):
                 with warnings.catch_warnings():
@@ -352,7 +354,7 @@ class VibrationSurrogate:
                 raise ParameterError(f"{k} must be a number, got {v!r}") from None
         check_point(q)
         res = self._predict_arrays(q, confidence, self.targets[1:] if all_targets else ())
-        d = {k: float(q[k][0]) for k in q}
+        d = {k: float(v[0]) for k, v in self._columns(q).items()}   # the inputs and the machine it answered for
         for k, v in res.items():
             d[k] = bool(v[0]) if k == "in_domain" else float(v[0])
         d["confidence"] = confidence

@@ -422,7 +422,8 @@ def _probe(model) -> None:
 
     names = model.domain_inputs()
     if len(names) != model.domain_.lower.size:
-        raise ModelFileError(f"the card names {len(names)} domain inputs; its domain has {model.domain_.lower.size}")
+        raise ModelFileError(f"cannot rebuild the model: the card names {len(names)} domain inputs, its domain has "
+                             f"{model.domain_.lower.size}")
     q = {k: np.array([0.5 * (float(model.domain_.lower[i]) + float(model.domain_.upper[i]))])
          for i, k in enumerate(names)}
     with warnings.catch_warnings():

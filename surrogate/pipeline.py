@@ -102,9 +102,11 @@ def gates(candidate: dict, current: dict | None, budget: str) -> tuple[bool, lis
 
 
 def train_candidate(data_path: str | Path, current, budget: str, log=print):
-    """The candidate of a retraining. ``ci``: the current model's kind and targets, its GP
-    hyper-parameters conditioned on the data (seconds); ``full``: every target, a fresh
-    hyper-parameter search, the kind chosen by cross-validation."""
+    """The candidate of a retraining. ``ci``: the current model's kind and targets — a GP's
+    hyper-parameters conditioned on the data (seconds); an ensemble's main target refitted
+    from scratch (≈ 1 min: the gates judge it) and the others fine-tuned from their weights;
+    ``full``: every target, a fresh hyper-parameter search, the kind chosen by
+    cross-validation."""
     from surrogate.model import ALL_TARGETS, MAIN_TARGET, fit_surrogate
 
     kind = current.kind if budget == "ci" else "auto"

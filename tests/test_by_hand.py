@@ -97,7 +97,7 @@ def test_masses_by_hand(params):
     inner ring: 3 kg."""
     from highfi import _kernels as kern
     from highfi.assembly import assemble, operating_point
-    from highfi.modes import _masses
+    from highfi.assembly import dof_masses_kg as _masses
 
     cylinder = 3200 * math.pi / 4 * (0.075 ** 2 - 0.0659 ** 2) * 0.016
     assert cylinder == pytest.approx(0.05156, rel=1e-3)
@@ -171,6 +171,14 @@ def test_latent_sd_leaves_the_run_noise_out():
     mu2, sd_latent = est.predict(X, return_std=True, include_noise=False)
     assert np.allclose(mu1, mu2)
     assert np.all(sd_latent < sd_total)
+    if m.kind == "nn":
+        # an ensemble's latent spread is the variance of its member means; the difference is
+        # the mean of the members' noise variances (both scaled by the conformal factor)
+        mu_m, var_m = est.member_outputs(X)
+        k = (est.y_scale_ * est.sd_scale_) ** 2
+        assert np.allclose(sd_latent ** 2, mu_m.var(0) * k, rtol=1e-9)
+        assert np.allclose(sd_total ** 2 - sd_latent ** 2, var_m.mean(0) * k, rtol=1e-9)
+        return
     # the difference is the white + local noise variance, in target units
     Xs = (X - est.x_mean) / est.x_scale
     noise = (est.white + est.local_noise_var(Xs)) * est.y_scale ** 2
@@ -210,7 +218,7 @@ def test_edge_picks_take_the_largest_latent_sd(monkeypatch):
 
 
 def test_module_masses_use_the_ball_count(params):
-    from highfi.modes import _masses
+    from highfi.assembly import dof_masses_kg as _masses
     from highfi import _kernels as kern
 
     p = np.zeros(kern.N_P if hasattr(kern, "N_P") else 64)

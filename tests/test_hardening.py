@@ -245,4 +245,6 @@ def test_promotion_is_atomic_under_kill(model_copy, tmp_path):
         proc.wait()
         if dst.exists():
             m = load_model(dst)  # complete, or this raises
-            assert len(m.targets) == 9
+            from surrogate.model import ALL_TARGETS
+
+            assert len(m.targets) == len(ALL_TARGETS)

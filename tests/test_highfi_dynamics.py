@@ -9,7 +9,7 @@ from highfi import ParameterError, SimulationError, simulate
 from highfi import _kernels as K
 from highfi.metrics import harmonic_amplitudes, track_coverage
 from highfi.assembly import assemble, operating_point
-from highfi.modes import _masses
+from highfi.assembly import dof_masses_kg as _masses
 from highfi.twin import accelerations, mechanical_energy_J
 
 

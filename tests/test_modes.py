@@ -247,7 +247,8 @@ def test_floating_state_found_where_a_direct_solve_stalls(params):
     no progress); the bore-softening homotopy finds the floating state, a true equilibrium."""
     from highfi import _kernels as kern
     from highfi.assembly import assemble, operating_point
-    from highfi.modes import _floating_state, _masses, modal_analysis
+    from highfi.assembly import dof_masses_kg as _masses
+    from highfi.modes import _floating_state, modal_analysis
 
     asm = assemble(params, operating_point(params, 200.0, 14000.0))
     p, q = _floating_state(asm)

@@ -318,7 +318,9 @@ def test_a_bug_at_the_terminal_is_one_line_exit_70(tmp_path):
 def test_grid_design_builds_only_the_points_asked_for():
     from surrogate.campaign import make_design
 
-    d = make_design("grid", None, 0, levels=1000)   # 1e9 points in all
+    from highfi.domain import DESIGN_BOUNDS
+
+    d = make_design("grid", DESIGN_BOUNDS, 0, levels=1000)   # 1e9 points in all
     assert d.size == 10 ** 9 and len(d(4)) == 4
 
 

@@ -8,7 +8,7 @@ from typing import Annotated, Optional, Union
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, TypeAdapter, model_validator
 
-from highfi.domain import ADVICE_DEFAULTS, MODEL_LIMITS
+from highfi.domain import ADVICE_DEFAULTS, MACHINE_INPUTS, MODEL_LIMITS
 from highfi.jsonsafe import clean
 
 
@@ -54,19 +54,28 @@ class Point(_Strict):
     initial_clearance_mm: Clearance
 
 
+def _machine(name: str):
+    """A machine field bounded by the shipped surrogate's design range
+    (:data:`highfi.domain.MACHINE_INPUTS`): the published schema says what it answers for."""
+    r, m = MODEL_LIMITS[name], MACHINE_INPUTS[name]
+    return Annotated[float, Field(allow_inf_nan=False, ge=m.design[0], le=m.design[1],
+                                  description=f"{r.description} ({r.unit}); {m.reason}"), _Num]
+
+
 class Machine(_Strict):
     """The machine inputs (:data:`highfi.domain.MACHINE_INPUTS`), each optional: a field not
-    sent keeps the loaded surrogate's value. The surrogate answers for them inside its
-    domain; outside it, or for one it was trained with fixed, the answer is a 422."""
+    sent keeps the loaded surrogate's value. The schema bounds them by the shipped
+    surrogate's domain; a served model of another domain, or one trained with an input
+    fixed, answers a 422 naming the field."""
 
-    balance_grade_mm_s: Optional[_num("balance_grade_mm_s")] = None
-    balance_reference_speed_rpm: Optional[_num("balance_reference_speed_rpm")] = None
-    support_stiffness_y_N_m: Optional[_num("support_stiffness_y_N_m")] = None
-    support_stiffness_z_N_m: Optional[_num("support_stiffness_z_N_m")] = None
-    rotor_mass_kg: Optional[_num("rotor_mass_kg")] = None
-    radial_load_N: Optional[_num("radial_load_N")] = None
-    axial_load_N: Optional[_num("axial_load_N")] = None
-    friction: Optional[_num("friction")] = None
+    balance_grade_mm_s: Optional[_machine("balance_grade_mm_s")] = None
+    balance_reference_speed_rpm: Optional[_machine("balance_reference_speed_rpm")] = None
+    support_stiffness_y_N_m: Optional[_machine("support_stiffness_y_N_m")] = None
+    support_stiffness_z_N_m: Optional[_machine("support_stiffness_z_N_m")] = None
+    rotor_mass_kg: Optional[_machine("rotor_mass_kg")] = None
+    radial_load_N: Optional[_machine("radial_load_N")] = None
+    axial_load_N: Optional[_machine("axial_load_N")] = None
+    friction: Optional[_machine("friction")] = None
 
     def machine_values(self) -> dict:
         """The machine inputs that were sent, by name."""
