@@ -19,7 +19,7 @@ domain, the surrogate must be built for that machine. ``build`` does it around t
    and the command exits 2 with the failures.
 
 ``advise --model model/ --config machine.toml`` then answers for that machine. The default
-sizes (256 + 64 hold-out + 96 refinement runs) take ≈ 2.5 min on 2 cores for the 7009C
+sizes (256 + 128 hold-out + 96 refinement runs) take ≈ 1.5 min on 2 cores for the 7009C
 (docs/build.md, measured with the 15-ball variant).
 """
 from __future__ import annotations
@@ -33,8 +33,11 @@ from highfi.params import ModelParams, ParameterError
 #: 256 worst-branch Sobol runs of the fixed-machine domain passes the reference gates on 64
 #: fresh runs; 96 more where the advice is decided tighten the window's edges.
 INITIAL_RUNS = 256
-HOLDOUT_RUNS = 64
+HOLDOUT_RUNS = 128
 REFINE_RUNS = 96
+#: What a refinement writes into its work directory: a rebuild replaces them (the first
+#: model is refitted, so the refinement's points and provenance change).
+REFINE_OUTPUTS = ("refine_runs.parquet", "dataset.parquet", "refine.json")
 
 
 @dataclass(frozen=True)
@@ -118,6 +121,8 @@ def build(params: ModelParams, out: str | Path, req=None, work_dir: str | Path |
     keep = ("r2_log", "rmse_log", "coverage_95")
     refined, fails, promoted = None, [], ""
     if refine_runs > 0:
+        for name in REFINE_OUTPUTS:   # the tool's own files of an earlier build, nothing else
+            (work / "refine" / name).unlink(missing_ok=True)
         res = refine(int(refine_runs), req, RefineFiles(first_dir, data_path, hold_path, work / "refine", out),
                      Runner(workers), seed=seed, log=log)
         refined = {k: res.scores["candidate"][k] for k in keep} | {"promoted": res.promoted}

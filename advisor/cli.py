@@ -224,7 +224,7 @@ def build(
     work_dir: Optional[Path] = typer.Option(None, "--work-dir", help="Runs and intermediate models (default: "
                                             "OUT-build beside --out; rerunning resumes its campaigns)."),
     initial_runs: int = typer.Option(256, "--initial-runs", help="Start design (Sobol) over T × speed × δ0."),
-    holdout_runs: int = typer.Option(64, "--holdout-runs", help="Fresh hold-out runs the gates score on."),
+    holdout_runs: int = typer.Option(128, "--holdout-runs", help="Fresh hold-out runs the gates score on."),
     refine_runs: int = typer.Option(96, "--refine-runs", help="Runs spent where the advice is decided (0: none)."),
     temperature_range_K: Optional[List[float]] = typer.Option(None, "--temperature-range-K",
                                                               help="Operating range T_min T_max (K) of the advice "
