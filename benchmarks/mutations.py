@@ -149,6 +149,20 @@ MUTATIONS = [
              tests=("tests/test_thermal.py",)),
     Mutation("criterion-ratio-10to5", "advisor/criterion.py", "DEFAULT_VIBRATION_RATIO = 10.0",
              "DEFAULT_VIBRATION_RATIO = 5.0", tests=("tests/test_advisor.py",)),
+    # issues #23 / #24 / #25: both branches, the sticking contact, the machine, the bore
+    Mutation("branches-no-orbit-starts", "highfi/branches.py", "    if runs[\"rest\"].op.clearance_m > 0.0:",
+             "    if False:", tests=("tests/test_branches.py::test_large_orbit_start_finds_the_upper_branch",)),
+    Mutation("branches-keep-transients", "highfi/branches.py",
+             "return first == 0.0 or second >= SUSTAINED_RATIO * first", "return True",
+             tests=("tests/test_branches.py::test_a_decaying_start_is_not_a_branch",)),
+    Mutation("modes-no-stick-stiffness", "highfi/modes.py", "        _stick_on_bore(asm, p, q, dq)\n", "",
+             tests=("tests/test_modes.py::test_resting_ring_modes_do_not_depend_on_the_friction_regularisation",)),
+    Mutation("features-machine-ignored", "surrogate/features.py", "(np.asarray(inputs[k], float) if k in extra else",
+             "(np.asarray(inputs[k], float) if False else",
+             tests=("tests/test_machine.py::test_a_better_balanced_rotor_is_predicted_quieter",)),
+    Mutation("bore-force-limit-ignored", "advisor/problem.py",
+             "            self.bore_ok &= self.bore.force_upper_N <= max_force", "            pass",
+             tests=("tests/test_machine.py::test_the_bore_is_judged_and_can_bind",)),
 ]
 
 

@@ -32,3 +32,24 @@ def test_run_spec_worst_branch_row_carries_the_branch_columns():
     row = run_metrics(ModelParams(), RunSpec(600.0, 30000.0, branches="worst"))
     assert row["status"] == "ok" and row["multivalued"] and row["branch"] in STARTS[1:]
     assert row["rms_velocity_mm_s"] > MULTIVALUED_RATIO * row["rest_rms_velocity_mm_s"]
+
+
+def test_a_decaying_start_is_not_a_branch():
+    """sustained(): a motion whose second half is below SUSTAINED_RATIO of its first is a
+    transient (dropped); a stationary one, or a ring at rest, is kept."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from highfi.branches import SUSTAINED_RATIO, sustained
+
+    t = np.linspace(0.0, 0.1, 1000)
+    ring = np.sin(2 * np.pi * 300 * t)
+
+    def run(v):
+        return SimpleNamespace(series={"vy_o_m_s": v, "vz_o_m_s": np.zeros_like(v)})
+
+    assert sustained(run(ring))
+    assert not sustained(run(ring * np.exp(-t / 0.05)))          # halves ratio ≈ 0.37
+    assert sustained(run(ring * (1 - 0.5 * (1 - SUSTAINED_RATIO) * t / 0.1)))
+    assert sustained(run(np.zeros_like(t)))

@@ -159,21 +159,39 @@ def test_gate_boundaries(r2, cov, ok):
     assert passes_gates({"r2_log": r2, "coverage_95": cov})[0] is ok
 
 
-def test_latent_sd_leaves_the_run_noise_out():
+def _gp_posterior():
+    """A GP fitted on a noisy analytic function with per-sample noise (the GP path: what
+    ``build`` fits, and the reference before issue #24)."""
+    from surrogate.gp import GPRegressor
+
+    rng = np.random.default_rng(5)
+    X = rng.uniform(-1, 1, (200, 2))
+    noise = np.where(X[:, 0] > 0, 0.2, 0.05) ** 2
+    y = np.sin(3 * X[:, 0]) + X[:, 1] ** 2 + np.sqrt(noise) * rng.standard_normal(200)
+    gp = GPRegressor(random_state=0, n_restarts_optimizer=0).fit(X, y, sample_noise_var=noise)
+    return gp.posterior_, np.array([[-0.5, 0.2], [0.5, -0.3]])
+
+
+@pytest.mark.parametrize("which", ["gp", "reference"])
+def test_latent_sd_leaves_the_run_noise_out(which):
+    """A fresh run's sd = the model's own (latent) sd plus the run noise: for a GP the white
+    and local noise variances, for the shipped ensemble the mean of its members' noise
+    variances (the latent spread being the variance of the member means)."""
     from surrogate.model import MAIN_TARGET
     from surrogate.persist import load_reference
 
-    m = load_reference()
-    est = m.estimators_[MAIN_TARGET]
-    X = m.features({"temperature_K": np.array([300.0, 450.0]), "speed_rpm": np.array([15000.0, 27000.0]),
-                    "initial_clearance_mm": np.array([0.01, 0.005])})
+    if which == "gp":
+        est, X = _gp_posterior()
+    else:
+        m = load_reference()
+        est = m.estimators_[MAIN_TARGET]
+        X = m.features({"temperature_K": np.array([300.0, 450.0]), "speed_rpm": np.array([15000.0, 27000.0]),
+                        "initial_clearance_mm": np.array([0.01, 0.005])})
     mu1, sd_total = est.predict(X, return_std=True)
     mu2, sd_latent = est.predict(X, return_std=True, include_noise=False)
     assert np.allclose(mu1, mu2)
     assert np.all(sd_latent < sd_total)
-    if m.kind == "nn":
-        # an ensemble's latent spread is the variance of its member means; the difference is
-        # the mean of the members' noise variances (both scaled by the conformal factor)
+    if hasattr(est, "member_outputs"):
         mu_m, var_m = est.member_outputs(X)
         k = (est.y_scale_ * est.sd_scale_) ** 2
         assert np.allclose(sd_latent ** 2, mu_m.var(0) * k, rtol=1e-9)

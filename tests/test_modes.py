@@ -273,6 +273,10 @@ def test_resting_ring_modes_do_not_depend_on_the_friction_regularisation():
     for name in freqs[0]:
         vals = [f[name] for f in freqs]
         assert max(vals) / min(vals) - 1 < 0.02, (name, vals)
+    # the sticking contact holds the ring tangentially: the rotor-y mode is the stiff one
+    # (1496 Hz; without Mindlin's k_t the ring would be free along the tangent and the mode
+    # fall to the rotor on its bearing alone)
+    assert freqs[0]["rotor y"] == pytest.approx(1496.1, rel=0.01)
 
 
 def test_mindlin_ratio_by_hand():
