@@ -167,15 +167,19 @@ class VibrationSurrogate:
     def features(self, inputs) -> np.ndarray:
         """Physics features of validated inputs; optional inputs that varied in the training
         data (``extra_inputs_``) come from the inputs where given, else the parameter set."""
-        extra = getattr(self, "extra_inputs_", [])
-        if not extra:
-            return physics_features(inputs, self.params)
-        return physics_features(self._columns(inputs), self.params, extra)
+        return self._features_of(self._columns(inputs))
+
+    def _features_of(self, src: dict) -> np.ndarray:
+        """:meth:`features` of columns :meth:`_columns` already resolved."""
+        return physics_features(src, self.params, getattr(self, "extra_inputs_", []) or None)
 
     def in_domain(self, inputs) -> np.ndarray:
         """Per query row: inside the training box and near the training points (every
         domain input, the machine's included)."""
-        src = self._columns(inputs)
+        return self._domain_of(self._columns(inputs))
+
+    def _domain_of(self, src: dict) -> np.ndarray:
+        """:meth:`in_domain` of columns :meth:`_columns` already resolved."""
         return self.domain_.check(np.column_stack([src[k] for k in self.domain_inputs()]))
 
     def fit(self, data: pd.DataFrame, progress=None, design_bounds: dict | None = None,
@@ -198,7 +202,8 @@ class VibrationSurrogate:
         # optional inputs (friction, loads) become features where the design varied them
         self.extra_inputs_ = [c for c in OPTIONAL_INPUTS if c in ok and ok[c].nunique() > 1]
         inputs = self.query_frame(ok)
-        X = self.features(inputs)
+        cols = self._columns(inputs)
+        X = self._features_of(cols)
         self.estimators_ = {}
         rms = ok[MAIN_TARGET].to_numpy(float)
         scatter = ok["rms_velocity_scatter_mm_s"].to_numpy(float)
@@ -207,8 +212,8 @@ class VibrationSurrogate:
         from highfi.metrics import SCATTER_SUBWINDOWS
 
         noise = (scatter / (rms + VELOCITY_FLOOR_MM_S)) ** 2 / SCATTER_SUBWINDOWS
-        self.domain_ = Domain.from_inputs(np.column_stack([self._columns(inputs)[k] for k in self.domain_inputs()]),
-                                          design_bounds, self.domain_inputs())
+        self.domain_ = Domain.from_inputs(np.column_stack([cols[k] for k in self.domain_inputs()]), design_bounds,
+                                          self.domain_inputs())
         box = self._feature_box(X) if self.kind == "gp" else None
         t0 = time.perf_counter()
         if self.kind == "nn" and warm_start is None and len(self.targets) > 1:
@@ -296,12 +301,13 @@ class VibrationSurrogate:
     def _predict_arrays(self, q: pd.DataFrame | dict, confidence: float, targets: Sequence[str] = ()) -> dict:
         """Core of the predictions on validated inputs (columns as arrays)."""
         z = _z(confidence)  # refuses a confidence outside (0, 1)
-        X = self.features(q)
+        src = self._columns(q)   # resolved once: the features and the domain check read the same columns
+        X = self._features_of(src)
         mu, sd = self.estimators_[MAIN_TARGET].predict(X, return_std=True)
         out = {"vibration_mm_s": from_latent(MAIN_TARGET, mu),
                "lower_mm_s": np.clip(from_latent(MAIN_TARGET, mu - z * sd), 0.0, None),
                "upper_mm_s": from_latent(MAIN_TARGET, mu + z * sd),
-               "in_domain": self.in_domain(q)}
+               "in_domain": self._domain_of(src)}
         for target in targets:
             out[target] = from_latent(target, self.estimators_[target].predict(X))
         return out
