@@ -24,6 +24,7 @@ sizes (256 + 128 hold-out + 96 refinement runs) take ≈ 1.5 min on 2 cores for 
 """
 from __future__ import annotations
 
+import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -35,9 +36,6 @@ from highfi.params import ModelParams, ParameterError
 INITIAL_RUNS = 256
 HOLDOUT_RUNS = 128
 REFINE_RUNS = 96
-#: What a refinement writes into its work directory: a rebuild replaces them (the first
-#: model is refitted, so the refinement's points and provenance change).
-REFINE_OUTPUTS = ("refine_runs.parquet", "dataset.parquet", "refine.json")
 
 
 @dataclass(frozen=True)
@@ -121,9 +119,11 @@ def build(params: ModelParams, out: str | Path, req=None, work_dir: str | Path |
     keep = ("r2_log", "rmse_log", "coverage_95")
     refined, fails, promoted = None, [], ""
     if refine_runs > 0:
-        for name in REFINE_OUTPUTS:   # the tool's own files of an earlier build, nothing else
-            (work / "refine" / name).unlink(missing_ok=True)
-        res = refine(int(refine_runs), req, RefineFiles(first_dir, data_path, hold_path, work / "refine", out),
+        # one refinement folder per first model (its card digest): a rebuild refits the first
+        # model, whose points and provenance then differ — a new folder, nothing deleted
+        card = json.loads((first_dir / "model_card.json").read_text(encoding="utf-8"))
+        refine_dir = work / f"refine-{card['card_sha256'][:12]}"
+        res = refine(int(refine_runs), req, RefineFiles(first_dir, data_path, hold_path, refine_dir, out),
                      Runner(workers), seed=seed, log=log)
         refined = {k: res.scores["candidate"][k] for k in keep} | {"promoted": res.promoted}
         if res.promoted:
