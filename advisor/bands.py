@@ -17,6 +17,12 @@ from .request import grid
 #: Narrowest window a temperature band may report: the optimiser's (one bin is no window).
 MIN_BAND_WINDOW_BINS = MIN_WINDOW_BINS
 
+#: How a binding critical speed's contact regime is said (highfi.modes regimes).
+REGIME_WORDS = {"floating": " of the floating ring", "sliding": " with the ring sliding on the bore bottom",
+                "resting": " with the ring held by the bore", "bonded": " with the ring bonded in the bore"}
+#: Where a critical speed's amplification factor comes from (advisor.critical).
+AF_SOURCE_WORDS = {"linear": "from the modal damping", "response": "from the predicted response's peak"}
+
 
 def best_partial(prob: Problem, admissible, t_req) -> int:
     """The admissible fit whose single window holds to the highest temperature (when none
@@ -129,8 +135,8 @@ def edge_reason(prob: Problem, fit: int, t_mask, b: int, side: str) -> str:
               if exclusion_zone_rpm(c, prob.margin_pct)[0] <= prob.bins[b] <= exclusion_zone_rpm(c, prob.margin_pct)[1]]
         if cs:
             c, T = min(cs, key=lambda x: abs(x[0].speed_rpm - prob.bins[b]))
-            reasons.append(f"critical_speed_margin ({c.speed_rpm:.0f} rpm, {c.mode}, AF {c.amplification_factor:.1f}, "
-                           f"at {T:g} K)")
+            reasons.append(f"critical_speed_margin ({c.speed_rpm:.0f} rpm, {c.mode}{REGIME_WORDS.get(c.regime, '')}, "
+                           f"AF {c.amplification_factor:.1f} {AF_SOURCE_WORDS.get(c.af_source, '')}, at {T:g} K)")
         else:
             reasons.append("critical_speed_margin")
     if not vib:

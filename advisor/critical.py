@@ -3,10 +3,11 @@ damping (and the surrogate's response), with the API 684 separation margins.
 
 Where: the 1× crossings of the linearised model's modes (:mod:`highfi.modes`) in each
 contact regime of the ring — ``floating`` (δ/2 above the rotor's mass eccentricity U/m and
-the unbalance lifting the ring), ``resting`` (a smaller play: the ring is held by the
-bore) and ``bonded`` (interference). The floating modes do not depend on δ, the resting
-and bonded ones barely, so one Campbell diagram per regime serves every clearance and
-temperature of the advice.
+the unbalance lifting the ring), ``sliding`` (on the bore bottom, the unbalance slipping
+the contact), ``resting`` (held by the bore) and ``bonded`` (interference). The floating
+modes do not depend on δ, the resting and bonded ones barely, so one Campbell diagram per
+regime serves every clearance and temperature of the advice; the sliding ones do (the
+bore's pendulum stiffness), so they come from a map over δ, interpolated.
 
 How strong: the amplification factor of the linear damped response, AF = 1/(2ζ) (API 684
 §2.5; for a single mode the half-power width is 2ζ·N_c), unless the surrogate's response
@@ -75,41 +76,68 @@ def actual_margin_pct(c: CriticalSpeed, window_rpm) -> float:
     return (lo - c.speed_rpm) / lo * 100 if c.speed_rpm < lo else (c.speed_rpm - hi) / hi * 100
 
 
+#: The contact regimes whose crossings do not depend on δ (one Campbell diagram each).
+FIXED_REGIMES = ("floating", "resting", "bonded")
+
+
+def _critical(r: dict, regime: str) -> CriticalSpeed:
+    return CriticalSpeed(r["speed_rpm"], r["amplification_factor"], r["mode"], regime, "linear", bool(r["bore_limited"]))
+
+
 @dataclass(frozen=True)
 class RegimeCrossings:
-    """1× crossings of each regime's modes (rpm, AF, mode), from one Campbell diagram each."""
+    """1× crossings of each regime's modes (rpm, AF, mode), from one Campbell diagram each,
+    and the sliding ring's map over δ (:func:`highfi.modes.sliding_crossings`), read at a
+    clearance by :meth:`at`."""
 
     floating: tuple[CriticalSpeed, ...]
     resting: tuple[CriticalSpeed, ...]
     bonded: tuple[CriticalSpeed, ...]
+    sliding: tuple = ()
+    #: The speeds (rpm) the crossings are kept within.
+    speed_span_rpm: tuple[float, float] = (0.0, float("inf"))
+
+    def at(self, regime: str, clearance_mm: float) -> tuple[CriticalSpeed, ...]:
+        """The crossings of ``regime`` at a diametral clearance δ (mm)."""
+        if regime != "sliding":
+            return getattr(self, regime)
+        from highfi.modes import sliding_crossings_at
+
+        lo, hi = self.speed_span_rpm
+        return tuple(_critical(r, regime) for r in sliding_crossings_at(list(self.sliding), clearance_mm)
+                     if lo <= r["speed_rpm"] <= hi)
 
     def to_dict(self) -> dict:
-        """JSON-ready crossings of each contact regime."""
-        return {k: [c.to_dict() for c in getattr(self, k)] for k in ("floating", "resting", "bonded")}
+        """JSON-ready crossings of each contact regime (the sliding map as stored)."""
+        return {**{k: [c.to_dict() for c in getattr(self, k)] for k in FIXED_REGIMES}, "sliding": list(self.sliding)}
 
 
-def crossings_from_dict(d: dict) -> RegimeCrossings:
-    """:class:`RegimeCrossings` from :func:`highfi.modes.regime_crossings` output."""
-    return RegimeCrossings(**{regime: tuple(CriticalSpeed(r["speed_rpm"], r["amplification_factor"], r["mode"], regime,
-                                                          "linear", bool(r["bore_limited"])) for r in d[regime])
-                              for regime in ("floating", "resting", "bonded")})
+def crossings_from_dict(d: dict, sliding=None, speed_span_rpm=(0.0, float("inf"))) -> RegimeCrossings:
+    """:class:`RegimeCrossings` from :func:`highfi.modes.regime_crossings` output (``sliding``
+    replaces its sliding map, for a stored output that predates it), the fixed regimes'
+    crossings kept within ``speed_span_rpm``."""
+    lo, hi = speed_span_rpm
+    fixed = {regime: tuple(_critical(r, regime) for r in d[regime] if lo <= r["speed_rpm"] <= hi)
+             for regime in FIXED_REGIMES}
+    return RegimeCrossings(**fixed, sliding=tuple(d.get("sliding", ()) if sliding is None else sliding),
+                           speed_span_rpm=(float(lo), float(hi)))
 
 
 def regime_crossings(params, speed_range_rpm: tuple[float, float], stored: dict | None = None) -> RegimeCrossings:
     """The crossings of every regime over ``speed_range_rpm`` (±10 %): from ``stored`` (a
     surrogate's ``critical_speeds_``, made at training for its own parameters) when it
     covers the range, else computed (memoised per parameter set by
-    :func:`highfi.modes.regime_crossings_cached`)."""
-    from highfi.modes import campbell_speeds_rpm, regime_crossings_cached
+    :func:`highfi.modes.regime_crossings_cached`). A stored set made before the sliding
+    regime existed gets its sliding map computed (≈ 1 s, memoised)."""
+    from highfi.modes import campbell_speeds_rpm, regime_crossings_cached, sliding_crossings_cached
 
     grid = campbell_speeds_rpm(speed_range_rpm)
     lo, hi = float(grid[0]), float(grid[-1])
     if stored and stored.get("speeds_rpm") and min(stored["speeds_rpm"]) <= lo + 1e-6 \
             and max(stored["speeds_rpm"]) >= hi - 1e-6:
-        c = crossings_from_dict(stored)
-        keep = lambda cs: tuple(x for x in cs if lo <= x.speed_rpm <= hi)  # noqa: E731
-        return RegimeCrossings(keep(c.floating), keep(c.resting), keep(c.bonded))
-    return crossings_from_dict(regime_crossings_cached(params, grid))
+        sliding = None if "sliding" in stored else sliding_crossings_cached(params, grid)
+        return crossings_from_dict(stored, sliding, (lo, hi))
+    return crossings_from_dict(regime_crossings_cached(params, grid), None, (lo, hi))
 
 
 def regime_of(params, clearance_mm: float, speed_rpm: float) -> str:
@@ -127,8 +155,8 @@ def critical_speeds_at(params, crossings: RegimeCrossings, clearance_mm: float,
     peaks = []
     if response_speeds_rpm is not None and len(response_speeds_rpm) >= 3:
         peaks = find_critical_speeds(response_speeds_rpm, response_mm_s)
-    for regime in ("floating", "resting", "bonded"):
-        for c in getattr(crossings, regime):
+    for regime in ("floating", "sliding", "resting", "bonded"):
+        for c in crossings.at(regime, clearance_mm):
             if regime_of(params, clearance_mm, c.speed_rpm) != regime:
                 continue
             match = [p for p in peaks if abs(p.speed_rpm - c.speed_rpm) <= RESPONSE_PEAK_MATCH * c.speed_rpm]

@@ -24,14 +24,30 @@ Three contact regimes of the outer ring (MODEL.md §3):
   damper f·Q_p/v_ε, a number set by the numerical v_ε (issue #23: the rotor-y mode at
   100 K, 20000 rpm was 1735 / 605 / 640 Hz at v_ε = 1e-4 / 1e-3 / 1e-2 m/s), so it is
   left out of the linear model.
+* ``sliding`` — the ring stays on the bore bottom but slides along it: the unbalance's
+  tangential pull exceeds what friction can hold. Linearised like ``resting`` without the
+  tangential stiffness: the normal contact k_p and the bore's curvature, which turns the
+  normal force W into a pendulum stiffness ≈ W/(δ/2) along the bore (in the Jacobian of
+  the contact law), so the rotor-y mode lies between the floating one (large δ) and far
+  above it (small δ). Coulomb friction is left out of the linear model (its equivalent
+  damping depends on the slip amplitude); the advisor takes the strength from the response.
 * ``bonded`` — an interference fit (δ ≤ 0): the ring is held by the bore spring.
 
 ``auto`` picks ``bonded`` for δ(T) ≤ 0, else ``floating`` where the ring can float: the
-unbalance force lifts it (U·Ω² above the static load through the ring) **and** the radial
+unbalance force lifts it (U·Ω² above the static load W through the ring) **and** the radial
 play δ/2 exceeds the rotor's mass eccentricity e = U/m. e is the quasi-static orbit of an
 unbalanced rotor at its own natural frequency (U·ω_n²/k = U/m): a ring with less play is
 held by the bore before any resonance can build up, which is why the response at 100 K is
-flat (article Fig. 13). Otherwise ``resting``.
+flat (article Fig. 13). Below the lift, ``sliding`` where the play exceeds e and the
+rotating force slips the contact (:func:`ring_slides`), else ``resting``.
+
+Why ``sliding`` exists (measured, G 2.5 at 300 K, δ0 0.02 mm): the simulated ring keeps
+contact 100 % of the time with no impacts from 12000 to 26000 rpm, yet its RMS velocity
+rises 0.69 → 6.3 mm/s from 15000 to 22000 rpm: it moves sideways with the rotor (ring y
+span 7.7 µm, rotor 7.6 µm; friction saturated at f·Q). The sticking model put the rotor-y
+mode at 1486 Hz (no crossing in range); the sliding one at 325 Hz (19500 rpm), and at
+100 K where the play is smaller, 359–584 Hz, the simulated rise follows it
+(``tests/test_modes.py``, ``docs/calibration.md``).
 
 Critical speeds are the crossings of a mode's frequency with an excitation line (1× by
 default) on the Campbell diagram. Each carries the linear forced orbit of the ring at the
@@ -61,7 +77,7 @@ from . import _kernels as kern
 from .assembly import Assembly, assemble, dof_masses_kg, operating_point
 from .params import Material, ModelParams, ParameterError
 
-REGIMES = ("auto", "floating", "resting", "bonded")
+REGIMES = ("auto", "floating", "sliding", "resting", "bonded")
 #: Finite-difference steps of the linearisation: positions (m), velocities (m/s). Contact
 #: penetrations are 0.05–5 µm, so 1e-10 m resolves the Hertz and pedestal stiffnesses.
 FD_STEP_M = 1e-10
@@ -235,11 +251,14 @@ def _linear_system(asm: Assembly, regime: str):
         p = asm.p.copy()
         p[kern.P_U] = 0.0
         q = asm.equilibrium.q.copy()
-    if regime == "resting":
+    if regime in ("resting", "sliding"):
         p_lin = p.copy()
-        p_lin[kern.P_F] = 0.0   # no regularised-friction damper: the contact sticks (k_t below)
+        # no regularised-friction damper f·Q/v_ε: a resting contact sticks (k_t below), a
+        # sliding one carries Coulomb friction, which has no linear equivalent
+        p_lin[kern.P_F] = 0.0
         dq, dv = jacobian(p_lin, q, np.zeros_like(q), asm.ball_d, asm.psi0)
-        _stick_on_bore(asm, p, q, dq)
+        if regime == "resting":
+            _stick_on_bore(asm, p, q, dq)
     else:
         dq, dv = jacobian(p, q, np.zeros_like(q), asm.ball_d, asm.psi0)
     return p, state_matrix(dq, dv)
@@ -275,18 +294,49 @@ def _name_modes(vals: np.ndarray, vecs: np.ndarray, masses: np.ndarray) -> list[
     return named
 
 
+def ring_bore_load_N(params: ModelParams) -> float:
+    """The static load W the ring puts on the bore bottom (N): the share 1 − s_share of the
+    radial load and the rotor's weight that passes through this bearing (MODEL.md §3) and
+    the ring's own weight."""
+    dyn, loads = params.dynamics, params.loads
+    ring_mass = params.bearing.outer_ring_mass_kg(params.ring_material)
+    return (1 - dyn.static_load_share) * (loads.radial_load_N + dyn.rotor_mass_kg * loads.gravity_m_s2) \
+        + ring_mass * loads.gravity_m_s2
+
+
+def _has_room(params: ModelParams, clearance_m: float) -> bool:
+    """δ/2 above the rotor's mass eccentricity U/m (module docs): room for a resonance."""
+    return clearance_m > 0 and 0.5 * clearance_m > params.dynamics.unbalance_kg_m / params.dynamics.rotor_mass_kg
+
+
 def ring_floats(params: ModelParams, clearance_m: float, speed_rpm: float) -> bool:
     """Whether the outer ring floats in the bore at this clearance and speed (module docs):
     the unbalance lifts it off the bore bottom and δ/2 exceeds the mass eccentricity U/m."""
-    if clearance_m <= 0:
-        return False
-    dyn, loads = params.dynamics, params.loads
     omega = speed_rpm * 2 * math.pi / 60
-    ring_mass = params.bearing.outer_ring_mass_kg(params.ring_material)
-    w_ring = (1 - dyn.static_load_share) * (loads.radial_load_N + dyn.rotor_mass_kg * loads.gravity_m_s2) \
-        + ring_mass * loads.gravity_m_s2
-    lifts = dyn.unbalance_kg_m * omega ** 2 > w_ring
-    return bool(lifts and 0.5 * clearance_m > dyn.unbalance_kg_m / dyn.rotor_mass_kg)
+    return bool(_has_room(params, clearance_m) and params.dynamics.unbalance_kg_m * omega ** 2 > ring_bore_load_N(params))
+
+
+def stick_limit_speed_rpm(params: ModelParams) -> float:
+    """The speed (rpm) above which the unbalance force slips the ring on the bore bottom.
+
+    Below the resting modes the rotating force F = U·Ω² passes through the stiff
+    bearing–ring–bore path (k_t ≈ 8e8 N/m against the support's 1.2e7), so the contact
+    carries F·cos θ tangentially and W + F·sin θ normally. It sticks while
+    F·|cos θ| ≤ f·(W + F·sin θ) at every θ, i.e. F·√(1 + f²) ≤ f·W (Coulomb's law): the
+    limit is Ω = √(f·W / (√(1 + f²)·U)) — √(f/√(1+f²)) = 0.44 of the lift speed √(W/U)
+    at f = 0.2. Infinite without unbalance; zero without friction.
+    """
+    U, f = params.dynamics.unbalance_kg_m, params.loads.friction
+    if U <= 0:
+        return math.inf
+    return math.sqrt(f * ring_bore_load_N(params) / (math.sqrt(1 + f * f) * U)) * 60 / (2 * math.pi)
+
+
+def ring_slides(params: ModelParams, clearance_m: float, speed_rpm: float) -> bool:
+    """Whether the ring, not floating, slides along the bore bottom at this clearance and
+    speed: above :func:`stick_limit_speed_rpm`, with δ/2 above the mass eccentricity U/m."""
+    return bool(not ring_floats(params, clearance_m, speed_rpm) and _has_room(params, clearance_m)
+                and speed_rpm > stick_limit_speed_rpm(params))
 
 
 def resolve_regime(params: ModelParams, clearance_m: float, speed_rpm: float, regime: str = "auto") -> str:
@@ -296,13 +346,15 @@ def resolve_regime(params: ModelParams, clearance_m: float, speed_rpm: float, re
     if regime != "auto":
         if regime == "bonded" and clearance_m > 0:
             raise ParameterError(f"regime 'bonded' needs an interference (δ ≤ 0); δ = {clearance_m * 1e3:.4g} mm")
-        if regime in ("floating", "resting") and clearance_m <= 0:
+        if regime in ("floating", "sliding", "resting") and clearance_m <= 0:
             raise ParameterError(f"regime {regime!r} needs a clearance (δ > 0); δ = {clearance_m * 1e3:.4g} mm "
                                  "is an interference: use 'bonded' or 'auto'")
         return regime
     if clearance_m <= 0:
         return "bonded"
-    return "floating" if ring_floats(params, clearance_m, speed_rpm) else "resting"
+    if ring_floats(params, clearance_m, speed_rpm):
+        return "floating"
+    return "sliding" if ring_slides(params, clearance_m, speed_rpm) else "resting"
 
 
 def unbalance_orbit_um(A: np.ndarray, p: np.ndarray, omega: float) -> float:
@@ -334,7 +386,7 @@ def modal_analysis(params: ModelParams | None = None, *, temperature_K: float, s
         Shaft speed (rpm); sets the cage speed and the balls' centrifugal load.
     initial_clearance_mm : float, optional
         Initial diametral fit clearance δ0 at T0 (mm).
-    regime : {"auto", "floating", "resting", "bonded"}
+    regime : {"auto", "floating", "sliding", "resting", "bonded"}
         Contact regime of the outer ring (module docs).
     seed : int, optional
         Ball-diameter scatter seed, as in :func:`highfi.simulate`.
@@ -543,6 +595,17 @@ BONDED_REFERENCE_CLEARANCE_MM = -0.005
 RESTING_REFERENCE_CLEARANCE_MM = 0.010
 
 
+#: Diametral clearances (mm) at which :func:`regime_crossings` maps the sliding ring's
+#: crossings, which do depend on δ (the bore's pendulum stiffness ≈ W/(δ/2)): doublings
+#: from 2 µm, and 1 mm. Between two of them the crossing speed n is interpolated with
+#: n² − n²(∞) ∝ 1/δ (:func:`sliding_crossings_at`), measured: n² − 18901² falls by
+#: 1.94–1.99× per doubling of δ from 0.01 to 0.64 mm (default parameters).
+SLIDING_REFERENCE_CLEARANCES_MM = tuple(0.002 * 2.0 ** k for k in range(9)) + (1.0,)
+#: Every how many speeds of the Campbell grid the sliding maps use: the sliding modes move
+#: little with speed (measured: crossings on a 4000 rpm grid within 2 rpm of the 1000 rpm
+#: one over 0.003–0.64 mm), and ten clearances must stay cheap.
+SLIDING_SPEED_STRIDE = 4
+
 #: Speed step of the Campbell diagrams of :func:`regime_crossings` (rpm).
 CAMPBELL_STEP_RPM = 1000.0
 
@@ -563,7 +626,10 @@ def regime_crossings(params: ModelParams | None = None, speeds_rpm=None, seed: i
     The floating modes do not depend on δ; the resting and bonded ones barely (Lamé shrink,
     rest penetration), so one Campbell diagram per regime at a representative clearance
     serves every clearance and temperature: {"floating": [...], "resting": [...],
-    "bonded": [...], "speeds_rpm": [...]}; rows are :class:`ModalCrossing` dicts.
+    "bonded": [...], "speeds_rpm": [...]}; rows are :class:`ModalCrossing` dicts. The
+    sliding ones do depend on δ: "sliding" holds, for each of
+    SLIDING_REFERENCE_CLEARANCES_MM, {"clearance_mm": δ, "crossings": [...]}
+    (:func:`sliding_crossings`).
     """
     params = params or ModelParams()
     speeds = np.asarray(speeds_rpm, float)
@@ -573,6 +639,57 @@ def regime_crossings(params: ModelParams | None = None, speeds_rpm=None, seed: i
                        ("bonded", BONDED_REFERENCE_CLEARANCE_MM)):
         cb = campbell(params, temperatures_K=[T0], speeds_rpm=speeds, initial_clearance_mm=d0, regime=regime, seed=seed)
         out[regime] = [c.to_dict() for c in cb.critical_speeds]
+    out["sliding"] = sliding_crossings(params, speeds, seed)
+    return out
+
+
+def sliding_crossings(params: ModelParams, speeds_rpm, seed: int | None = 0) -> list[dict]:
+    """The sliding ring's 1× crossings at each of SLIDING_REFERENCE_CLEARANCES_MM (at T0,
+    where δ = δ0), on every SLIDING_SPEED_STRIDE-th speed of ``speeds_rpm`` (and its last):
+    [{"clearance_mm": δ, "crossings": [ModalCrossing dicts]}, ...]."""
+    speeds = np.asarray(speeds_rpm, float)
+    coarse = speeds[::SLIDING_SPEED_STRIDE]
+    if coarse[-1] != speeds[-1]:
+        coarse = np.append(coarse, speeds[-1])
+    T0 = params.thermal.initial_temperature_K
+    return [{"clearance_mm": d, "crossings": [c.to_dict() for c in campbell(
+                params, temperatures_K=[T0], speeds_rpm=coarse, initial_clearance_mm=d, regime="sliding",
+                seed=seed).critical_speeds]}
+            for d in SLIDING_REFERENCE_CLEARANCES_MM]
+
+
+def sliding_crossings_at(table: list[dict], clearance_mm: float) -> list[dict]:
+    """The sliding crossings at diametral clearance ``clearance_mm`` from the map of
+    :func:`sliding_crossings`: a mode crossing at both neighbouring clearances is
+    interpolated with n² linear in 1/δ (the pendulum stiffness W/(δ/2) adds to the mode's
+    stiffness; SLIDING_REFERENCE_CLEARANCES_MM), and its AF linearly in 1/δ; a mode at one
+    neighbour only is taken from the nearer one if that is it. Outside the map the end row.
+    """
+    rows = sorted(table, key=lambda r: r["clearance_mm"])
+    if not rows or clearance_mm <= 0:
+        return []
+    ds = [r["clearance_mm"] for r in rows]
+    if clearance_mm <= ds[0]:
+        return [dict(c) for c in rows[0]["crossings"]]
+    if clearance_mm >= ds[-1]:
+        return [dict(c) for c in rows[-1]["crossings"]]
+    j = next(i for i, d in enumerate(ds) if d >= clearance_mm)
+    lo, hi = rows[j - 1], rows[j]
+    w = (1 / lo["clearance_mm"] - 1 / clearance_mm) / (1 / lo["clearance_mm"] - 1 / hi["clearance_mm"])
+    nearer = lo if w < 0.5 else hi
+    by_lo = {c["mode"]: c for c in lo["crossings"]}
+    by_hi = {c["mode"]: c for c in hi["crossings"]}
+    out = []
+    for mode in sorted(set(by_lo) | set(by_hi)):
+        a, b = by_lo.get(mode), by_hi.get(mode)
+        if a is not None and b is not None:
+            c = dict(a)
+            c["speed_rpm"] = math.sqrt((1 - w) * a["speed_rpm"] ** 2 + w * b["speed_rpm"] ** 2)
+            c["amplification_factor"] = (1 - w) * a["amplification_factor"] + w * b["amplification_factor"]
+            c["bore_limited"] = bool(a["bore_limited"] or b["bore_limited"])
+            out.append(c)
+        elif mode in {c["mode"] for c in nearer["crossings"]}:
+            out.append(dict(a if a is not None else b))
     return out
 
 
@@ -585,3 +702,15 @@ def regime_crossings_cached(params: ModelParams, speeds_rpm) -> dict:
     """:func:`regime_crossings` memoised per (parameters, speeds) in this process."""
     return json.loads(_regime_crossings_json(json.dumps(params.to_dict(), sort_keys=True),
                                              tuple(float(x) for x in speeds_rpm)))
+
+
+@lru_cache(maxsize=16)
+def _sliding_crossings_json(params_json: str, speeds: tuple[float, ...]) -> str:
+    return json.dumps(sliding_crossings(ModelParams.from_dict(json.loads(params_json)), speeds))
+
+
+def sliding_crossings_cached(params: ModelParams, speeds_rpm) -> list[dict]:
+    """:func:`sliding_crossings` memoised per (parameters, speeds) in this process: for a
+    surrogate whose stored crossings predate the sliding regime (≈ 1 s once)."""
+    return json.loads(_sliding_crossings_json(json.dumps(params.to_dict(), sort_keys=True),
+                                              tuple(float(x) for x in speeds_rpm)))

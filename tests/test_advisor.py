@@ -360,27 +360,35 @@ def test_report_path_policy(tmp_path, capsys):
 # ------------------------------------------------------------------------------ the main job, checked
 def test_default_main_job_has_a_window_that_the_high_fidelity_model_confirms():
     """The shipped surrogate's default advice (the design machine, G 2.5; the ISO 20816-3
-    group 2 rigid B/C limit of 2.8 mm/s): a window whose high edge that sourced limit sets;
-    rerun in the high-fidelity model at its corners (both ends of the fit's band, T_min and
-    T_max) and its worst point, the ring vibration stays under the criterion and the bore
-    within its limits (the seated ring's impacts, peak force ≤ C0r, runout ≤ ISO 492 K_ea),
-    and no rerun exceeds the surrogate's 95 % upper bound.
-    A looser zone table (group 1, flexible: 7.1 mm/s) gives a window at least as wide."""
+    group 2 rigid B/C limit of 2.8 mm/s): a window whose high edge is the API 684 margin of
+    the seated ring's sliding critical speed (the rotor-y mode with the ring sliding on the
+    bore bottom, ≈ 19500 rpm at 300 K; issue #23.2); rerun in the high-fidelity model at its
+    corners (both ends of the fit's band, T_min and T_max) and its worst point, the ring
+    vibration stays under the criterion and the bore within its limits (the seated ring's
+    impacts, peak force ≤ C0r, runout ≤ ISO 492 K_ea), and no rerun exceeds the surrogate's
+    95 % upper bound. A looser zone table (group 1, flexible: 7.1 mm/s) gives a window at
+    least as wide, and no wider than that margin allows."""
     from surrogate import load_reference
 
     a = advise(AdviceRequest(), load_reference(), verify=True)
     assert a.feasible and a["vibration_criterion"]["kind"] == "iso" and a["vibration_criterion"]["value"] == 2.8
     assert a["machine"]["balance_grade_mm_s"] == 2.5
     lo, hi = a.speed_window_rpm
-    assert hi - lo >= 3000 and "vibration_limit" in a["binding_constraints"][-1]
+    high_edge = a["binding_constraints"][-1]
+    assert hi - lo >= 3000 and "critical_speed_margin" in high_edge and "sliding" in high_edge, high_edge
+    sliding = [c for c in a["critical_speeds_rpm"] if c["regime"] == "sliding"]
+    assert sliding and all(c["speed_rpm"] > hi for c in sliding)
+    n_c = min(c["speed_rpm"] for c in sliding)
+    assert 18500 < n_c < 21000 and hi <= n_c / 1.16   # at least API 684's smallest margin above
     free = advise(AdviceRequest(machine_class="group1-flexible"), load_reference())
-    assert free.feasible and free.speed_window_rpm[1] - free.speed_window_rpm[0] > hi - lo
+    assert free.feasible and hi - lo <= free.speed_window_rpm[1] - free.speed_window_rpm[0]
+    assert free.speed_window_rpm[1] <= n_c / 1.16
     pts = a["verification"]["points"]
     assert len(pts) >= 8 and all(p["status"] == "ok" for p in pts)
     assert all(p["within_limit"] for p in pts), pts
-    # no rerun above the surrogate's upper bound (the bound the window is judged by); at the
-    # window's top (17000 rpm) the surrogate over-predicts a G 2.5 ring by ≈ 25 %, so up to
-    # three of eight reruns fall *below* the interval (measured: 5 of 8 inside) — conservative
+    # no rerun above the surrogate's upper bound (the bound the window is judged by); at a
+    # 17000 rpm top the surrogate over-predicted a G 2.5 ring by ≈ 25 % (5 of 8 inside the
+    # interval); with the window ending at 15000 rpm, measured 9 of 9 inside
     assert all(p["highfi_mm_s"] <= p["upper_mm_s"] for p in pts), pts
     corners = [p for p in pts if p["role"] == "window corner"]
     assert sum(p["inside_interval"] for p in corners) >= len(corners) // 2, corners
@@ -485,12 +493,14 @@ def test_the_condition_of_rotation_is_a_constraint_unless_the_ring_is_pinned():
     assert pinned["feasible"] and not pinned["bore"]["creep_judged"]
     assert pinned["speed_window_rpm"][0] > pinned["bore"]["load_rotates_above_rpm"]
     assert "not applied: the request states the ring is pinned" in pinned["recommendation"]
-    # the report says which way it was judged, and why the G 2.5 map has no critical speed
+    # the report says which way it was judged; the G 2.5 ring is seated but slides: its
+    # critical speeds are the sliding regime's, each with the span over the fit's band
     from advisor.report import render
 
     page = render(advise(AdviceRequest()))
-    assert "By default it is a constraint" in page and "No critical speed in the speed range" in page
-    assert a["separation_margins"] == [] and a["critical_speeds_rpm"] == []   # the ring rests: no 1× crossing
+    assert "By default it is a constraint" in page and "No critical speed in the speed range" not in page
+    assert a["separation_margins"] and {c["regime"] for c in a["critical_speeds_rpm"]} == {"sliding"}
+    assert all(c["speed_span_rpm"][0] == c["speed_rpm"] for c in a["critical_speeds_rpm"])
     page = render(advise(AdviceRequest(outer_ring_pinned=True, **loose), model, params=g40))
     assert "pinned against rotation, so the window was not held below" in page
     assert "No critical speed in the speed range" not in page   # the G 40 ring floats: 18901 rpm crossing
@@ -569,9 +579,11 @@ def test_the_robust_window_keeps_below_the_most_unbalanced_variants_load_rotatio
 def test_creep_is_judged_and_said_without_bore_targets(syn):
     """A surrogate without bore targets still has the condition of rotation judged (it
     needs no target): above 26000 rpm (ISO group 1 flexible, 7.1 mm/s) the window stops below
-    the G 2.5 machine's 35155 rpm and the answer says so; at 2.8 mm/s the vibration binds
-    and pinning the ring is not offered (it would not help)."""
-    req = AdviceRequest(speed_range_rpm=(26000.0, 40000.0), machine_class="group1-flexible")
+    the G 2.5 machine's 35155 rpm and the answer says so (at 200–300 K: below, the small
+    clearances' sliding critical speeds lie in 26000–35000 rpm); at 2.8 mm/s the vibration
+    binds, and pinning the ring is offered only with the criterion it would then need."""
+    req = AdviceRequest(temperature_range_K=(200.0, 300.0), speed_range_rpm=(26000.0, 40000.0),
+                        machine_class="group1-flexible")
     a = advise(req, syn).to_dict()
     assert a["feasible"] and a["speed_window_rpm"][1] <= a["bore"]["load_rotates_above_rpm"] < 36000
     assert "bore limit (creep)" in a["binding_constraints"][-1]
@@ -583,7 +595,8 @@ def test_creep_is_judged_and_said_without_bore_targets(syn):
     assert "trained without the bore targets" in page and "By default it is a constraint" in page
     loud = advise(AdviceRequest(speed_range_rpm=(26000.0, 40000.0)), syn)
     assert not loud.feasible and loud["binding_constraints"] == ["vibration_limit"]
-    assert "pinned" not in loud.recommendation and "with_outer_ring_pinned" not in loud["relaxation"]
+    pinned = loud["relaxation"].get("with_outer_ring_pinned")
+    assert pinned is None or pinned.get("lowest_workable_criterion"), pinned
 
 
 def test_impact_rate_ceiling_is_the_records():

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import highfi.simulation as hs
-from highfi import ParameterError, SimulationError, simulate
+from highfi import ModelParams, ParameterError, SimulationError, simulate
 from highfi import _kernels as K
 from highfi.metrics import harmonic_amplitudes, track_coverage
 from highfi.assembly import assemble, operating_point
@@ -296,3 +296,31 @@ def test_settle_extends_while_the_test_fails(params, monkeypatch):
 def test_given_settle_is_exact(params):
     r = simulate(params, temperature_K=600.0, speed_rpm=18000, settle_s=0.02, duration_s=0.02)
     assert r.steady and r.settle_s == pytest.approx(0.02)
+
+
+def test_sliding_ring_resonates_where_its_linear_mode_crosses():
+    """Issue #23.2, the seated ring that slides (G 2.5, 300 K, δ0 0.02 mm): the simulated ring
+    keeps contact all the time and never impacts, yet its vibration rises several-fold
+    through the sliding regime's rotor-y crossing (≈ 19500 rpm; measured 0.69 → 6.3 mm/s
+    from 15000 to 22000 rpm), which the sticking model (resting) puts out of range. Mean of
+    two ball sets; the margin (≥ 4× where 9× was measured) is far above their scatter."""
+    from highfi.domain import with_machine
+    from highfi.modes import campbell, campbell_speeds_rpm
+
+    p = with_machine(ModelParams(), {"balance_grade_mm_s": 2.5})
+    grid = campbell_speeds_rpm((9000.0, 40000.0))
+    slide = campbell(p, temperatures_K=[300.0], speeds_rpm=grid, initial_clearance_mm=0.02, regime="sliding")
+    stick = campbell(p, temperatures_K=[300.0], speeds_rpm=grid, initial_clearance_mm=0.02, regime="resting")
+    assert not stick.critical_speeds
+    n_c = next(c.speed_rpm for c in slide.critical_speeds if c.mode == "rotor y")
+    assert 18500 < n_c < 21000
+
+    def run(n):
+        rs = [simulate(p, temperature_K=300.0, speed_rpm=n, initial_clearance_mm=0.02, seed=s).metrics for s in (0, 1)]
+        return np.mean([m.rms_velocity_mm_s for m in rs]), min(m.contact_fraction for m in rs), \
+            max(m.impacts_per_s for m in rs)
+
+    below, c_below, i_below = run(0.78 * n_c)
+    above, c_above, i_above = run(1.12 * n_c)
+    assert c_below > 0.99 and c_above > 0.99 and i_below == 0 and i_above == 0
+    assert above > 4 * below, (below, above)

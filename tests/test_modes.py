@@ -85,7 +85,8 @@ def test_regimes_and_bonded_is_stiffer(params):
     assert resolve_regime(params, -1e-6, 20000.0) == "bonded"
     assert resolve_regime(params, 3e-6, 20000.0) == "resting"      # 100 K play: held by the bore
     assert resolve_regime(params, 0.38e-3, 20000.0) == "floating"  # 600 K
-    assert resolve_regime(params, 0.38e-3, 5000.0) == "resting"    # the unbalance cannot lift the ring
+    assert resolve_regime(params, 0.38e-3, 5000.0) == "sliding"    # not lifted, but slipped along the bore
+    assert resolve_regime(params, 0.38e-3, 3000.0) == "resting"    # below the stick limit (3890 rpm)
     fl = _rotor_y(modal_analysis(params, temperature_K=600.0, speed_rpm=20000.0, regime="floating")).frequency_Hz
     bo = modal_analysis(params, temperature_K=100.0, speed_rpm=20000.0, initial_clearance_mm=-0.01)
     assert bo.regime == "bonded"
@@ -288,3 +289,43 @@ def test_mindlin_ratio_by_hand():
     assert mindlin_tangential_ratio(silicon_nitride(), pedestal_steel()) == pytest.approx(0.832, abs=0.002)
     s = pedestal_steel()
     assert mindlin_tangential_ratio(s, s) == pytest.approx(2 * (1 - 0.3) / (2 - 0.3), rel=1e-12)
+
+
+def test_sliding_crossings_interpolate_between_the_mapped_clearances():
+    """The sliding ring's crossing at a clearance between two of the map's (n² linear in 1/δ)
+    is within 0.5 % of a Campbell diagram run at that clearance, and rises as δ shrinks
+    (the bore's pendulum stiffness W/(δ/2)) towards the floating crossing at large δ."""
+    from highfi.modes import campbell_speeds_rpm, sliding_crossings, sliding_crossings_at
+
+    params = ModelParams()
+    grid = campbell_speeds_rpm((9000.0, 40000.0))
+    table = sliding_crossings(params, grid)
+    for d in (0.006, 0.014, 0.11):
+        direct = campbell(params, temperatures_K=[params.thermal.initial_temperature_K], speeds_rpm=grid,
+                          initial_clearance_mm=d, regime="sliding").critical_speeds
+        got = sliding_crossings_at(table, d)
+        assert [c["mode"] for c in got] == [c.mode for c in direct] == ["rotor y"]
+        assert got[0]["speed_rpm"] == pytest.approx(direct[0].speed_rpm, rel=0.005)
+    speeds = [sliding_crossings_at(table, d)[0]["speed_rpm"] for d in (0.005, 0.02, 0.08, 0.5)]
+    assert speeds == sorted(speeds, reverse=True)
+    floating = campbell(params, temperatures_K=[600.0], speeds_rpm=grid).critical_speeds[0].speed_rpm
+    assert floating < speeds[-1] < 1.02 * floating
+
+
+def test_stick_limit_by_hand():
+    """The ring slips on the bore bottom where U·Ω²·√(1+f²) passes f·W (Coulomb, worst angle
+    of the rotating force), W the static load through the ring plus its weight: by hand with
+    the default set, W = 0.5·(100 + 3·9.81) + m_ring·g; the rule flips within 1 rpm of it."""
+    from highfi.modes import ring_bore_load_N, stick_limit_speed_rpm
+
+    params = ModelParams()
+    d, b = params.dynamics, params.bearing
+    W = 0.5 * (100.0 + d.rotor_mass_kg * 9.81) + b.outer_ring_mass_kg(params.ring_material) * 9.81
+    assert ring_bore_load_N(params) == pytest.approx(W, rel=1e-3)
+    n = math.sqrt(0.2 * W / (math.sqrt(1.04) * d.unbalance_kg_m)) * 60 / (2 * math.pi)
+    assert stick_limit_speed_rpm(params) == pytest.approx(n, rel=1e-3)
+    assert resolve_regime(params, 0.38e-3, n - 1.0) == "resting"
+    assert resolve_regime(params, 0.38e-3, n + 1.0) == "sliding"
+    # no friction: nothing holds the ring; a play below U/m: the bore holds it
+    assert stick_limit_speed_rpm(params.replace(**{"loads.friction": 0.0})) == 0.0
+    assert resolve_regime(params, 3e-6, n + 1.0) == "resting"
