@@ -21,7 +21,7 @@ MIN_BAND_WINDOW_BINS = MIN_WINDOW_BINS
 REGIME_WORDS = {"floating": " of the floating ring", "sliding": " with the ring sliding on the bore bottom",
                 "resting": " with the ring held by the bore", "bonded": " with the ring bonded in the bore"}
 #: Where a critical speed's amplification factor comes from (advisor.critical).
-AF_SOURCE_WORDS = {"linear": "from the modal damping", "response": "from the predicted response's peak"}
+AF_SOURCE_WORDS = {"linear": " from the modal damping", "response": " from the predicted response's peak"}
 
 
 def best_partial(prob: Problem, admissible, t_req) -> int:
@@ -136,7 +136,7 @@ def edge_reason(prob: Problem, fit: int, t_mask, b: int, side: str) -> str:
         if cs:
             c, T = min(cs, key=lambda x: abs(x[0].speed_rpm - prob.bins[b]))
             reasons.append(f"critical_speed_margin ({c.speed_rpm:.0f} rpm, {c.mode}{REGIME_WORDS.get(c.regime, '')}, "
-                           f"AF {c.amplification_factor:.1f} {AF_SOURCE_WORDS.get(c.af_source, '')}, at {T:g} K)")
+                           f"AF {c.amplification_factor:.1f}{AF_SOURCE_WORDS.get(c.af_source, '')}, at {T:g} K)")
         else:
             reasons.append("critical_speed_margin")
     if not vib:

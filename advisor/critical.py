@@ -62,18 +62,39 @@ def is_critical(c: CriticalSpeed) -> bool:
     return c.amplification_factor >= CRITICAL_AF
 
 
+#: How far above its linear crossing a sliding ring's simulated resonance peaks: 7–20 %
+#: measured (G 2.5, 100 and 300 K, δ0 0.004–0.036 mm; docs/calibration.md, "The seated ring
+#: that slides") — the friction holds part of each cycle and stiffens the mode. A window
+#: *above* a sliding critical speed keeps its margin from the crossing raised by this much
+#: (a window below it keeps the margin from the crossing itself: the safe side).
+SLIDING_PEAK_OFFSET = 0.20
+
+
+def reference_speeds_rpm(c: CriticalSpeed) -> tuple[float, float]:
+    """The critical speed a window keeps its margin from: (for a window above it, for a
+    window below it) — the crossing, and for a sliding ring's the crossing raised by
+    :data:`SLIDING_PEAK_OFFSET` on the window-above side."""
+    return (c.speed_rpm * (1 + SLIDING_PEAK_OFFSET) if c.regime == "sliding" else c.speed_rpm), c.speed_rpm
+
+
 def exclusion_zone_rpm(c: CriticalSpeed, margin_pct: float | None = None) -> tuple[float, float]:
     """Speeds the window must avoid around critical speed ``c`` (API 617 §2.6.2.10, on the
-    operating speed: :func:`highfi.api684.exclusion_zone_rpm`); ``margin_pct`` overrides."""
-    return api684_zone(c.speed_rpm, c.amplification_factor, margin_pct)
+    operating speed: :func:`highfi.api684.exclusion_zone_rpm`; for a sliding ring's, from
+    :func:`reference_speeds_rpm`); ``margin_pct`` overrides the margins."""
+    if margin_pct is None and not is_critical(c):
+        return c.speed_rpm, c.speed_rpm   # AF < 2.5: no margin (API 684)
+    above_ref, below_ref = reference_speeds_rpm(c)
+    return (api684_zone(below_ref, c.amplification_factor, margin_pct)[0],
+            api684_zone(above_ref, c.amplification_factor, margin_pct)[1])
 
 
 def actual_margin_pct(c: CriticalSpeed, window_rpm) -> float:
     """The separation margin a window keeps from ``c``, in % of the operating speed the
     standard refers it to: (N_min − N_c)/N_min for a critical speed below the window,
-    (N_c − N_mc)/N_mc above it."""
+    (N_c − N_mc)/N_mc above it (N_c from :func:`reference_speeds_rpm`)."""
     lo, hi = float(window_rpm[0]), float(window_rpm[1])
-    return (lo - c.speed_rpm) / lo * 100 if c.speed_rpm < lo else (c.speed_rpm - hi) / hi * 100
+    above_ref, below_ref = reference_speeds_rpm(c)
+    return (lo - above_ref) / lo * 100 if c.speed_rpm < lo else (below_ref - hi) / hi * 100
 
 
 #: The contact regimes whose crossings do not depend on δ (one Campbell diagram each).
@@ -135,7 +156,7 @@ def regime_crossings(params, speed_range_rpm: tuple[float, float], stored: dict 
     lo, hi = float(grid[0]), float(grid[-1])
     if stored and stored.get("speeds_rpm") and min(stored["speeds_rpm"]) <= lo + 1e-6 \
             and max(stored["speeds_rpm"]) >= hi - 1e-6:
-        sliding = None if "sliding" in stored else sliding_crossings_cached(params, grid)
+        sliding = None if "sliding" in stored else sliding_crossings_cached(params)
         return crossings_from_dict(stored, sliding, (lo, hi))
     return crossings_from_dict(regime_crossings_cached(params, grid), None, (lo, hi))
 

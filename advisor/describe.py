@@ -161,34 +161,41 @@ def _critical_rows(o: Outcome, idx, lo_rpm: float, hi_rpm: float) -> tuple[list[
     """Each crossing of the fit's clearances and temperatures once: the critical speeds
     (AF ≥ 2.5) with their API 684 separation margins from the window on the standard's
     basis (% of the operating speed: required and actual), and the well-damped crossings
-    (AF < 2.5, no margin needed) apart. A crossing that moves with the clearance (the
-    sliding ring's) is one row per temperature, mode, regime and side of the window: the
-    one nearest the window, with ``speed_span_rpm`` over the fit's clearance band."""
+    (AF < 2.5, no margin needed) apart. A sliding ring's crossing moves with the clearance:
+    it is one row per temperature, mode and side of the window — the member with the least
+    slack (actual − required margin), with ``speed_span_rpm`` over the fit's band; the
+    other regimes' crossings are one row per (temperature, speed, mode) as before."""
     prob, req = o.prob, o.req
+
+    def need(cs, below):
+        return req.margin_pct if req.margin_pct is not None else api684_margin_pct(cs.amplification_factor, below)
+
     groups: dict = {}
     for k in np.flatnonzero(o.t_mask):
         for s in idx:
             for cs in prob.crit[s][k]:
                 below = cs.speed_rpm < lo_rpm
-                key = (float(prob.temps_all[k]), cs.mode, cs.regime, below, is_critical(cs) or req.margin_pct is not None)
-                groups.setdefault(key, []).append(cs)
+                critical = is_critical(cs) or req.margin_pct is not None
+                where = ("band",) if cs.regime == "sliding" else (round(cs.speed_rpm),)
+                groups.setdefault((float(prob.temps_all[k]), cs.mode, cs.regime, below, critical, *where), []).append(cs)
     crit_rows, damped, margins = [], [], []
-    for (T, mode, _, below, critical), members in groups.items():
-        margin = {round(c.speed_rpm): actual_margin_pct(c, (lo_rpm, hi_rpm)) for c in members}
-        cs = min(members, key=lambda c: margin[round(c.speed_rpm)])
+    for (T, mode, regime, below, critical, *_), members in groups.items():
+        slack = {id(c): actual_margin_pct(c, (lo_rpm, hi_rpm)) - need(c, below) for c in members}
+        cs = min(members, key=lambda c: slack[id(c)])
         row = {"temperature_K": T, **cs.to_dict()}
-        lo_c, hi_c = min(c.speed_rpm for c in members), max(c.speed_rpm for c in members)
-        if hi_c - lo_c >= 1.0:
+        span = ""
+        if regime == "sliding":
+            lo_c, hi_c = min(c.speed_rpm for c in members), max(c.speed_rpm for c in members)
             row["speed_span_rpm"] = [round(lo_c), round(hi_c)]
+            span = f"{lo_c:.0f}–{hi_c:.0f}"
         if not critical:
             damped.append(row)
             continue
-        need = req.margin_pct if req.margin_pct is not None else api684_margin_pct(cs.amplification_factor, below)
         crit_rows.append(row)
-        margins.append({"temperature_K": T, "critical_speed_rpm": cs.speed_rpm, "mode": mode,
-                        "side": "below window" if below else "above window",
-                        "required_margin_pct": round(need, 1),
-                        "actual_margin_pct": round(margin[round(cs.speed_rpm)], 1)})
+        margins.append({"temperature_K": T, "critical_speed_rpm": cs.speed_rpm, "mode": mode, "regime": regime,
+                        "over_the_band_rpm": span, "side": "below window" if below else "above window",
+                        "required_margin_pct": round(need(cs, below), 1),
+                        "actual_margin_pct": round(actual_margin_pct(cs, (lo_rpm, hi_rpm)), 1)})
     return crit_rows, damped, margins
 
 

@@ -76,7 +76,8 @@ def plot_critical_speed_map(advice, ax=None):
 
 def plot_clearance_band(advice, ax=None):
     """δ(T) band (mm) of the recommended fit, with the zones: interference (δ < 0), held
-    by the bore (δ/2 ≤ U/m, the ring cannot float) and floating."""
+    by the bore (δ/2 ≤ U/m, the ring cannot float) and loose (floating above the lift speed,
+    sliding on the bore bottom above the stick limit, resting below it; highfi.modes)."""
     ax = _axes(ax)
     d = advice.data
     prob = advice.problem
@@ -96,7 +97,14 @@ def plot_clearance_band(advice, ax=None):
                  if d.get("initial_clearance_band_mm") else -0.05)
     ax.axhspan(bottom, 0, color="C3", alpha=0.08, label="interference")
     ax.axhspan(0, 2 * e_mm, color="C1", alpha=0.12, label=f"held (δ/2 ≤ U/m = {e_mm * 1e3:.0f} µm)")
-    ax.axhspan(2 * e_mm, top, color="C2", alpha=0.06, label="floating")
+    import math
+
+    from highfi.modes import ring_bore_load_N, stick_limit_speed_rpm
+
+    U = params.dynamics.unbalance_kg_m
+    lift = math.sqrt(ring_bore_load_N(params) / U) * 60 / (2 * math.pi) if U > 0 else math.inf
+    ax.axhspan(2 * e_mm, top, color="C2", alpha=0.06,
+               label=f"loose: floats above {lift:.0f} rpm, slides above {stick_limit_speed_rpm(params):.0f} rpm")
     t0, t1 = d["temperature_range_K"]
     ax.axvspan(t0, t1, color="0.5", alpha=0.08)
     ax.axvline(d["assembly_temperature_K"], color="0.3", lw=0.8, ls=":")

@@ -92,6 +92,9 @@ def candidate_pool(model, advice, seed: int, size: int = POOL_SIZE, box: np.ndar
     focus_speeds = [float(x) for x in (d.get("speed_window_rpm") or [])]
     focus_speeds += [float(c["speed_rpm"]) for c in (d.get("critical_speeds_rpm") or [])
                      if isinstance(c, dict) and "speed_rpm" in c]
+    # a sliding ring's crossing moves over the band: both ends of its span
+    focus_speeds += [float(x) for c in (d.get("critical_speeds_rpm") or []) if isinstance(c, dict)
+                     for x in (c.get("speed_span_rpm") or [])]
     band = d.get("initial_clearance_band_mm")
     n_focus = size // 2 if (focus_speeds and band) else 0
     wide = rng.uniform(box[:, 0], box[:, 1], (size - n_focus, 3))

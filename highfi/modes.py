@@ -30,7 +30,9 @@ Three contact regimes of the outer ring (MODEL.md §3):
   normal force W into a pendulum stiffness ≈ W/(δ/2) along the bore (in the Jacobian of
   the contact law), so the rotor-y mode lies between the floating one (large δ) and far
   above it (small δ). Coulomb friction is left out of the linear model (its equivalent
-  damping depends on the slip amplitude); the advisor takes the strength from the response.
+  damping depends on the slip amplitude), so the AF 1/(2ζ) errs on the sharp side; the
+  advisor uses the predicted response's half-power AF where the response peaks, which a
+  sliding ring's rise to a supercritical plateau does not (``docs/calibration.md``).
 * ``bonded`` — an interference fit (δ ≤ 0): the ring is held by the bore spring.
 
 ``auto`` picks ``bonded`` for δ(T) ≤ 0, else ``floating`` where the ring can float: the
@@ -319,9 +321,11 @@ def ring_floats(params: ModelParams, clearance_m: float, speed_rpm: float) -> bo
 def stick_limit_speed_rpm(params: ModelParams) -> float:
     """The speed (rpm) above which the unbalance force slips the ring on the bore bottom.
 
-    Below the resting modes the rotating force F = U·Ω² passes through the stiff
-    bearing–ring–bore path (k_t ≈ 8e8 N/m against the support's 1.2e7), so the contact
-    carries F·cos θ tangentially and W + F·sin θ normally. It sticks while
+    Below the resting modes the rotating force F = U·Ω² passes mostly through the
+    bearing–ring–bore path (the balls' ≈ 2.6e8 N/m in series with k_t ≈ 8e8, against the
+    support's 1.2e7 / 3e7 N/m: ≈ 95 % of F in y, 90 % in z; taking all of F puts the limit
+    ≈ 2 % low, on the safe side), so the contact carries F·cos θ tangentially and
+    W + F·sin θ normally. It sticks while
     F·|cos θ| ≤ f·(W + F·sin θ) at every θ, i.e. F·√(1 + f²) ≤ f·W (Coulomb's law): the
     limit is Ω = √(f·W / (√(1 + f²)·U)) — √(f/√(1+f²)) = 0.44 of the lift speed √(W/U)
     at f = 0.2. Infinite without unbalance; zero without friction.
@@ -334,9 +338,17 @@ def stick_limit_speed_rpm(params: ModelParams) -> float:
 
 def ring_slides(params: ModelParams, clearance_m: float, speed_rpm: float) -> bool:
     """Whether the ring, not floating, slides along the bore bottom at this clearance and
-    speed: above :func:`stick_limit_speed_rpm`, with δ/2 above the mass eccentricity U/m."""
-    return bool(not ring_floats(params, clearance_m, speed_rpm) and _has_room(params, clearance_m)
-                and speed_rpm > stick_limit_speed_rpm(params))
+    speed: above :func:`stick_limit_speed_rpm`, with δ/2 above the mass eccentricity U/m —
+    or at any speed without friction (f = 0: nothing can make it stick, and the bore's
+    curvature is what holds it along y). With less play than U/m and friction, the ring is
+    taken as held (resting), as for the floating rule; no simulation here has that case
+    above the stick limit (the design machine's smallest play, 2 µm at 100 K, is above its
+    U/m = 1.6 µm)."""
+    if clearance_m <= 0 or ring_floats(params, clearance_m, speed_rpm):
+        return False
+    if params.loads.friction == 0.0:
+        return True
+    return bool(_has_room(params, clearance_m) and speed_rpm > stick_limit_speed_rpm(params))
 
 
 def resolve_regime(params: ModelParams, clearance_m: float, speed_rpm: float, regime: str = "auto") -> str:
@@ -597,14 +609,16 @@ RESTING_REFERENCE_CLEARANCE_MM = 0.010
 
 #: Diametral clearances (mm) at which :func:`regime_crossings` maps the sliding ring's
 #: crossings, which do depend on δ (the bore's pendulum stiffness ≈ W/(δ/2)): doublings
-#: from 2 µm, and 1 mm. Between two of them the crossing speed n is interpolated with
-#: n² − n²(∞) ∝ 1/δ (:func:`sliding_crossings_at`), measured: n² − 18901² falls by
-#: 1.94–1.99× per doubling of δ from 0.01 to 0.64 mm (default parameters).
+#: from 2 µm, and 1 mm; :func:`sliding_crossings_at` interpolates between them.
 SLIDING_REFERENCE_CLEARANCES_MM = tuple(0.002 * 2.0 ** k for k in range(9)) + (1.0,)
-#: Every how many speeds of the Campbell grid the sliding maps use: the sliding modes move
-#: little with speed (measured: crossings on a 4000 rpm grid within 2 rpm of the 1000 rpm
-#: one over 0.003–0.64 mm), and ten clearances must stay cheap.
-SLIDING_SPEED_STRIDE = 4
+#: The modes that slide: at the bore bottom the contact's tangent is y, so only the rotor-y
+#: mode loses its stiffness; z stays on the normal contact (≈ 1570 Hz, no crossing).
+SLIDING_MODES = ("rotor y",)
+#: Fixed-point iterations n ← 60·f(n)/order of a crossing (:func:`_fixed_point_crossing`):
+#: the modes move little with speed (measured: converged to < 1 rpm in 2–3 from 20000 rpm).
+CROSSING_ITERATIONS = 6
+#: Where the fixed-point iteration starts (rpm).
+CROSSING_START_RPM = 20000.0
 
 #: Speed step of the Campbell diagrams of :func:`regime_crossings` (rpm).
 CAMPBELL_STEP_RPM = 1000.0
@@ -629,7 +643,7 @@ def regime_crossings(params: ModelParams | None = None, speeds_rpm=None, seed: i
     "bonded": [...], "speeds_rpm": [...]}; rows are :class:`ModalCrossing` dicts. The
     sliding ones do depend on δ: "sliding" holds, for each of
     SLIDING_REFERENCE_CLEARANCES_MM, {"clearance_mm": δ, "crossings": [...]}
-    (:func:`sliding_crossings`).
+    (:func:`sliding_crossings`, wherever they lie: the advisor keeps those in its range).
     """
     params = params or ModelParams()
     speeds = np.asarray(speeds_rpm, float)
@@ -639,57 +653,104 @@ def regime_crossings(params: ModelParams | None = None, speeds_rpm=None, seed: i
                        ("bonded", BONDED_REFERENCE_CLEARANCE_MM)):
         cb = campbell(params, temperatures_K=[T0], speeds_rpm=speeds, initial_clearance_mm=d0, regime=regime, seed=seed)
         out[regime] = [c.to_dict() for c in cb.critical_speeds]
-    out["sliding"] = sliding_crossings(params, speeds, seed)
+    out["sliding"] = sliding_crossings(params, seed)
     return out
 
 
-def sliding_crossings(params: ModelParams, speeds_rpm, seed: int | None = 0) -> list[dict]:
-    """The sliding ring's 1× crossings at each of SLIDING_REFERENCE_CLEARANCES_MM (at T0,
-    where δ = δ0), on every SLIDING_SPEED_STRIDE-th speed of ``speeds_rpm`` (and its last):
-    [{"clearance_mm": δ, "crossings": [ModalCrossing dicts]}, ...]."""
-    speeds = np.asarray(speeds_rpm, float)
-    coarse = speeds[::SLIDING_SPEED_STRIDE]
-    if coarse[-1] != speeds[-1]:
-        coarse = np.append(coarse, speeds[-1])
+def _fixed_point_crossing(params: ModelParams, regime: str, clearance_mm: float, mode: str, order: float,
+                          seed: int | None) -> dict | None:
+    """The crossing of ``mode`` with the ``order``× line at T0 and diametral clearance
+    ``clearance_mm`` in ``regime``: the fixed point n = 60·f(n)/order, iterated from
+    CROSSING_START_RPM (a :class:`ModalCrossing` dict), or None where the mode is not found
+    or crosses above the model's speed range."""
+    from .domain import MODEL_LIMITS
+
     T0 = params.thermal.initial_temperature_K
-    return [{"clearance_mm": d, "crossings": [c.to_dict() for c in campbell(
-                params, temperatures_K=[T0], speeds_rpm=coarse, initial_clearance_mm=d, regime="sliding",
-                seed=seed).critical_speeds]}
-            for d in SLIDING_REFERENCE_CLEARANCES_MM]
+    top = MODEL_LIMITS["speed_rpm"].high
+
+    def mode_at(n):
+        r = modal_analysis(params, temperature_K=T0, speed_rpm=n, initial_clearance_mm=clearance_mm, regime=regime,
+                           seed=seed)
+        return r, next((m for m in r.modes if m.name == mode), None)
+
+    n = CROSSING_START_RPM
+    for _ in range(CROSSING_ITERATIONS):
+        r, m = mode_at(n)
+        if m is None:
+            return None
+        n_next = 60.0 * m.frequency_Hz / order
+        if not 0.0 < n_next <= top:
+            return None
+        converged = abs(n_next - n) < 1.0
+        n = n_next
+        if converged:
+            break
+    r, m = mode_at(n)
+    if m is None:
+        return None
+    play_um = 0.5 * r.clearance_mm * 1e3
+    return ModalCrossing(T0, n, mode, float(order), m.frequency_Hz, m.damping_ratio,
+                         1.0 / (2.0 * max(m.damping_ratio, 1e-6)), regime, r.ring_orbit_um, play_um,
+                         bool(play_um > 0 and r.ring_orbit_um > play_um)).to_dict()
+
+
+def sliding_crossings(params: ModelParams, seed: int | None = 0) -> list[dict]:
+    """The sliding ring's 1× crossings at each of SLIDING_REFERENCE_CLEARANCES_MM (at T0,
+    where δ = δ0): [{"clearance_mm": δ, "crossings": [ModalCrossing dicts]}, ...], each
+    crossing with ``floating_speed_rpm``, the same mode's floating crossing (the limit
+    δ → ∞) that :func:`sliding_crossings_at` interpolates with. Each is the fixed point
+    n = 60·f(n) (:func:`_fixed_point_crossing`), found wherever it lies, so every mapped
+    clearance has its crossing and the interpolation never loses one to a speed grid."""
+    floating = {mode: _fixed_point_crossing(params, "floating", 1.0, mode, 1.0, seed) for mode in SLIDING_MODES}
+    rows = []
+    for d in SLIDING_REFERENCE_CLEARANCES_MM:
+        found = []
+        for mode in SLIDING_MODES:
+            c = _fixed_point_crossing(params, "sliding", d, mode, 1.0, seed)
+            if c is not None and floating[mode] is not None and c["speed_rpm"] > floating[mode]["speed_rpm"]:
+                found.append({**c, "floating_speed_rpm": floating[mode]["speed_rpm"]})
+        rows.append({"clearance_mm": d, "crossings": found})
+    return rows
 
 
 def sliding_crossings_at(table: list[dict], clearance_mm: float) -> list[dict]:
-    """The sliding crossings at diametral clearance ``clearance_mm`` from the map of
-    :func:`sliding_crossings`: a mode crossing at both neighbouring clearances is
-    interpolated with n² linear in 1/δ (the pendulum stiffness W/(δ/2) adds to the mode's
-    stiffness; SLIDING_REFERENCE_CLEARANCES_MM), and its AF linearly in 1/δ; a mode at one
-    neighbour only is taken from the nearer one if that is it. Outside the map the end row.
+    """The sliding crossings at diametral clearance ``clearance_mm`` (mm) from the map of
+    :func:`sliding_crossings`.
+
+    The sliding mode's stiffness is the support's plus the bearing's in series with the
+    bore's pendulum stiffness W/(δ/2), so 1/(n² − n∞²) is linear in δ (two springs in series:
+    1/k_b + δ/(2W)), n∞ the floating crossing: interpolated so between the two mapped
+    clearances around δ, extrapolated so from the nearest two outside them (the crossing
+    rises without bound as δ → 0 and falls to n∞ as δ → ∞). Damping, AF and the linear orbit
+    are interpolated linearly in δ (held at the end rows outside the map); the radial play
+    and ``bore_limited`` are the ones at δ.
     """
-    rows = sorted(table, key=lambda r: r["clearance_mm"])
-    if not rows or clearance_mm <= 0:
+    if clearance_mm <= 0:
         return []
-    ds = [r["clearance_mm"] for r in rows]
-    if clearance_mm <= ds[0]:
-        return [dict(c) for c in rows[0]["crossings"]]
-    if clearance_mm >= ds[-1]:
-        return [dict(c) for c in rows[-1]["crossings"]]
-    j = next(i for i, d in enumerate(ds) if d >= clearance_mm)
-    lo, hi = rows[j - 1], rows[j]
-    w = (1 / lo["clearance_mm"] - 1 / clearance_mm) / (1 / lo["clearance_mm"] - 1 / hi["clearance_mm"])
-    nearer = lo if w < 0.5 else hi
-    by_lo = {c["mode"]: c for c in lo["crossings"]}
-    by_hi = {c["mode"]: c for c in hi["crossings"]}
     out = []
-    for mode in sorted(set(by_lo) | set(by_hi)):
-        a, b = by_lo.get(mode), by_hi.get(mode)
-        if a is not None and b is not None:
-            c = dict(a)
-            c["speed_rpm"] = math.sqrt((1 - w) * a["speed_rpm"] ** 2 + w * b["speed_rpm"] ** 2)
-            c["amplification_factor"] = (1 - w) * a["amplification_factor"] + w * b["amplification_factor"]
-            c["bore_limited"] = bool(a["bore_limited"] or b["bore_limited"])
-            out.append(c)
-        elif mode in {c["mode"] for c in nearer["crossings"]}:
-            out.append(dict(a if a is not None else b))
+    modes = sorted({(c["mode"], c["order"]) for r in table for c in r["crossings"]})
+    for mode, order in modes:
+        pts = sorted((r["clearance_mm"], c) for r in table for c in r["crossings"]
+                     if (c["mode"], c["order"]) == (mode, order))
+        if len(pts) < 2:
+            out.extend(dict(c, radial_play_um=0.5 * clearance_mm * 1e3) for _, c in pts)
+            continue
+        j = next((i for i, (d, _) in enumerate(pts) if d >= clearance_mm), len(pts) - 1)
+        j = min(max(j, 1), len(pts) - 1)
+        (d0, a), (d1, b) = pts[j - 1], pts[j]
+        n_inf = a["floating_speed_rpm"]
+        x0, x1 = (1.0 / (c["speed_rpm"] ** 2 - n_inf ** 2) for c in (a, b))
+        x = x0 + (clearance_mm - d0) * (x1 - x0) / (d1 - d0)
+        if x <= 0:
+            continue   # extrapolated below the map past where the series law holds: no crossing
+        w = min(max((clearance_mm - d0) / (d1 - d0), 0.0), 1.0)
+        mix = lambda k: (1 - w) * a[k] + w * b[k]  # noqa: E731
+        n = math.sqrt(n_inf ** 2 + 1.0 / x)
+        play_um = 0.5 * clearance_mm * 1e3
+        orbit = mix("ring_orbit_um")
+        out.append({**a, "speed_rpm": n, "frequency_Hz": n * order / 60.0, "damping_ratio": mix("damping_ratio"),
+                    "amplification_factor": mix("amplification_factor"), "ring_orbit_um": orbit,
+                    "radial_play_um": play_um, "bore_limited": bool(orbit > play_um)})
     return out
 
 
@@ -705,12 +766,11 @@ def regime_crossings_cached(params: ModelParams, speeds_rpm) -> dict:
 
 
 @lru_cache(maxsize=16)
-def _sliding_crossings_json(params_json: str, speeds: tuple[float, ...]) -> str:
-    return json.dumps(sliding_crossings(ModelParams.from_dict(json.loads(params_json)), speeds))
+def _sliding_crossings_json(params_json: str) -> str:
+    return json.dumps(sliding_crossings(ModelParams.from_dict(json.loads(params_json))))
 
 
-def sliding_crossings_cached(params: ModelParams, speeds_rpm) -> list[dict]:
-    """:func:`sliding_crossings` memoised per (parameters, speeds) in this process: for a
-    surrogate whose stored crossings predate the sliding regime (≈ 1 s once)."""
-    return json.loads(_sliding_crossings_json(json.dumps(params.to_dict(), sort_keys=True),
-                                              tuple(float(x) for x in speeds_rpm)))
+def sliding_crossings_cached(params: ModelParams) -> list[dict]:
+    """:func:`sliding_crossings` memoised per parameter set in this process: for a surrogate
+    whose stored crossings predate the sliding regime (≈ 0.4 s once)."""
+    return json.loads(_sliding_crossings_json(json.dumps(params.to_dict(), sort_keys=True)))

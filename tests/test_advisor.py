@@ -594,8 +594,10 @@ def test_creep_is_judged_and_said_without_bore_targets(syn):
     page = render(advise(req, syn))
     assert "trained without the bore targets" in page and "By default it is a constraint" in page
     loud = advise(AdviceRequest(speed_range_rpm=(26000.0, 40000.0)), syn)
-    assert not loud.feasible and loud["binding_constraints"] == ["vibration_limit"]
+    assert not loud.feasible and loud["binding_constraints"][0] == "vibration_limit"
+    # pinning is offered only together with the criterion it would then need
     pinned = loud["relaxation"].get("with_outer_ring_pinned")
+    assert (pinned is None) == ("--outer-ring-pinned" not in loud.recommendation), loud.recommendation
     assert pinned is None or pinned.get("lowest_workable_criterion"), pinned
 
 
@@ -663,3 +665,23 @@ def test_bore_sentence_and_rows_from_a_made_up_answer():
     ver = {"points": [{"temperature_K": 100.0, "bore": {"ring_runout_um": {"highfi": 30.0, "limit": 25.0,
                                                                           "within_limit": False}}}]}
     assert verification_rows(ver)[0]["bore checks"] == "runout of the ring centre 30 > 25 µm"
+
+
+def test_a_window_above_a_sliding_critical_speed_keeps_the_peak_offset():
+    """A sliding ring's simulated resonance peaks 7–20 % above its linear crossing
+    (docs/calibration.md), so a window above a sliding critical speed keeps API 684's margin
+    from the crossing raised by 20 %; a window below it keeps it from the crossing itself, as
+    for every other regime. By hand for AF 16: SM below = 17·(1 − 1/14.5) = 15.83 %, above
+    10 + 15.83 = 25.83 %."""
+    from advisor.critical import CriticalSpeed, actual_margin_pct, exclusion_zone_rpm
+
+    sm_below = 17 * (1 - 1 / 14.5)
+    up = 1 + (10 + sm_below) / 100
+    slide = CriticalSpeed(20000.0, 16.0, "rotor y", "sliding")
+    fixed = CriticalSpeed(20000.0, 16.0, "rotor y", "floating")
+    assert exclusion_zone_rpm(fixed) == pytest.approx((20000 / up, 20000 / (1 - sm_below / 100)))
+    assert exclusion_zone_rpm(slide) == pytest.approx((20000 / up, 24000 / (1 - sm_below / 100)))
+    assert actual_margin_pct(slide, (30000.0, 40000.0)) == pytest.approx(20.0)
+    assert actual_margin_pct(slide, (9000.0, 15000.0)) == pytest.approx(100 * 5000 / 15000)
+    # a well-damped sliding crossing needs no margin, offset or not
+    assert exclusion_zone_rpm(CriticalSpeed(20000.0, 2.0, "rotor y", "sliding")) == (20000.0, 20000.0)

@@ -299,28 +299,35 @@ def test_given_settle_is_exact(params):
 
 
 def test_sliding_ring_resonates_where_its_linear_mode_crosses():
-    """Issue #23.2, the seated ring that slides (G 2.5, 300 K, δ0 0.02 mm): the simulated ring
-    keeps contact all the time and never impacts, yet its vibration rises several-fold
-    through the sliding regime's rotor-y crossing (≈ 19500 rpm; measured 0.69 → 6.3 mm/s
-    from 15000 to 22000 rpm), which the sticking model (resting) puts out of range. Mean of
-    two ball sets; the margin (≥ 4× where 9× was measured) is far above their scatter."""
+    """Issue #23.2, the seated ring that slides (G 2.5): the simulated ring keeps contact all
+    the time and never impacts, yet its vibration rises several-fold through the sliding
+    regime's rotor-y crossing (≈ 19500 rpm at 300 K, δ0 0.02 mm; measured 0.84 → 6.0 mm/s
+    from 16000 to 22000 rpm), which the sticking model (resting) puts out of range — and the
+    rise moves with the clearance as the crossing does: at 100 K, δ0 0.004 mm (crossing
+    ≈ 35000 rpm) the ring is still quiet at that speed. Both points lie above the stick limit
+    (15621 rpm). Mean of two ball sets; the margins (≥ 3× where 6× was measured) are far
+    above their scatter."""
     from highfi.domain import with_machine
-    from highfi.modes import campbell, campbell_speeds_rpm
+    from highfi.modes import campbell, campbell_speeds_rpm, stick_limit_speed_rpm
 
     p = with_machine(ModelParams(), {"balance_grade_mm_s": 2.5})
     grid = campbell_speeds_rpm((9000.0, 40000.0))
-    slide = campbell(p, temperatures_K=[300.0], speeds_rpm=grid, initial_clearance_mm=0.02, regime="sliding")
-    stick = campbell(p, temperatures_K=[300.0], speeds_rpm=grid, initial_clearance_mm=0.02, regime="resting")
-    assert not stick.critical_speeds
-    n_c = next(c.speed_rpm for c in slide.critical_speeds if c.mode == "rotor y")
-    assert 18500 < n_c < 21000
 
-    def run(n):
-        rs = [simulate(p, temperature_K=300.0, speed_rpm=n, initial_clearance_mm=0.02, seed=s).metrics for s in (0, 1)]
-        return np.mean([m.rms_velocity_mm_s for m in rs]), min(m.contact_fraction for m in rs), \
-            max(m.impacts_per_s for m in rs)
+    def crossing(T, d0, regime):
+        cs = campbell(p, temperatures_K=[T], speeds_rpm=grid, initial_clearance_mm=d0, regime=regime).critical_speeds
+        return next((c.speed_rpm for c in cs if c.mode == "rotor y"), None)
 
-    below, c_below, i_below = run(0.78 * n_c)
-    above, c_above, i_above = run(1.12 * n_c)
-    assert c_below > 0.99 and c_above > 0.99 and i_below == 0 and i_above == 0
-    assert above > 4 * below, (below, above)
+    assert crossing(300.0, 0.02, "resting") is None
+    n_c = crossing(300.0, 0.02, "sliding")
+    assert 18500 < n_c < 21000 and crossing(100.0, 0.004, "sliding") > 1.5 * n_c
+
+    def run(T, d0, n):
+        rs = [simulate(p, temperature_K=T, speed_rpm=n, initial_clearance_mm=d0, seed=s).metrics for s in (0, 1)]
+        assert all(m.contact_fraction > 0.99 and m.impacts_per_s == 0 for m in rs), (T, d0, n)
+        return np.mean([m.rms_velocity_mm_s for m in rs])
+
+    below, above = 0.85 * n_c, 1.12 * n_c
+    assert below > stick_limit_speed_rpm(p)
+    quiet, loud = run(300.0, 0.02, below), run(300.0, 0.02, above)
+    assert loud > 3 * quiet, (quiet, loud)
+    assert run(100.0, 0.004, above) < loud / 3

@@ -86,7 +86,7 @@ def test_regimes_and_bonded_is_stiffer(params):
     assert resolve_regime(params, 3e-6, 20000.0) == "resting"      # 100 K play: held by the bore
     assert resolve_regime(params, 0.38e-3, 20000.0) == "floating"  # 600 K
     assert resolve_regime(params, 0.38e-3, 5000.0) == "sliding"    # not lifted, but slipped along the bore
-    assert resolve_regime(params, 0.38e-3, 3000.0) == "resting"    # below the stick limit (3890 rpm)
+    assert resolve_regime(params, 0.38e-3, 3000.0) == "resting"    # below the stick limit (3905 rpm)
     fl = _rotor_y(modal_analysis(params, temperature_K=600.0, speed_rpm=20000.0, regime="floating")).frequency_Hz
     bo = modal_analysis(params, temperature_K=100.0, speed_rpm=20000.0, initial_clearance_mm=-0.01)
     assert bo.regime == "bonded"
@@ -292,20 +292,27 @@ def test_mindlin_ratio_by_hand():
 
 
 def test_sliding_crossings_interpolate_between_the_mapped_clearances():
-    """The sliding ring's crossing at a clearance between two of the map's (n² linear in 1/δ)
-    is within 0.5 % of a Campbell diagram run at that clearance, and rises as δ shrinks
-    (the bore's pendulum stiffness W/(δ/2)) towards the floating crossing at large δ."""
+    """The sliding ring's crossing at a clearance between two of the map's (1/(n² − n∞²)
+    linear in δ: the bearing in series with the bore's pendulum stiffness W/(δ/2)) is within
+    0.3 % of a Campbell diagram run at that clearance, below the map (extrapolated, 1.5 µm)
+    within 1 % (measured 0.56 %); it rises as δ shrinks, towards the floating crossing at
+    large δ."""
     from highfi.modes import campbell_speeds_rpm, sliding_crossings, sliding_crossings_at
 
     params = ModelParams()
-    grid = campbell_speeds_rpm((9000.0, 40000.0))
-    table = sliding_crossings(params, grid)
-    for d in (0.006, 0.014, 0.11):
+    grid = campbell_speeds_rpm((9000.0, 60000.0))
+    table = sliding_crossings(params)
+    assert all([c["mode"] for c in r["crossings"]] == ["rotor y"] for r in table)
+    for d in (0.0015, 0.003, 0.006, 0.014, 0.11, 0.7):
         direct = campbell(params, temperatures_K=[params.thermal.initial_temperature_K], speeds_rpm=grid,
                           initial_clearance_mm=d, regime="sliding").critical_speeds
         got = sliding_crossings_at(table, d)
-        assert [c["mode"] for c in got] == [c.mode for c in direct] == ["rotor y"]
-        assert got[0]["speed_rpm"] == pytest.approx(direct[0].speed_rpm, rel=0.005)
+        direct = [c for c in direct if c.mode == "rotor y"]   # the mode that slides (z: normal contact)
+        assert [c["mode"] for c in got] == [c.mode for c in direct] == ["rotor y"], d
+        inside = 0.002 <= d <= 1.0
+        assert got[0]["speed_rpm"] == pytest.approx(direct[0].speed_rpm, rel=0.003 if inside else 0.01), d
+        assert got[0]["frequency_Hz"] == pytest.approx(got[0]["speed_rpm"] / 60.0)
+        assert got[0]["radial_play_um"] == pytest.approx(0.5 * d * 1e3)
     speeds = [sliding_crossings_at(table, d)[0]["speed_rpm"] for d in (0.005, 0.02, 0.08, 0.5)]
     assert speeds == sorted(speeds, reverse=True)
     floating = campbell(params, temperatures_K=[600.0], speeds_rpm=grid).critical_speeds[0].speed_rpm
@@ -319,13 +326,18 @@ def test_stick_limit_by_hand():
     from highfi.modes import ring_bore_load_N, stick_limit_speed_rpm
 
     params = ModelParams()
-    d, b = params.dynamics, params.bearing
-    W = 0.5 * (100.0 + d.rotor_mass_kg * 9.81) + b.outer_ring_mass_kg(params.ring_material) * 9.81
-    assert ring_bore_load_N(params) == pytest.approx(W, rel=1e-3)
+    d = params.dynamics
+    # 0.5·(100 N + 3 kg·9.81) + the ring's 0.0457 kg·9.81 (Si3N4, 7009C outer ring)
+    W = 65.15
+    assert ring_bore_load_N(params) == pytest.approx(W, abs=0.01)
     n = math.sqrt(0.2 * W / (math.sqrt(1.04) * d.unbalance_kg_m)) * 60 / (2 * math.pi)
-    assert stick_limit_speed_rpm(params) == pytest.approx(n, rel=1e-3)
+    assert n == pytest.approx(3905, abs=2)            # the calibration's G 40 rotor
+    assert stick_limit_speed_rpm(params) == pytest.approx(n, rel=1e-4)
     assert resolve_regime(params, 0.38e-3, n - 1.0) == "resting"
     assert resolve_regime(params, 0.38e-3, n + 1.0) == "sliding"
-    # no friction: nothing holds the ring; a play below U/m: the bore holds it
-    assert stick_limit_speed_rpm(params.replace(**{"loads.friction": 0.0})) == 0.0
+    # a play below U/m: the bore holds it; no friction: nothing can make it stick, whatever the play
     assert resolve_regime(params, 3e-6, n + 1.0) == "resting"
+    frictionless = params.replace(**{"loads.friction": 0.0})
+    assert stick_limit_speed_rpm(frictionless) == 0.0
+    assert resolve_regime(frictionless, 3e-6, 1000.0) == "sliding"
+    assert resolve_regime(frictionless, 0.38e-3, 20000.0) == "floating"
