@@ -199,6 +199,11 @@ MUTATIONS = [
     Mutation("modes-no-stick-stiffness", "highfi/modes.py", "            _stick_on_bore(asm, p, q, dq)\n",
              "            pass\n",
              tests=("tests/test_modes.py::test_resting_ring_modes_do_not_depend_on_the_friction_regularisation",)),
+    # named outputs: replace only what fitadvisor wrote (this round)
+    Mutation("named-output-always-replaceable", "highfi/cliutil.py", "if os.path.lexists(p) and not _replaceable(p):",
+             "if False:", tests=("tests/test_cli.py::test_named_outputs_replace_only_what_fitadvisor_wrote",)),
+    Mutation("query-output-not-recorded", "surrogate/cli.py", "            record_output(output_file)\n", "",
+             tests=("tests/test_cli.py::test_named_outputs_replace_only_what_fitadvisor_wrote",)),
     # the seated ring that slides (issue #23.2, this round)
     Mutation("modes-sliding-sticks", "highfi/modes.py",
              'return "sliding" if ring_slides(params, clearance_m, speed_rpm) else "resting"', 'return "resting"',

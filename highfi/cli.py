@@ -8,7 +8,7 @@ from typing import List, Optional
 import typer
 
 from .cliutil import (UserError, check_output_dir, check_output_path, command_app, emit_json as _emit_json, fmt as _fmt,
-                      load_params_option as _params, print_table)
+                      load_params_option as _params, print_table, record_output)
 
 app = command_app()
 
@@ -56,7 +56,7 @@ def clearance(
 
         lo, hi = min(min(temperature_K), 100.0), max(max(temperature_K), 600.0)
         curve = clearance_table(np.linspace(lo, hi, 101), params, initial_clearance_mm)
-        typer.echo(f"figure: {save_figure(curve.plot, plot)}", err=True)
+        typer.echo(f"figure: {record_output(save_figure(curve.plot, plot))}", err=True)
     if as_json:   # to the digits a clearance means (0.1 µm, 0.01 MPa: highfi.jsonsafe.ROUNDING)
         from highfi.jsonsafe import rounded
 
@@ -197,7 +197,7 @@ def modes(
                    save_figure(res.plot_map, plot.with_name(plot.stem + "_map" + plot.suffix))]
         from highfi.io import record_outputs
 
-        record_outputs(plot.parent, written[1:])
+        record_outputs(plot.parent, written)
         typer.echo("figures: " + ", ".join(map(str, written)), err=True)
     if as_json:
         _emit_json(res.to_dict())
@@ -236,7 +236,7 @@ def export_ross(
     if bad:
         raise UserError(f"the linearised bearing has non-finite {', '.join(bad)} for these parameters: nothing written "
                         "(check the --config values)")
-    path = write_ross_bearing(coef, out, n)
+    path = record_output(write_ross_bearing(coef, out, n))
     if as_json:
         _emit_json({**coef.to_dict(), "file": str(path)})
         return

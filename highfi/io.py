@@ -207,9 +207,24 @@ def check_output_files(folder: str | Path, names, option: str, inputs=()) -> Non
                     same = False
                 if same:
                     raise OutputPathError(f"{option} {d}: {name} there is the input file {src}: refusing to overwrite it")
-        if os.path.lexists(p) and (not p.is_file() or known.get(name) != sha256_file(p)):
+        if os.path.lexists(p) and not _recorded(p, known):
             raise OutputPathError(f"{option} {d}: {name} exists and was not written by fitadvisor: refusing to replace "
                                   "it (move it, or give another folder)")
+
+
+def _recorded(p: Path, known: dict) -> bool:
+    return p.is_file() and known.get(p.name) == sha256_file(p)
+
+
+def recorded_state(path: str | Path) -> str:
+    """What the folder's :data:`MANIFEST` says of ``path``: ``"recorded"`` (fitadvisor wrote
+    it and it still has the hash it was written with), ``"changed"`` (listed, but changed
+    since) or ``"unknown"`` (not listed)."""
+    p = Path(path)
+    known = _manifest(p.parent)
+    if p.name not in known:
+        return "unknown"
+    return "recorded" if _recorded(p, known) else "changed"
 
 
 def record_outputs(folder: str | Path, paths) -> None:

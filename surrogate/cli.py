@@ -217,7 +217,7 @@ def query(
     surrogate's machine or the one given (--config, the machine flags)."""
     import warnings
 
-    from highfi.cliutil import check_output_path
+    from highfi.cliutil import check_output_path, record_output
 
     if input_file is not None and any(v is not None for v in (temperature_K, speed_rpm, initial_clearance_mm)):
         raise UserError("give either one point (--temperature-K, --speed-rpm, --initial-clearance-mm) or --input FILE, "
@@ -260,6 +260,7 @@ def query(
                 atomic_write(output_file, lambda p: pred.to_parquet(p, index=False))
             else:
                 atomic_write(output_file, lambda p: pred.to_csv(p, index=False))
+            record_output(output_file)
             typer.echo(f"{len(pred)} predictions written to {output_file} "
                        f"({int((~pred.in_domain).sum())} outside the training domain)", err=True)
         if as_json:

@@ -118,3 +118,38 @@ def test_flags_show_no_bool_metavar_and_explain_a_value(capsys):
     assert main(["clearance", "--temperature-K", "300", "--json", "true"]) == 2
     err = capsys.readouterr().err
     assert "take no value" in err and err.count("\n") == 1
+
+
+def test_named_outputs_replace_only_what_fitadvisor_wrote(tmp_path, monkeypatch, capsys):
+    """A file at a path the user names (--plot, --output, --report, export-ross --out) is
+    replaced only if fitadvisor wrote it and nobody changed it since (the folder's manifest,
+    highfi.io.MANIFEST); a user's own file, or one of ours edited since, is refused with one
+    line and exit 2 and left byte for byte; a report from before the manifest is known by
+    its title."""
+    from highfi.cliutil import LEGACY_REPORT_MARK, UserError, check_output_path
+
+    monkeypatch.chdir(tmp_path)
+    mine = tmp_path / "mine.png"
+    mine.write_bytes(b"\x89PNG my own figure")
+    assert main(["clearance", "--temperature-K", "300", "--plot", "mine.png"]) == 2
+    assert "not a file fitadvisor wrote" in capsys.readouterr().err and mine.read_bytes() == b"\x89PNG my own figure"
+    assert main(["clearance", "--temperature-K", "300", "--plot", "ours.png"]) == 0
+    assert main(["clearance", "--temperature-K", "300", "--plot", "ours.png"]) == 0      # a rerun replaces its own
+    with open(tmp_path / "ours.png", "ab") as fh:
+        fh.write(b"annotated by hand")
+    assert main(["clearance", "--temperature-K", "300", "--plot", "ours.png"]) == 2      # changed since: the user's
+    assert (tmp_path / "ours.png").read_bytes().endswith(b"annotated by hand")
+    (tmp_path / "in.csv").write_text("temperature_K,speed_rpm,initial_clearance_mm\n450,27000,0.01\n")
+    (tmp_path / "user.csv").write_text("a,b\n1,2\n")
+    capsys.readouterr()
+    assert main(["query", "--input", "in.csv", "--output", "user.csv"]) == 2
+    assert (tmp_path / "user.csv").read_text() == "a,b\n1,2\n"
+    assert main(["query", "--input", "in.csv", "--output", "pred.csv"]) == 0
+    assert main(["query", "--input", "in.csv", "--output", "pred.csv"]) == 0
+    assert "vibration_mm_s" in (tmp_path / "pred.csv").read_text()
+    old = tmp_path / "old-report.html"
+    old.write_bytes(b"<!DOCTYPE html><html><head>" + LEGACY_REPORT_MARK + b"</head></html>")
+    assert check_output_path(old, "--report", (".html",)) == old
+    (tmp_path / "notes.html").write_text("<html><title>my notes</title></html>")
+    with pytest.raises(UserError, match="not a file fitadvisor wrote"):
+        check_output_path(tmp_path / "notes.html", "--report", (".html",))
