@@ -116,7 +116,8 @@ def test_a_config_keeps_the_design_machine_for_what_it_omits(tmp_path, capsys):
     assert main(["advise", "--zone-boundary", "A/B", "--vibration-ratio", "10"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "zone_boundary" in err[0]
-    # a JSON config too; and a model trained at a fixed grade keeps the file's (default) grade
+    # a JSON config too; and a model trained at a fixed grade takes its own grade where the
+    # file omits it (build --config F, then advise --model M --config F: docs/build.md)
     from types import SimpleNamespace
 
     from advisor.machine import config_params
@@ -125,8 +126,14 @@ def test_a_config_keeps_the_design_machine_for_what_it_omits(tmp_path, capsys):
     js.write_text('{"dynamics": {"rotor_mass_kg": 3.0}}', encoding="utf-8")
     p, filled = config_params(js, SimpleNamespace(extra_inputs_=("balance_grade_mm_s",)))
     assert p.dynamics.balance_grade_mm_s == 2.5 and filled == ("balance_grade_mm_s",)
-    p, filled = config_params(js, SimpleNamespace(extra_inputs_=()))
+    built = SimpleNamespace(extra_inputs_=(), params=with_machine(ModelParams(), {"balance_grade_mm_s": 2.5}))
+    p, filled = config_params(js, built)
+    assert p.dynamics.balance_grade_mm_s == 2.5 and filled == ()
+    p, filled = config_params(js, SimpleNamespace(extra_inputs_=(), params=ModelParams()))
     assert p.dynamics.balance_grade_mm_s == 40.0 and filled == ()
+    g10 = tmp_path / "g10.json"
+    g10.write_text('{"dynamics": {"balance_grade_mm_s": 10.0}}', encoding="utf-8")
+    assert config_params(g10, built)[0].dynamics.balance_grade_mm_s == 10.0   # the file's own value wins
     # the hint names the flag the stray word follows
     assert main(["advise", "--margin-pct", "0", "--outer-ring-pinned", "true"]) == 2
     err = capsys.readouterr().err
