@@ -6,6 +6,9 @@ import numpy as np
 from .critical import exclusion_zone_rpm
 from .fits import clearance_at_mm
 
+#: Closest two critical speeds whose labels the speed plot writes both of (rpm).
+LABEL_SPACING_RPM = 2500.0
+
 
 def _label(ax, xlabel: str, ylabel: str, title: str):
     """Axis labels (units in them), a small title and the legend, top left; returns ``ax``."""
@@ -135,10 +138,13 @@ def plot_vibration_vs_speed(advice, ax=None):
         lo, hi = d["speed_window_rpm"]
         ax.axvspan(lo, max(hi, lo + 100), color="C2", alpha=0.2, label="window")
     crit = sorted({(round(c["speed_rpm"]), c["amplification_factor"]) for c in d.get("critical_speeds_rpm") or []})
+    labelled = -np.inf
     for j, (n_c, af) in enumerate(crit):
         ax.axvline(n_c, color="0.3", ls=":", lw=0.9, label="critical speed (AF ≥ 2.5)" if j == 0 else None)
-        ax.text(n_c, 1.01, f"{n_c:.0f}\nAF {af:.3g}", transform=ax.get_xaxis_transform(), fontsize=6, ha="center",
-                va="bottom")
+        if n_c - labelled >= LABEL_SPACING_RPM:   # a sliding ring's crossings crowd: label one of each cluster
+            labelled = n_c
+            ax.text(n_c, 1.01, f"{n_c:.0f}\nAF {af:.3g}", transform=ax.get_xaxis_transform(), fontsize=6,
+                    ha="center", va="bottom")
     ax.set_yscale("log")
     ax.set_xlabel("speed (rpm)")
     ax.set_ylabel("RMS ring velocity (mm/s)")
