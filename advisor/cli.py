@@ -152,7 +152,8 @@ def advise(
 ) -> None:
     """Recommend the ISO fit and the speed window(s) (writes an HTML report)."""
     from advisor.advise import AdviceRequest, advise as run_advise
-    from highfi.cliutil import check_output_path, record_output
+    from highfi.cliutil import check_output_path
+    from highfi.io import named_output
 
     path = check_output_path(report or Path("fitadvisor-report.html"), "--report", (".html", ".htm"))
     if max_radial_play_um is not None and not 0 < max_radial_play_um <= 5000:
@@ -196,7 +197,8 @@ def advise(
         sur = _load_surrogate(Path(refined.model_out))
     advice = run_advise(req, sur, verify=verify, params=params, progress=lambda m: typer.echo(m, err=True),
                         design_inputs=defaults)
-    record_output(advice.write_report(path, refined.to_dict() if refined is not None else None))
+    with named_output(path):
+        advice.write_report(path, refined.to_dict() if refined is not None else None)
     res = advice.to_dict()
     res["report"] = str(path)
     if refined is not None:

@@ -52,33 +52,22 @@ def config_params(path, model=None):
     not set at the design machine's value — so a file naming only what differs from the
     defaults (the README's way) keeps the advice's default machine, not the calibration's
     G 40 — and the names of the inputs so filled. With ``model``, only the inputs it reads
-    (:func:`design_inputs`); an input it was trained at a fixed value takes the model's own
-    value where the file omits it (the machine ``build`` made from the same file: its G 2.5),
-    not the file's default; without a model (``build``, which makes the machine), all of them.
+    (:func:`design_inputs`); a machine input it was trained at a fixed value takes the
+    model's own value where the file omits it (:func:`highfi.domain.keep_trained_machine`:
+    the machine ``build`` made from the same file), not the parameter default; without a
+    model (``build``, which makes the machine), all the design machine's inputs.
 
-    The file is read and checked by :func:`highfi.params.load_params`; it is parsed once more
-    here only to see which keys it sets (``highfi/params.py`` is a hashed physics module).
+    The file is read and checked by :func:`highfi.params.load_params`; the keys it sets come
+    from :func:`highfi.domain.fields_set_in` (``highfi/params.py`` is a hashed physics module).
     """
-    import json
-    import tomllib
-    from pathlib import Path
-
-    from highfi.domain import MACHINE_INPUTS, machine_values, with_machine
+    from highfi.domain import MACHINE_INPUTS, fields_set_in, keep_trained_machine, with_machine
     from highfi.params import load_params
 
     params = load_params(path)   # refuses a bad file with one line before the parse below
-    text = Path(path).read_text(encoding="utf-8")
-    data = json.loads(text) if Path(path).suffix.lower() == ".json" else tomllib.loads(text)
-    omitted, own = {}, {}
+    fields = fields_set_in(path)
     names = design_inputs(model) if model is not None else tuple(DESIGN_MACHINE)
-    trained = machine_values(model.params) if getattr(model, "params", None) is not None else {}
-    for name, (value, _) in DESIGN_MACHINE.items():
-        section, key = MACHINE_INPUTS[name].field.split(".")
-        if key in (data.get(section) or {}):
-            continue
-        if name in names:
-            omitted[name] = value
-        elif name in trained:
-            own[name] = trained[name]   # a model trained at a fixed value: the machine it was made for
-    return with_machine(params, {**own, **omitted}), tuple(omitted)
-
+    omitted = {name: value for name, (value, _) in DESIGN_MACHINE.items()
+               if name in names and MACHINE_INPUTS[name].field not in fields}
+    if getattr(model, "params", None) is not None:
+        params = keep_trained_machine(params, model.params, getattr(model, "extra_inputs_", ()), fields)
+    return with_machine(params, omitted), tuple(omitted)

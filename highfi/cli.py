@@ -8,7 +8,7 @@ from typing import List, Optional
 import typer
 
 from .cliutil import (UserError, check_output_dir, check_output_path, command_app, emit_json as _emit_json, fmt as _fmt,
-                      load_params_option as _params, print_table, record_output)
+                      load_params_option as _params, print_table)
 
 app = command_app()
 
@@ -56,7 +56,10 @@ def clearance(
 
         lo, hi = min(min(temperature_K), 100.0), max(max(temperature_K), 600.0)
         curve = clearance_table(np.linspace(lo, hi, 101), params, initial_clearance_mm)
-        typer.echo(f"figure: {record_output(save_figure(curve.plot, plot))}", err=True)
+        from highfi.io import named_output
+
+        with named_output(plot):
+            typer.echo(f"figure: {save_figure(curve.plot, plot)}", err=True)
     if as_json:   # to the digits a clearance means (0.1 µm, 0.01 MPa: highfi.jsonsafe.ROUNDING)
         from highfi.jsonsafe import rounded
 
@@ -193,11 +196,12 @@ def modes(
     if plot is not None:
         from highfi.plots import save_campbell, save_figure
 
-        written = [save_campbell(res, plot, tuple(window_rpm) if window_rpm else None),
-                   save_figure(res.plot_map, plot.with_name(plot.stem + "_map" + plot.suffix))]
-        from highfi.io import record_outputs
+        from highfi.io import named_output
 
-        record_outputs(plot.parent, written)
+        map_path = plot.with_name(plot.stem + "_map" + plot.suffix)
+        with named_output(plot), named_output(map_path):   # each recorded as it is written
+            written = [save_campbell(res, plot, tuple(window_rpm) if window_rpm else None),
+                       save_figure(res.plot_map, map_path)]
         typer.echo("figures: " + ", ".join(map(str, written)), err=True)
     if as_json:
         _emit_json(res.to_dict())
@@ -236,7 +240,10 @@ def export_ross(
     if bad:
         raise UserError(f"the linearised bearing has non-finite {', '.join(bad)} for these parameters: nothing written "
                         "(check the --config values)")
-    path = record_output(write_ross_bearing(coef, out, n))
+    from highfi.io import named_output
+
+    with named_output(out):
+        path = write_ross_bearing(coef, out, n)
     if as_json:
         _emit_json({**coef.to_dict(), "file": str(path)})
         return

@@ -161,12 +161,16 @@ def _check_path_reachable(p: Path, option: str, start: Path | None = None) -> No
 def check_output_path(path: Path, option: str, suffixes: tuple[str, ...] | None = None,
                       not_same_as: Path | tuple[Path | None, ...] | None = None) -> Path:
     """The output-path policy of every command: the suffix must be one the command writes,
-    the folder must exist or be creatable (no existing file in the way, no link loop), the
-    output must not be any of the command's inputs (``not_same_as``; links followed), and an
-    existing file there is replaced only if fitadvisor wrote it and nobody changed it since
-    (:func:`highfi.io.recorded_state`; a report the manifest does not list, from a version
-    before it, by its title :data:`LEGACY_REPORT_MARK`). Files are written atomically (temp + rename), through
-    a symbolic link if the path is one, then recorded (:func:`record_output`)."""
+    the folder must exist or be creatable (no existing file in the way, no link loop) and be
+    writable, the output must not be any of the command's inputs (``not_same_as``; links
+    followed), and an existing file there (a link: the file it points to) must be one
+    fitadvisor wrote and nobody changed since (:func:`highfi.io.replaceable`). Checked here
+    before the work; the write itself goes through :func:`highfi.io.named_output`, which
+    checks again right before it and records the file in the folder's manifest. Files are
+    written atomically (temp + rename), through a symbolic link if the path is one."""
+    from .io import output_target, replaceable
+    from .params import ParameterError
+
     p = Path(path)
     if suffixes and p.suffix.lower() not in suffixes:
         raise UserError(f"{option} {p}: the file name must end in {' or '.join(suffixes)}")
@@ -177,39 +181,18 @@ def check_output_path(path: Path, option: str, suffixes: tuple[str, ...] | None 
     for src in inputs:
         if src is not None and is_same_file(p, Path(src)):
             raise UserError(f"{option} {p} is the input file {src}: refusing to overwrite it")
-    if os.path.lexists(p) and not _replaceable(p):
+    try:
+        target = output_target(p)
+        ok = replaceable(target)
+    except ParameterError as exc:
+        raise UserError(f"{option} {p}: {exc}") from None
+    if not ok:
         raise UserError(f"{option} {p} exists and is not a file fitadvisor wrote (or it was changed since): "
                         "refusing to replace it — move it, or give another name")
+    folder = target.parent
+    if folder.is_dir() and not os.access(folder, os.W_OK):
+        raise UserError(f"{option} {p}: the folder {folder} is not writable")
     return p
-
-
-#: The title every advice report carries: how a report written before outputs were recorded
-#: in a manifest (fitadvisor before this mark's round) is still recognised as the tool's.
-LEGACY_REPORT_MARK = b"<title>fitadvisor recommendation</title>"
-
-
-def _replaceable(p: Path) -> bool:
-    from .io import recorded_state
-
-    state = recorded_state(p)
-    if state != "unknown":
-        return state == "recorded"
-    if p.suffix.lower() in (".html", ".htm") and p.is_file():   # not listed: a report from before the manifest?
-        try:
-            with p.open("rb") as fh:
-                return LEGACY_REPORT_MARK in fh.read(4096)
-        except OSError:
-            return False
-    return False
-
-
-def record_output(path: Path) -> Path:
-    """Record a file a command just wrote at a path the user named (checked by
-    :func:`check_output_path`) in its folder's manifest, so a rerun may replace it."""
-    from .io import record_outputs
-
-    record_outputs(Path(path).parent, [Path(path)])
-    return Path(path)
 
 
 def is_same_file(a: Path, b: Path) -> bool:

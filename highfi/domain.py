@@ -118,6 +118,30 @@ def with_machine(params, values: dict):
                if k in MACHINE_INPUTS and float(v) != cur[k]}
     return params.replace(**changes) if changes else params
 
+def fields_set_in(path) -> set[str]:
+    """The ``section.key`` fields a parameter file (.toml or .json) sets. The file is parsed
+    again here only to see which keys it names; :func:`highfi.params.load_params` checks it."""
+    import json
+    import tomllib
+    from pathlib import Path
+
+    text = Path(path).read_text(encoding="utf-8")
+    data = json.loads(text) if Path(path).suffix.lower() == ".json" else tomllib.loads(text)
+    return {f"{sec}.{key}" for sec, table in data.items() if isinstance(table, dict) for key in table}
+
+
+def keep_trained_machine(params, model_params, read_inputs, fields_set) -> Any:
+    """``params`` (a ``--config``'s) with every machine input a model was trained at a fixed
+    value — not among ``read_inputs`` — and the file does not set (``fields_set``, from
+    :func:`fields_set_in`) taken from ``model_params``, the model's own: a file that omits
+    what a model built from it fixed (``fitadvisor build --config F``, then ``--model M
+    --config F``) describes that model's machine, not the parameter defaults."""
+    trained = machine_values(model_params)
+    fill = {name: trained[name] for name, m in MACHINE_INPUTS.items()
+            if name not in set(read_inputs) and m.field not in fields_set}
+    return with_machine(params, fill)
+
+
 #: The default design domain (shipped dataset and surrogate). Temperatures and speeds: the
 #: article's studies (100–600 K, 10000–40000 rpm, with margin down to 9000). δ0 at T0 =
 #: 100 K from −0.25 to +0.25 mm: a fit machined at 293 K opens by g(293 K) = 0.146 mm from

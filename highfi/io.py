@@ -12,6 +12,7 @@ import errno
 import os
 import sys
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Callable
 
@@ -145,6 +146,18 @@ def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
     if target.is_dir():
         raise OutputPathError(f"{path} is a folder; give a file name")
     ensure_folder(target.parent)
+    if os.path.abspath(target) in _NAMED_TARGETS:
+        with _manifest_lock(target.parent):
+            if not replaceable(target):
+                raise OutputPathError(f"{path} exists and is not a file fitadvisor wrote (or it was changed since): "
+                                      "refusing to replace it — move it, or give another name")
+            _write_through_temp(target, write, _NamedRecord(target))
+    else:
+        _write_through_temp(target, write, None)
+    return Path(path)
+
+
+def _write_through_temp(target: Path, write: Callable[[Path], None], record: "_NamedRecord | None") -> None:
     fd, tmp = tempfile.mkstemp(prefix=temp_prefix(target), suffix=".tmp", dir=target.parent)
     os.close(fd)
     tmp_path = Path(tmp)
@@ -155,11 +168,14 @@ def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
         write(tmp_path)
         with open(tmp_path, "rb+") as fh:
             os.fsync(fh.fileno())
+        if record is not None:
+            record.before(sha256_file(tmp_path))
         os.replace(tmp_path, target)
     except BaseException:
         tmp_path.unlink(missing_ok=True)
         raise
-    return Path(path)
+    if record is not None:
+        record.after()
 
 
 def atomic_write_text(path: str | Path, text: str) -> Path:
@@ -181,13 +197,123 @@ MANIFEST = ".fitadvisor-outputs.json"
 
 
 def _manifest(folder: Path) -> dict:
+    """The folder's :data:`MANIFEST` ({name: hash, or [hashes] while a write is under way});
+    {} when there is none. An unreadable one is an :class:`OutputPathError`: without it
+    fitadvisor cannot tell its files from the user's, so it neither guesses nor overwrites it."""
+    import json
+
+    path = Path(folder) / MANIFEST
+    if not os.path.lexists(path):
+        return {}
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError) as exc:
+        raise OutputPathError(f"{path} is unreadable ({str(exc)[:80]}): fitadvisor cannot tell the files it wrote "
+                              "there from yours — move it away (the files it listed then count as yours)") from None
+    if not isinstance(data, dict) or not all(isinstance(v, (str, list)) for v in data.values()):
+        raise OutputPathError(f"{path} is not a fitadvisor manifest: move it away")
+    return data
+
+
+def _write_manifest(folder: Path, known: dict) -> None:
     import json
 
     try:
-        data = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
-    except (OSError, ValueError, RecursionError):
-        return {}
-    return data if isinstance(data, dict) else {}
+        atomic_write_text(Path(folder) / MANIFEST, json.dumps(known, indent=1, sort_keys=True))
+    except OSError as exc:
+        raise OutputPathError(f"cannot record the output in {Path(folder) / MANIFEST} ({exc.strerror or exc}): "
+                              "nothing was replaced") from None
+
+
+@contextmanager
+def _manifest_lock(folder: Path):
+    """Hold an exclusive lock on the folder (POSIX ``flock`` on the folder itself, so no
+    lock file is left behind) for a read-modify-write of its manifest: two commands writing
+    into one folder at once would otherwise lose each other's entries. No lock where
+    ``fcntl`` does not exist."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover  (Windows)
+        yield
+        return
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError as exc:
+        raise OutputPathError(f"cannot lock {folder} ({exc.strerror or exc}): nothing was written") from None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)   # closing releases the lock
+
+
+def _hashes(entry) -> list:
+    return [entry] if isinstance(entry, str) else list(entry or [])
+
+
+class _NamedRecord:
+    """The manifest side of one named-output write (:func:`named_output`): before the
+    rename, both the file's current hash (if it was ours) and the new one are listed; after
+    it, the new one alone — so a kill at any instant leaves whatever the file then holds
+    recognised as fitadvisor's."""
+
+    def __init__(self, target: Path):
+        self.target = target
+        self.known = _manifest(target.parent)
+        current = sha256_file(target) if target.is_file() else None
+        self.keep = [h for h in _hashes(self.known.get(target.name)) if h == current]
+        self.new = None
+
+    def before(self, new_hash: str) -> None:
+        self.new = new_hash
+        _write_manifest(self.target.parent, {**self.known, self.target.name: self.keep + [new_hash]})
+
+    def after(self) -> None:
+        _write_manifest(self.target.parent, {**self.known, self.target.name: self.new})
+
+
+#: The title every advice report carries: how a report written before outputs were recorded
+#: in a manifest (fitadvisor before this mark's round) is still recognised as the tool's.
+LEGACY_REPORT_MARK = b"<title>fitadvisor recommendation</title>"
+
+#: Targets (absolute paths) whose writes follow the named-output protocol now (:func:`named_output`).
+_NAMED_TARGETS: set = set()
+
+
+def replaceable(path: str | Path) -> bool:
+    """Whether a command may write ``path`` (a file the user named): it does not exist, or
+    the folder's :data:`MANIFEST` lists it with a hash it still has; a report the manifest
+    does not list is known by its title :data:`LEGACY_REPORT_MARK` (one from before the
+    manifest). A symbolic link is judged by the file it points to (:func:`output_target`)."""
+    p = output_target(path)
+    if not os.path.lexists(p):
+        return True
+    state = recorded_state(p)
+    if state != "unknown":
+        return state == "recorded"
+    if p.suffix.lower() in (".html", ".htm") and p.is_file():
+        try:
+            with p.open("rb") as fh:
+                return LEGACY_REPORT_MARK in fh.read(4096)
+        except OSError:
+            return False
+    return False
+
+
+@contextmanager
+def named_output(path: str | Path):
+    """Within the block, a write of ``path`` (through :func:`atomic_write`; a link at
+    ``path`` is followed) replaces only what :func:`replaceable` allows — checked again
+    under the manifest's lock, right before the write, however long the computation before
+    it took — and is recorded in its folder's :data:`MANIFEST` before and after the rename
+    (:class:`_NamedRecord`), so the next run may replace it. Library calls outside such a
+    block write where they are told."""
+    key = os.path.abspath(output_target(path))
+    _NAMED_TARGETS.add(key)
+    try:
+        yield Path(path)
+    finally:
+        _NAMED_TARGETS.discard(key)
 
 
 def check_output_files(folder: str | Path, names, option: str, inputs=()) -> None:
@@ -213,7 +339,7 @@ def check_output_files(folder: str | Path, names, option: str, inputs=()) -> Non
 
 
 def _recorded(p: Path, known: dict) -> bool:
-    return p.is_file() and known.get(p.name) == sha256_file(p)
+    return p.is_file() and p.name in known and sha256_file(p) in _hashes(known[p.name])
 
 
 def recorded_state(path: str | Path) -> str:
@@ -229,12 +355,11 @@ def recorded_state(path: str | Path) -> str:
 
 def record_outputs(folder: str | Path, paths) -> None:
     """Add ``paths`` (files just written into ``folder``) with their hashes to its manifest."""
-    import json
-
     d = Path(folder)
-    known = _manifest(d)
-    for p in paths:
-        p = Path(p)
-        if p.is_file():
-            known[p.name] = sha256_file(p)
-    atomic_write_text(d / MANIFEST, json.dumps(known, indent=1, sort_keys=True))
+    with _manifest_lock(d):
+        known = _manifest(d)
+        for p in paths:
+            p = Path(p)
+            if p.is_file():
+                known[p.name] = sha256_file(p)
+        _write_manifest(d, known)

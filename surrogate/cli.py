@@ -217,7 +217,7 @@ def query(
     surrogate's machine or the one given (--config, the machine flags)."""
     import warnings
 
-    from highfi.cliutil import check_output_path, record_output
+    from highfi.cliutil import check_output_path
 
     if input_file is not None and any(v is not None for v in (temperature_K, speed_rpm, initial_clearance_mm)):
         raise UserError("give either one point (--temperature-K, --speed-rpm, --initial-clearance-mm) or --input FILE, "
@@ -231,8 +231,13 @@ def query(
     flags_given = config is not None or any(v is not None for v in flags.values())
     if flags_given:
         from highfi.cliutil import load_params_option
+        from highfi.domain import fields_set_in, keep_trained_machine
 
-        sur = sur.for_machine(machine_params(load_params_option(config) if config is not None else sur.params, flags))
+        base = sur.params
+        if config is not None:   # what the file omits of a machine the model fixed stays the model's
+            base = keep_trained_machine(load_params_option(config), sur.params, getattr(sur, "extra_inputs_", ()),
+                                        fields_set_in(config))
+        sur = sur.for_machine(machine_params(base, flags))
     if input_file is not None:
         if not input_file.is_file():
             raise UserError(f"input file not found: {input_file}")
@@ -254,13 +259,13 @@ def query(
             warnings.simplefilter("ignore")
             pred = sur.predict_frame(pts, confidence, all_targets=all_targets)
         if output_file is not None:
-            from highfi.io import atomic_write
+            from highfi.io import atomic_write, named_output
 
-            if output_file.suffix.lower() == ".parquet":
-                atomic_write(output_file, lambda p: pred.to_parquet(p, index=False))
-            else:
-                atomic_write(output_file, lambda p: pred.to_csv(p, index=False))
-            record_output(output_file)
+            with named_output(output_file):
+                if output_file.suffix.lower() == ".parquet":
+                    atomic_write(output_file, lambda p: pred.to_parquet(p, index=False))
+                else:
+                    atomic_write(output_file, lambda p: pred.to_csv(p, index=False))
             typer.echo(f"{len(pred)} predictions written to {output_file} "
                        f"({int((~pred.in_domain).sum())} outside the training domain)", err=True)
         if as_json:

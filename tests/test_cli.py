@@ -1,4 +1,5 @@
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -126,7 +127,8 @@ def test_named_outputs_replace_only_what_fitadvisor_wrote(tmp_path, monkeypatch,
     highfi.io.MANIFEST); a user's own file, or one of ours edited since, is refused with one
     line and exit 2 and left byte for byte; a report from before the manifest is known by
     its title."""
-    from highfi.cliutil import LEGACY_REPORT_MARK, UserError, check_output_path
+    from highfi.cliutil import UserError, check_output_path
+    from highfi.io import LEGACY_REPORT_MARK
 
     monkeypatch.chdir(tmp_path)
     mine = tmp_path / "mine.png"
@@ -153,3 +155,80 @@ def test_named_outputs_replace_only_what_fitadvisor_wrote(tmp_path, monkeypatch,
     (tmp_path / "notes.html").write_text("<html><title>my notes</title></html>")
     with pytest.raises(UserError, match="not a file fitadvisor wrote"):
         check_output_path(tmp_path / "notes.html", "--report", (".html",))
+
+
+def _recorder(folder, n, tag):
+    from highfi.io import named_output, atomic_write_text
+
+    for i in range(n):
+        p = folder / f"{tag}{i}.txt"
+        with named_output(p):
+            atomic_write_text(p, f"{tag} {i}")
+
+
+def test_a_named_output_killed_midway_stays_ours(tmp_path, monkeypatch):
+    """A kill at any instant of a named write leaves the file's content — old or new —
+    recognised as fitadvisor's (the manifest lists both hashes before the rename, the new
+    one after); a file that appears between the check and the write is refused then; a link
+    is judged by its target and recorded beside it; an unreadable manifest is said, not
+    overwritten; two writers into one folder lose no entry."""
+    import multiprocessing
+
+    import highfi.io as hio
+    from highfi.cliutil import UserError, check_output_path
+    from highfi.io import MANIFEST, OutputPathError, atomic_write_text, named_output, replaceable
+
+    p = tmp_path / "r.html"
+    with named_output(p):
+        atomic_write_text(p, "<html>one</html>")
+    real_replace = os.replace
+
+    def killed(*a):
+        raise KeyboardInterrupt
+    for stage in ("rename", "after"):
+        if stage == "rename":
+            monkeypatch.setattr(hio.os, "replace", killed)
+        else:
+            monkeypatch.setattr(hio._NamedRecord, "after", lambda self: killed())
+        with pytest.raises(KeyboardInterrupt), named_output(p):
+            atomic_write_text(p, f"<html>{stage}</html>")
+        monkeypatch.undo()
+        assert replaceable(p), stage            # old content (rename) or new (after): still ours
+    assert p.read_text() == "<html>after</html>"
+    assert os.replace is real_replace
+    # a file of the user's appears after the command's early check: refused at the write
+    late = tmp_path / "late.png"
+    assert check_output_path(late, "--plot", (".png",)) == late
+    late.write_bytes(b"the user's")
+    with pytest.raises(OutputPathError, match="not a file fitadvisor wrote"), named_output(late):
+        atomic_write_text(late, "ours")
+    assert late.read_bytes() == b"the user's"
+    # links: to a user's file refused; a dangling one written through, recorded beside the target
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "theirs.png").write_bytes(b"theirs")
+    (tmp_path / "l1.png").symlink_to(other / "theirs.png")
+    with pytest.raises(UserError, match="not a file fitadvisor wrote"):
+        check_output_path(tmp_path / "l1.png", "--plot", (".png",))
+    (tmp_path / "l2.png").symlink_to(other / "new.png")
+    check_output_path(tmp_path / "l2.png", "--plot", (".png",))
+    with named_output(tmp_path / "l2.png"):
+        atomic_write_text(tmp_path / "l2.png", "through")
+    assert (tmp_path / "l2.png").is_symlink() and (other / "new.png").read_text() == "through"
+    assert "new.png" in json.loads((other / MANIFEST).read_text()) and replaceable(tmp_path / "l2.png")
+    # an unreadable manifest: said, and left as it is
+    (other / MANIFEST).write_text("{not json")
+    with pytest.raises(UserError, match="unreadable"):
+        check_output_path(tmp_path / "l2.png", "--plot", (".png",))
+    assert (other / MANIFEST).read_text() == "{not json"
+    # two writers at once into one folder: every entry kept
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    ctx = multiprocessing.get_context("fork")
+    procs = [ctx.Process(target=_recorder, args=(shared, 60, tag)) for tag in "ab"]
+    for q in procs:
+        q.start()
+    for q in procs:
+        q.join(60)
+    assert all(q.exitcode == 0 for q in procs)
+    assert len(json.loads((shared / MANIFEST).read_text())) == 120
