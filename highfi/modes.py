@@ -653,7 +653,8 @@ def regime_crossings(params: ModelParams | None = None, speeds_rpm=None, seed: i
                        ("bonded", BONDED_REFERENCE_CLEARANCE_MM)):
         cb = campbell(params, temperatures_K=[T0], speeds_rpm=speeds, initial_clearance_mm=d0, regime=regime, seed=seed)
         out[regime] = [c.to_dict() for c in cb.critical_speeds]
-    out["sliding"] = sliding_crossings(params, seed)
+    # the sliding map does not depend on the speed grid: shared across grids in this process
+    out["sliding"] = sliding_crossings_cached(params) if seed == 0 else sliding_crossings(params, seed)
     return out
 
 
