@@ -87,7 +87,7 @@ def simulate(
     """Run the high-fidelity model at one operating point and print its metrics."""
     from highfi.simulation import simulate as run
 
-    from highfi.io import record_outputs
+    from highfi.io import named_outputs, record_outputs
     from highfi.plots import RUN_FIGURES
 
     if out is not None:
@@ -97,8 +97,9 @@ def simulate(
     res = run(params, temperature_K=temperature_K, speed_rpm=speed_rpm, initial_clearance_mm=initial_clearance_mm,
               friction=friction, duration_s=duration_s, seed=seed)
     if out is not None:
-        written = res.save(out)
-        record_outputs(out, written)
+        with named_outputs(out, ["timeseries.parquet", "metrics.json", *(f"{n}.png" for n in RUN_FIGURES)]):
+            written = res.save(out)
+        record_outputs(out, written)   # anything written outside the protocol too
         typer.echo(f"wrote {len(written)} files to {out}", err=True)
     if as_json:
         _emit_json(res.metrics_dict())
@@ -136,7 +137,7 @@ def sweep(
     and hysteresis show."""
     from highfi.sweep import continuation_sweep, parse_range
 
-    from highfi.io import record_outputs
+    from highfi.io import named_outputs, record_outputs
     from highfi.plots import SWEEP_FILES
 
     if out is not None:
@@ -147,8 +148,9 @@ def sweep(
     res = continuation_sweep(params, temperature_K, speeds, direction, initial_clearance_mm, friction or [None],
                              duration_s, seed, workers)
     if out is not None:
-        written = res.save(out)
-        record_outputs(out, written)
+        with named_outputs(out, SWEEP_FILES):
+            written = res.save(out)
+        record_outputs(out, written)   # anything written outside the protocol too
         typer.echo(f"wrote {len(written)} files to {out}", err=True)
     if as_json:
         _emit_json(list(res.rows))

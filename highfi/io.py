@@ -316,6 +316,20 @@ def named_output(path: str | Path):
         _NAMED_TARGETS.discard(key)
 
 
+@contextmanager
+def named_outputs(folder: str | Path, names):
+    """:func:`named_output` for each fixed-name file ``names`` a command writes into
+    ``folder`` (``simulate --out``, ``sweep --out``): each write is checked again and
+    recorded across its rename, so a kill between two of them leaves every file written so
+    far recognised."""
+    from contextlib import ExitStack
+
+    with ExitStack() as stack:
+        for name in names:
+            stack.enter_context(named_output(Path(folder) / name))
+        yield Path(folder)
+
+
 def check_output_files(folder: str | Path, names, option: str, inputs=()) -> None:
     """Before fixed-name files ``names`` are written into ``folder``: none of them may be
     one of the command's ``inputs``, and none that exists may be replaced unless fitadvisor

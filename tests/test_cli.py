@@ -232,3 +232,14 @@ def test_a_named_output_killed_midway_stays_ours(tmp_path, monkeypatch):
         q.join(60)
     assert all(q.exitcode == 0 for q in procs)
     assert len(json.loads((shared / MANIFEST).read_text())) == 120
+
+
+def test_a_folder_output_killed_between_two_files_keeps_the_first_ours(tmp_path):
+    """simulate/sweep --out: each fixed-name file is recorded across its own rename
+    (highfi.io.named_outputs), so a kill after the first of two writes leaves it replaceable."""
+    from highfi.io import atomic_write_text, named_outputs, replaceable
+
+    with pytest.raises(KeyboardInterrupt), named_outputs(tmp_path, ["a.json", "b.json"]):
+        atomic_write_text(tmp_path / "a.json", "{}")
+        raise KeyboardInterrupt
+    assert replaceable(tmp_path / "a.json") and not (tmp_path / "b.json").exists()
