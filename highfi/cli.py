@@ -87,19 +87,19 @@ def simulate(
     """Run the high-fidelity model at one operating point and print its metrics."""
     from highfi.simulation import simulate as run
 
-    from highfi.io import named_outputs, record_outputs
+    from highfi.io import named_outputs
     from highfi.plots import RUN_FIGURES
 
+    names = ["timeseries.parquet", "metrics.json", *(f"{n}.png" for n in RUN_FIGURES)]
     if out is not None:
         check_output_dir(out, "--out")
-        _check_folder_outputs(out, ["timeseries.parquet", "metrics.json", *(f"{n}.png" for n in RUN_FIGURES)], config)
+        _check_folder_outputs(out, names, config)
     params = _params(config)
     res = run(params, temperature_K=temperature_K, speed_rpm=speed_rpm, initial_clearance_mm=initial_clearance_mm,
               friction=friction, duration_s=duration_s, seed=seed)
     if out is not None:
-        with named_outputs(out, ["timeseries.parquet", "metrics.json", *(f"{n}.png" for n in RUN_FIGURES)]):
+        with named_outputs(out, names):   # each file checked again and recorded as it is written
             written = res.save(out)
-        record_outputs(out, written)   # anything written outside the protocol too
         typer.echo(f"wrote {len(written)} files to {out}", err=True)
     if as_json:
         _emit_json(res.metrics_dict())
@@ -137,7 +137,7 @@ def sweep(
     and hysteresis show."""
     from highfi.sweep import continuation_sweep, parse_range
 
-    from highfi.io import named_outputs, record_outputs
+    from highfi.io import named_outputs
     from highfi.plots import SWEEP_FILES
 
     if out is not None:
@@ -148,9 +148,8 @@ def sweep(
     res = continuation_sweep(params, temperature_K, speeds, direction, initial_clearance_mm, friction or [None],
                              duration_s, seed, workers)
     if out is not None:
-        with named_outputs(out, SWEEP_FILES):
+        with named_outputs(out, SWEEP_FILES):   # each file checked again and recorded as it is written
             written = res.save(out)
-        record_outputs(out, written)   # anything written outside the protocol too
         typer.echo(f"wrote {len(written)} files to {out}", err=True)
     if as_json:
         _emit_json(list(res.rows))

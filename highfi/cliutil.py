@@ -168,7 +168,7 @@ def check_output_path(path: Path, option: str, suffixes: tuple[str, ...] | None 
     before the work; the write itself goes through :func:`highfi.io.named_output`, which
     checks again right before it and records the file in the folder's manifest. Files are
     written atomically (temp + rename), through a symbolic link if the path is one."""
-    from .io import output_target, replaceable
+    from .io import NOT_OURS, output_target, replaceable
     from .params import ParameterError
 
     p = Path(path)
@@ -187,8 +187,7 @@ def check_output_path(path: Path, option: str, suffixes: tuple[str, ...] | None 
     except ParameterError as exc:
         raise UserError(f"{option} {p}: {exc}") from None
     if not ok:
-        raise UserError(f"{option} {p} exists and is not a file fitadvisor wrote (or it was changed since): "
-                        "refusing to replace it — move it, or give another name")
+        raise UserError(f"{option} {p} {NOT_OURS}")
     folder = target.parent
     if folder.is_dir() and not os.access(folder, os.W_OK):
         raise UserError(f"{option} {p}: the folder {folder} is not writable")

@@ -118,6 +118,7 @@ def with_machine(params, values: dict):
                if k in MACHINE_INPUTS and float(v) != cur[k]}
     return params.replace(**changes) if changes else params
 
+
 def fields_set_in(path) -> set[str]:
     """The ``section.key`` fields a parameter file (.toml or .json) sets. The file is parsed
     again here only to see which keys it names; :func:`highfi.params.load_params` checks it."""

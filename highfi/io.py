@@ -149,8 +149,7 @@ def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
     if os.path.abspath(target) in _NAMED_TARGETS:
         with _manifest_lock(target.parent):
             if not replaceable(target):
-                raise OutputPathError(f"{path} exists and is not a file fitadvisor wrote (or it was changed since): "
-                                      "refusing to replace it — move it, or give another name")
+                raise OutputPathError(f"{path} {NOT_OURS}")
             _write_through_temp(target, write, _NamedRecord(target))
     else:
         _write_through_temp(target, write, None)
@@ -276,6 +275,10 @@ class _NamedRecord:
 #: in a manifest (fitadvisor before this mark's round) is still recognised as the tool's.
 LEGACY_REPORT_MARK = b"<title>fitadvisor recommendation</title>"
 
+#: Why a named output is refused (:func:`replaceable` said no), after the path or option.
+NOT_OURS = ("exists and is not a file fitadvisor wrote (or it was changed since): refusing to replace it — move it, "
+            "or give another name")
+
 #: Targets (absolute paths) whose writes follow the named-output protocol now (:func:`named_output`).
 _NAMED_TARGETS: set = set()
 
@@ -365,15 +368,3 @@ def recorded_state(path: str | Path) -> str:
     if p.name not in known:
         return "unknown"
     return "recorded" if _recorded(p, known) else "changed"
-
-
-def record_outputs(folder: str | Path, paths) -> None:
-    """Add ``paths`` (files just written into ``folder``) with their hashes to its manifest."""
-    d = Path(folder)
-    with _manifest_lock(d):
-        known = _manifest(d)
-        for p in paths:
-            p = Path(p)
-            if p.is_file():
-                known[p.name] = sha256_file(p)
-        _write_manifest(d, known)
