@@ -146,7 +146,8 @@ def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
     if target.is_dir():
         raise OutputPathError(f"{path} is a folder; give a file name")
     ensure_folder(target.parent)
-    if os.path.abspath(target) in _NAMED_TARGETS:
+    if os.path.abspath(target) in _NAMED_TARGETS or (os.path.abspath(target.parent) in _NAMED_FOLDERS
+                                                      and target.name != MANIFEST):
         with _manifest_lock(target.parent):
             if not replaceable(target):
                 raise OutputPathError(f"{path} {NOT_OURS}")
@@ -281,6 +282,27 @@ NOT_OURS = ("exists and is not a file fitadvisor wrote (or it was changed since)
 
 #: Targets (absolute paths) whose writes follow the named-output protocol now (:func:`named_output`).
 _NAMED_TARGETS: set = set()
+#: Folders (absolute paths) every file written directly into follows it now
+#: (:func:`named_folder`), each with the files it held from before the manifest (name → hash).
+_NAMED_FOLDERS: dict = {}
+
+
+def _legacy_files(folder: Path, rule: tuple[str, bytes] | None) -> dict:
+    """The files (name → hash) a command left in ``folder`` before its outputs were
+    recorded: with ``rule`` = (file name, mark), a folder without a :data:`MANIFEST` whose
+    file of that name begins with the mark holds the tool's files, as they are now; {} else."""
+    d = Path(folder)
+    if rule is None or not d.is_dir() or _manifest(d):
+        return {}
+    name, mark = rule
+    marker = d / name
+    try:
+        with marker.open("rb") as fh:
+            if marker.is_symlink() or fh.read(len(mark)) != mark:
+                return {}
+    except OSError:
+        return {}
+    return {q.name: sha256_file(q) for q in d.iterdir() if q.is_file() and not q.is_symlink()}
 
 
 def replaceable(path: str | Path) -> bool:
@@ -294,6 +316,9 @@ def replaceable(path: str | Path) -> bool:
     state = recorded_state(p)
     if state != "unknown":
         return state == "recorded"
+    legacy = _NAMED_FOLDERS.get(os.path.abspath(p.parent)) or {}
+    if p.name in legacy and p.is_file() and sha256_file(p) == legacy[p.name]:
+        return True
     if p.suffix.lower() in (".html", ".htm") and p.is_file():
         try:
             with p.open("rb") as fh:
@@ -331,6 +356,21 @@ def named_outputs(folder: str | Path, names):
         for name in names:
             stack.enter_context(named_output(Path(folder) / name))
         yield Path(folder)
+
+
+@contextmanager
+def named_folder(folder: str | Path, legacy: tuple[str, bytes] | None = None):
+    """Within the block, every file written directly into ``folder`` (through
+    :func:`atomic_write`, whatever its name: ``replicate --out`` names its figures as it makes
+    them) follows the protocol of :func:`named_output`. ``legacy`` = (file name, mark): a
+    folder without a manifest whose file of that name begins with the mark was filled by the
+    command before outputs were recorded, and the files it left there count as the tool's."""
+    key = os.path.abspath(folder)
+    _NAMED_FOLDERS[key] = _legacy_files(Path(folder), legacy)   # judged once, before any write
+    try:
+        yield Path(folder)
+    finally:
+        _NAMED_FOLDERS.pop(key, None)
 
 
 def check_output_files(folder: str | Path, names, option: str, inputs=()) -> None:

@@ -243,3 +243,66 @@ def test_a_folder_output_killed_between_two_files_keeps_the_first_ours(tmp_path)
         atomic_write_text(tmp_path / "a.json", "{}")
         raise KeyboardInterrupt
     assert replaceable(tmp_path / "a.json") and not (tmp_path / "b.json").exists()
+
+
+def test_a_named_folder_replaces_only_its_own_files(tmp_path):
+    """replicate --out (highfi.io.named_folder): any file written straight into the folder
+    follows the named-output protocol; a folder without a manifest whose report carries the
+    command's title was filled by it before outputs were recorded, so its files are ours —
+    and only while no manifest exists, only for a report that begins with the mark."""
+    from highfi.io import MANIFEST, OutputPathError, atomic_write_text, named_folder, replaceable
+
+    mark = ("report.md", b"# Title of ours")
+    d = tmp_path / "out"
+    d.mkdir()
+    (d / "fig.png").write_bytes(b"the user's figure")
+    with pytest.raises(OutputPathError, match="not a file fitadvisor wrote"), named_folder(d, mark):
+        atomic_write_text(d / "fig.png", "ours")
+    assert (d / "fig.png").read_bytes() == b"the user's figure"
+    # the mark must open the report (a user's file that quotes it later is not ours)
+    (d / "report.md").write_text("my notes on # Title of ours")
+    with named_folder(d, mark):
+        assert not replaceable(d / "fig.png") and not replaceable(d / "report.md")
+    (d / "report.md").write_text("# Title of ours — 6 of 13")
+    with named_folder(d, mark):
+        assert replaceable(d / "fig.png")
+        atomic_write_text(d / "fig.png", "ours")
+        atomic_write_text(d / "new.csv", "a,b")
+    # outside the block: what it wrote is recorded, the report it found was not
+    assert replaceable(d / "fig.png") and not replaceable(d / "report.md")
+    assert set(json.loads((d / MANIFEST).read_text())) == {"fig.png", "new.csv"}
+    # with a manifest the legacy rule is over: the unlisted report is judged like any file
+    (d / "other.png").write_bytes(b"added by the user later")
+    with named_folder(d, mark):
+        assert replaceable(d / "fig.png") and not replaceable(d / "other.png")
+        assert not replaceable(d / "report.md")
+    # a subfolder is not covered (the replication's cache names files by their run's hash)
+    (d / "sub").mkdir()
+    with named_folder(d, mark):
+        atomic_write_text(d / "sub" / "x.txt", "anything")
+    assert "sub" not in json.loads((d / MANIFEST).read_text())
+
+
+def test_replicate_keeps_a_users_report_and_reruns_into_its_own_folder(tmp_path, capsys):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "report.md").write_text("# My report\n")
+    assert main(["replicate", "--quick", "--out", str(mine)]) == 2
+    err = capsys.readouterr().err
+    assert "not a file fitadvisor wrote" in err and err.count("\n") == 1
+    assert (mine / "report.md").read_text() == "# My report\n" and sorted(os.listdir(mine)) == ["report.md"]
+    # a folder the replication filled before outputs were recorded (the shipped
+    # docs/replication has no manifest): its report's title says it is the tool's
+    legacy = tmp_path / "legacy"
+    legacy.mkdir()
+    root = Path(__file__).resolve().parents[1] / "docs" / "replication"
+    for name in ("report.md", "fig04_clearance.png", "numbers.csv"):
+        shutil.copyfile(root / name, legacy / name)
+    (legacy / "notes.md").write_text("mine")
+    assert main(["replicate", "--quick", "--out", str(legacy)]) == 0
+    capsys.readouterr()
+    assert (legacy / "notes.md").read_text() == "mine"
+    assert "replicate --quick" in (legacy / "report.md").read_text()    # replaced by this run's
+    known = json.loads((legacy / ".fitadvisor-outputs.json").read_text())
+    assert {"report.md", "numbers.csv", "runs.parquet", "fig04_clearance.png"} <= set(known)
+    assert "notes.md" not in known
