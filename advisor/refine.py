@@ -291,6 +291,14 @@ class Runner:
     dask_local: int | None = None
 
 
+#: The fixed-name files of refine's work folder (besides ``model/``, the default
+#: ``--model-out``): checked before any run, each replaced only if refine wrote it.
+WORK_FILES = ("refine_runs.parquet", "dataset.parquet", "refine.json")
+#: How refine's result file begins (its budget first): a work folder filled before the
+#: outputs were recorded is known by it (:func:`highfi.io.named_folder`).
+RESULT_MARK = b'{\n  "budget": '
+
+
 @dataclass(frozen=True)
 class _Inputs:
     """The checked inputs of a refinement."""
@@ -350,12 +358,9 @@ def refine(budget: int, req=None, files: RefineFiles = RefineFiles(), runner: Ru
     candidate goes to ``files.model_out`` only if it passes the gates. ``params``: the user's
     machine (inside the model's domain, :meth:`for_machine`): the advice, the acquisition
     and the new runs are for it."""
-    from highfi.io import atomic_write_text
-    from surrogate.persist import load_model, save_model
-    from surrogate.pipeline import judge, train_candidate
+    from highfi.io import work_folder
 
-    from .advise import AdviceRequest, advise
-    from .criterion import resolve_criterion
+    from .advise import AdviceRequest
 
     if isinstance(budget, bool) or int(budget) != budget or budget < 1:
         raise ParameterError(f"--budget = {budget!r}: give a positive whole number of high-fidelity runs")
@@ -363,6 +368,20 @@ def refine(budget: int, req=None, files: RefineFiles = RefineFiles(), runner: Ru
     command = f"fitadvisor refine --budget {budget} --seed {seed}"
     req = req or AdviceRequest()
     inp = _checked_inputs(files)
+    # its work folder's files are replaced only where refine wrote them (highfi.io.work_folder)
+    with work_folder(inp.work, "--work-dir", WORK_FILES, ("refine.json", RESULT_MARK)):
+        return _refine_in(inp, budget, req, runner, seed, log, params, command)
+
+
+def _refine_in(inp: _Inputs, budget: int, req, runner: Runner, seed: int, log, params, command: str) -> RefineResult:
+    """:func:`refine` with its inputs checked, in its work folder."""
+    from highfi.io import atomic_write_text
+    from surrogate.persist import load_model, save_model
+    from surrogate.pipeline import judge, train_candidate
+
+    from .advise import advise
+    from .criterion import resolve_criterion
+
     model = inp.model
     if params is not None and params.pedestal_material != model.params.pedestal_material:
         # the new runs would carry another pedestal into the trained pedestal's dataset

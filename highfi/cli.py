@@ -260,15 +260,13 @@ def replicate(
     as_json: bool = typer.Option(False, "--json", help="Print the findings as JSON.", metavar=""),
 ) -> None:
     """Regenerate the article's studies (Figures 4, 6, 8–16) and check its findings."""
-    from highfi.io import named_folder
+    from highfi.io import work_folder
     from highfi.replication import FIXED_OUTPUTS, REPORT_MARK, replicate as run_replication
 
     check_output_dir(out, "--out")
     # every file it writes into --out (figures named as they are made) replaces only one of
     # its own; a folder from before the outputs were recorded is known by its report's title
-    with named_folder(out, ("report.md", REPORT_MARK)):
-        for name in FIXED_OUTPUTS:
-            check_output_path(out / name, "--out")
+    with work_folder(out, "--out", FIXED_OUTPUTS, ("report.md", REPORT_MARK)):
         res = run_replication(out, quick=quick, workers=workers)
     if as_json:
         _emit_json(res)

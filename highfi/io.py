@@ -373,6 +373,20 @@ def named_folder(folder: str | Path, legacy: tuple[str, bytes] | None = None):
         _NAMED_FOLDERS.pop(key, None)
 
 
+@contextmanager
+def work_folder(folder: str | Path, option: str, names, legacy: tuple[str, bytes] | None = None):
+    """A command's own folder (``replicate --out``, ``pipeline --work-dir``, ``refine
+    --work-dir``): created if need be, under :func:`named_folder`, and its fixed-name files
+    ``names`` checked before any work — an existing one (a link: its target) that fitadvisor
+    did not write is an :class:`OutputPathError`, and nothing is written."""
+    d = ensure_folder(folder, option)
+    with named_folder(d, legacy):
+        for name in names:
+            if not replaceable(d / name):
+                raise OutputPathError(f"{option} {d}: {name} there {NOT_OURS}")
+        yield d
+
+
 def check_output_files(folder: str | Path, names, option: str, inputs=()) -> None:
     """Before fixed-name files ``names`` are written into ``folder``: none of them may be
     one of the command's ``inputs``, and none that exists may be replaced unless fitadvisor

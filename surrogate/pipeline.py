@@ -43,7 +43,10 @@ def _working_copy(src: Path, work: Path, name: str) -> Path:
 
     dst = work / name
     if dst.is_symlink():   # the copy is the pipeline's own: a link there would let a resume write into its target
-        dst.unlink()
+        from highfi.io import OutputPathError
+
+        raise OutputPathError(f"--work-dir {work}: {name} there is a symbolic link; the working copy must be the "
+                              "pipeline's own file — remove the link, or give another --work-dir")
     origins_file = work / "origins.json"
     try:
         origins = json.loads(origins_file.read_text(encoding="utf-8")) if origins_file.is_file() else {}
@@ -133,18 +136,36 @@ def judge(candidate, current, holdout, budget: str) -> tuple[dict, dict, bool, l
     return cand_scores, cur_scores, ok, fails
 
 
+#: The fixed-name files of the pipeline's work folder (besides ``model/``, the default
+#: ``--model-out``): checked before any work, each replaced only if the pipeline wrote it.
+WORK_FILES = ("origins.json", "dataset.parquet", "holdout.parquet", "metrics.json", "summary.md")
+#: How the pipeline's ``metrics.json`` begins (its state first): a work folder filled before
+#: the outputs were recorded is known by it (:func:`highfi.io.named_folder`).
+STATE_MARK = b'{\n  "state": '
+
+
 def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_out: str | Path | None = None,
                  holdout: str | Path | None = None, work_dir: str | Path = "pipeline-work", log=print) -> dict:
-    """Run the pipeline; returns the metrics dict (``promoted`` says what happened)."""
+    """Run the pipeline; returns the metrics dict (``promoted`` says what happened). The
+    work folder's files are replaced only where the pipeline wrote them
+    (:func:`highfi.io.work_folder`)."""
     from highfi.params import ParameterError
-    from highfi.io import clean_stale_temporaries, ensure_folder
+    from highfi.io import work_folder
+
+    if budget not in REGRESSION_TOLERANCE:
+        raise ParameterError(f"budget {budget!r}; allowed: {', '.join(REGRESSION_TOLERANCE)}")
+    with work_folder(work_dir, "--work-dir", WORK_FILES, ("metrics.json", STATE_MARK)) as work:
+        return _pipeline_in(work, budget, dataset, model_out, holdout, log)
+
+
+def _pipeline_in(work: Path, budget: str, dataset, model_out, holdout, log) -> dict:
+    """:func:`run_pipeline` in its checked work folder."""
+    from highfi.params import ParameterError
+    from highfi.io import clean_stale_temporaries
     from surrogate.persist import (CARD, check_model_out, holdout_dataset_path, load_model, load_reference, recover,
                                    reference_dataset_path, save_model)
     from surrogate.campaign.store import read_dataset
 
-    if budget not in REGRESSION_TOLERANCE:
-        raise ParameterError(f"budget {budget!r}; allowed: {', '.join(REGRESSION_TOLERANCE)}")
-    work = ensure_folder(work_dir, "--work-dir")
     model_out = Path(model_out) if model_out is not None else work / "model"
     check_model_out(model_out, "--model-out")   # before any work: never replaces what the user owns
     recover(model_out)                           # a promotion killed between its two renames: the old model back

@@ -81,6 +81,19 @@ def test_pipeline_and_refine_check_their_model_out_before_any_work(tmp_path, cap
     assert f.read_bytes() == b"\x00mine"
 
 
+@pytest.mark.parametrize("command,name", [("pipeline", "summary.md"), ("pipeline", "dataset.parquet"),
+                                          ("refine", "refine.json"), ("refine", "dataset.parquet")])
+def test_pipeline_and_refine_keep_a_users_files_in_their_work_folder(tmp_path, capsys, command, name):
+    """A --work-dir that holds a file of the user's under one of the command's fixed names
+    (highfi.io.work_folder): refused before any work, in one line; the folder is as it was."""
+    work = tmp_path / "w"
+    work.mkdir()
+    (work / name).write_bytes(b"the user's own " + name.encode())
+    args = [command, "--work-dir", str(work)] + (["--budget", "1"] if command == "refine" else [])
+    _one_line_exit_2(capsys, args, f"{name} there exists and is not a file fitadvisor wrote")
+    assert os.listdir(work) == [name] and (work / name).read_bytes() == b"the user's own " + name.encode()
+
+
 def test_export_ross_never_overwrites_its_config(tmp_path, capsys):
     cfg = tmp_path / "c.toml"
     cfg.write_text("[dynamics]\nrotor_mass_kg = 3.0\n")
@@ -228,7 +241,8 @@ def test_metrics_json_says_running_while_a_run_is_in_progress(tmp_path, monkeypa
 
     work = tmp_path / "w"
     work.mkdir()
-    (work / "metrics.json").write_text(json.dumps({"state": "done", "promoted": True}))
+    # a previous run's folder, as the pipeline wrote it before its outputs were recorded
+    (work / "metrics.json").write_text(json.dumps({"state": "done", "promoted": True}, indent=2))
     (work / "summary.md").write_text("# old: PROMOTED\n")
 
     def die(*a, **k):
@@ -546,7 +560,7 @@ def test_a_stranded_previous_model_is_put_back_not_cleaned(tmp_path):
     assert (target / "model_card.json").is_file() and not stranded.exists()
 
 
-def test_a_symlinked_working_copy_never_writes_into_its_target(tmp_path, small_dataset):
+def test_a_symlinked_working_copy_is_refused_and_left_alone(tmp_path, small_dataset):
     import surrogate.pipeline as pl
 
     work = tmp_path / "work"
@@ -555,8 +569,12 @@ def test_a_symlinked_working_copy_never_writes_into_its_target(tmp_path, small_d
     shutil.copyfile(small_dataset, src)
     before = src.read_bytes()
     (work / "dataset.parquet").symlink_to(src)
-    dst = pl._working_copy(HOLDOUT, work, "dataset.parquet")
-    assert not dst.is_symlink() and dst.read_bytes() == HOLDOUT.read_bytes() and src.read_bytes() == before
+    from highfi.io import OutputPathError
+
+    with pytest.raises(OutputPathError, match="symbolic link"):
+        pl._working_copy(HOLDOUT, work, "dataset.parquet")
+    # the user's link and what it points to are left as they were
+    assert (work / "dataset.parquet").is_symlink() and src.read_bytes() == before
 
 
 @pytest.mark.parametrize("method", ["spawn", "forkserver"])
