@@ -11,6 +11,8 @@ the query path.
 """
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 #: From this many rows on, the forward pass runs in float32 (the weights were trained in
@@ -23,6 +25,15 @@ FLOAT32_FROM_ROWS = 4096
 #: Rows per chunk of the forward pass (:meth:`EnsemblePosterior.member_outputs`): measured
 #: 4096 fastest of 2048–16384 on 1e5 rows (0.098 s vs 0.195 s unchunked, 5 members).
 CHUNK_ROWS = 4096
+
+#: From this many rows on, the chunks are shared among BATCH_THREADS threads, the BLAS of
+#: each held to one thread (threadpoolctl): numpy's products and ufuncs release the GIL,
+#: and OpenBLAS's own threads do not speed up products this small. Measured on 2 cores, 1e5
+#: rows: 0.138 s in one thread (the same with 1 or 2 BLAS threads), 0.072 s in two threads,
+#: 0.168 s in two threads that each keep 2 BLAS threads. Each row's result is the same
+#: either way (the same chunks, computed alike).
+PARALLEL_FROM_ROWS = 4 * CHUNK_ROWS
+BATCH_THREADS = max(1, min(4, os.cpu_count() or 1))
 
 
 def _silu(h: np.ndarray) -> np.ndarray:
@@ -85,8 +96,10 @@ class EnsemblePosterior:
         (W1, b1), rest = self._cast(dtype)
         M, H = len(self.weights_), b1.size // len(self.weights_)
         outs = np.empty((M, n, 2))
-        with np.errstate(over="ignore"):   # e^(−x) overflows to inf for x ≪ 0: SiLU → −0, as it should
-            for s in range(0, n, CHUNK_ROWS):
+
+        def chunk(s: int) -> None:
+            # e^(−x) overflows to inf for x ≪ 0: SiLU → −0, as it should (errstate is per thread)
+            with np.errstate(over="ignore"):
                 h1 = _silu(Xs[s:s + CHUNK_ROWS].astype(dtype, copy=False) @ W1 + b1)
                 for m in range(M):
                     h = h1[:, m * H:(m + 1) * H]
@@ -95,6 +108,19 @@ class EnsemblePosterior:
                         if i < len(rest[m]) - 1:
                             h = _silu(h)
                     outs[m, s:s + CHUNK_ROWS] = h
+
+        starts = range(0, n, CHUNK_ROWS)
+        if n >= PARALLEL_FROM_ROWS and BATCH_THREADS > 1:
+            from concurrent.futures import ThreadPoolExecutor
+
+            from threadpoolctl import threadpool_limits
+
+            # a pool per call: nothing to go stale in a process forked later (campaign workers)
+            with threadpool_limits(1, user_api="blas"), ThreadPoolExecutor(BATCH_THREADS) as pool:
+                list(pool.map(chunk, starts))
+        else:
+            for s in starts:
+                chunk(s)
         return outs[..., 0], np.exp(np.clip(outs[..., 1], -12.0, 6.0))
 
     def predict(self, X, return_std: bool = False, include_noise: bool = True):
