@@ -294,9 +294,10 @@ class Runner:
 #: The fixed-name files of refine's work folder (besides ``model/``, the default
 #: ``--model-out``): checked before any run, each replaced only if refine wrote it.
 WORK_FILES = ("refine_runs.parquet", "dataset.parquet", "refine.json")
-#: How refine's result file begins (its budget first): a work folder filled before the
-#: outputs were recorded is known by it (:func:`highfi.io.named_folder`).
-RESULT_MARK = b'{\n  "budget": '
+#: What refine's result file holds (:meth:`RefineResult.to_dict`): a work folder filled
+#: before the outputs were recorded is known by it (:func:`highfi.io.named_folder`).
+RESULT_KEYS = ("budget", "points", "campaign", "gates_passed", "gate_failures", "promoted", "model_out", "dataset",
+               "scores", "before", "after", "changes")
 
 
 @dataclass(frozen=True)
@@ -358,7 +359,7 @@ def refine(budget: int, req=None, files: RefineFiles = RefineFiles(), runner: Ru
     candidate goes to ``files.model_out`` only if it passes the gates. ``params``: the user's
     machine (inside the model's domain, :meth:`for_machine`): the advice, the acquisition
     and the new runs are for it."""
-    from highfi.io import work_folder
+    from highfi.io import json_object_with, work_folder
 
     from .advise import AdviceRequest
 
@@ -369,7 +370,8 @@ def refine(budget: int, req=None, files: RefineFiles = RefineFiles(), runner: Ru
     req = req or AdviceRequest()
     inp = _checked_inputs(files)
     # its work folder's files are replaced only where refine wrote them (highfi.io.work_folder)
-    with work_folder(inp.work, "--work-dir", WORK_FILES, ("refine.json", RESULT_MARK)):
+    ours = ("refine.json", json_object_with(RESULT_KEYS))
+    with work_folder(inp.work, "--work-dir", WORK_FILES, ours, inputs=(files.dataset, inp.hold_path)):
         return _refine_in(inp, budget, req, runner, seed, log, params, command)
 
 

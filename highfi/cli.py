@@ -261,12 +261,12 @@ def replicate(
 ) -> None:
     """Regenerate the article's studies (Figures 4, 6, 8–16) and check its findings."""
     from highfi.io import work_folder
-    from highfi.replication import FIXED_OUTPUTS, REPORT_MARK, replicate as run_replication
+    from highfi.replication import OUTPUTS, is_replication_report, replicate as run_replication
 
     check_output_dir(out, "--out")
-    # every file it writes into --out (figures named as they are made) replaces only one of
-    # its own; a folder from before the outputs were recorded is known by its report's title
-    with work_folder(out, "--out", FIXED_OUTPUTS, ("report.md", REPORT_MARK)):
+    # every file it writes into --out replaces only one of its own; a folder from before the
+    # outputs were recorded is known by its report
+    with work_folder(out, "--out", OUTPUTS, ("report.md", is_replication_report)):
         res = run_replication(out, quick=quick, workers=workers)
     if as_json:
         _emit_json(res)

@@ -15,6 +15,8 @@ from typing import Optional
 
 import typer
 
+from .io import is_same_file
+
 #: Options that take several space-separated values (``--temperature-K 100 300 600``).
 MULTI_VALUE_OPTIONS = ("--temperature-K", "--friction", "--initial-clearance-mm", "--bounds", "--temperature-range-K",
                        "--speed-range-rpm", "--required-speed-rpm", "--order", "--window-rpm")
@@ -192,14 +194,6 @@ def check_output_path(path: Path, option: str, suffixes: tuple[str, ...] | None 
     if folder.is_dir() and not os.access(folder, os.W_OK):
         raise UserError(f"{option} {p}: the folder {folder} is not writable")
     return p
-
-
-def is_same_file(a: Path, b: Path) -> bool:
-    """Whether ``a`` and ``b`` are one existing file (hard or symbolic links included)."""
-    try:
-        return os.path.samefile(a, b)
-    except OSError:
-        return False
 
 
 def check_output_dir(path: Path, option: str) -> Path:

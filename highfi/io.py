@@ -146,8 +146,7 @@ def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
     if target.is_dir():
         raise OutputPathError(f"{path} is a folder; give a file name")
     ensure_folder(target.parent)
-    if os.path.abspath(target) in _NAMED_TARGETS or (os.path.abspath(target.parent) in _NAMED_FOLDERS
-                                                      and target.name != MANIFEST):
+    if _is_named(Path(path), target):
         with _manifest_lock(target.parent):
             if not replaceable(target):
                 raise OutputPathError(f"{path} {NOT_OURS}")
@@ -205,6 +204,9 @@ def _manifest(folder: Path) -> dict:
     path = Path(folder) / MANIFEST
     if not os.path.lexists(path):
         return {}
+    if path.is_symlink() or not path.is_file():   # a link would make fitadvisor write into its target; a FIFO hang
+        raise OutputPathError(f"{path} is not a regular file (a link, a folder or a pipe): fitadvisor's manifest is "
+                              "its own file — move it away")
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError, RecursionError) as exc:
@@ -282,27 +284,69 @@ NOT_OURS = ("exists and is not a file fitadvisor wrote (or it was changed since)
 
 #: Targets (absolute paths) whose writes follow the named-output protocol now (:func:`named_output`).
 _NAMED_TARGETS: set = set()
-#: Folders (absolute paths) every file written directly into follows it now
-#: (:func:`named_folder`), each with the files it held from before the manifest (name → hash).
-_NAMED_FOLDERS: dict = {}
+#: Folders (absolute paths) every file written directly into follows it now (:func:`named_folder`).
+_NAMED_FOLDERS: set = set()
 
 
-def _legacy_files(folder: Path, rule: tuple[str, bytes] | None) -> dict:
-    """The files (name → hash) a command left in ``folder`` before its outputs were
-    recorded: with ``rule`` = (file name, mark), a folder without a :data:`MANIFEST` whose
-    file of that name begins with the mark holds the tool's files, as they are now; {} else."""
+def _is_named(given: Path, target: Path) -> bool:
+    """Whether a write of ``given`` (landing on ``target``, a link followed) follows the
+    named-output protocol: its target is named (:func:`named_output`), or the folder it is
+    written into — as given or as reached — is (:func:`named_folder`). The manifest itself
+    never is (its write is the protocol's own)."""
+    if MANIFEST in (given.name, target.name):
+        return False
+    return (os.path.abspath(target) in _NAMED_TARGETS or os.path.abspath(given.parent) in _NAMED_FOLDERS
+            or os.path.abspath(target.parent) in _NAMED_FOLDERS)
+
+
+#: The longest opening of a legacy folder's marker file read to recognise it (bytes).
+LEGACY_MARKER_BYTES = 65536
+
+
+def _adopt_legacy(folder: Path, names, rule) -> list[str]:
+    """Record, once, the files a command left in ``folder`` before its outputs were
+    recorded: with ``rule`` = (marker file name, recognise(opening bytes) → bool), a folder
+    without a :data:`MANIFEST` whose marker (a regular file) the command recognises as its
+    own gets a manifest listing those of its own ``names`` that are regular files there, as
+    they are now. Persisted (under the folder's lock) so a kill or a later run finds them
+    recorded. Returns the names adopted."""
     d = Path(folder)
-    if rule is None or not d.is_dir() or _manifest(d):
-        return {}
-    name, mark = rule
-    marker = d / name
-    try:
-        with marker.open("rb") as fh:
-            if marker.is_symlink() or fh.read(len(mark)) != mark:
-                return {}
-    except OSError:
-        return {}
-    return {q.name: sha256_file(q) for q in d.iterdir() if q.is_file() and not q.is_symlink()}
+    if rule is None:
+        return []
+    name, recognise = rule
+    with _manifest_lock(d):
+        if os.path.lexists(d / MANIFEST):
+            return []
+        marker = d / name
+        if marker.is_symlink() or not marker.is_file():
+            return []
+        try:
+            with marker.open("rb") as fh:
+                head = fh.read(LEGACY_MARKER_BYTES)
+        except OSError:
+            return []
+        if not recognise(head):
+            return []
+        known = {n: sha256_file(d / n) for n in names if (d / n).is_file() and not (d / n).is_symlink()}
+        if known:
+            _write_manifest(d, known)
+        return sorted(known)
+
+
+def json_object_with(keys, **values) -> Callable[[bytes], bool]:
+    """A recogniser for :func:`named_folder`'s legacy rule: the bytes are a JSON object that
+    has every one of ``keys``, and for each ``values`` item a value among the ones given."""
+    import json
+
+    def recognise(head: bytes) -> bool:
+        try:
+            data = json.loads(head.decode("utf-8"))
+        except (ValueError, UnicodeDecodeError, RecursionError):
+            return False
+        return (isinstance(data, dict) and set(keys) <= set(data)
+                and all(data.get(k) in allowed for k, allowed in values.items()))
+
+    return recognise
 
 
 def replaceable(path: str | Path) -> bool:
@@ -316,9 +360,6 @@ def replaceable(path: str | Path) -> bool:
     state = recorded_state(p)
     if state != "unknown":
         return state == "recorded"
-    legacy = _NAMED_FOLDERS.get(os.path.abspath(p.parent)) or {}
-    if p.name in legacy and p.is_file() and sha256_file(p) == legacy[p.name]:
-        return True
     if p.suffix.lower() in (".html", ".htm") and p.is_file():
         try:
             with p.open("rb") as fh:
@@ -359,32 +400,54 @@ def named_outputs(folder: str | Path, names):
 
 
 @contextmanager
-def named_folder(folder: str | Path, legacy: tuple[str, bytes] | None = None):
-    """Within the block, every file written directly into ``folder`` (through
-    :func:`atomic_write`, whatever its name: ``replicate --out`` names its figures as it makes
-    them) follows the protocol of :func:`named_output`. ``legacy`` = (file name, mark): a
-    folder without a manifest whose file of that name begins with the mark was filled by the
-    command before outputs were recorded, and the files it left there count as the tool's."""
-    key = os.path.abspath(folder)
-    _NAMED_FOLDERS[key] = _legacy_files(Path(folder), legacy)   # judged once, before any write
+def named_folder(folder: str | Path, names=(), legacy=None):
+    """Within the block, every file written straight into ``folder`` (through
+    :func:`atomic_write`, whatever its name; through a link too, judged and recorded at its
+    target) follows the protocol of :func:`named_output`. ``legacy`` = (marker file name,
+    recognise(bytes) → bool): a folder the command filled before outputs were recorded has
+    its files among ``names`` recorded first (:func:`_adopt_legacy`)."""
+    d = Path(folder)
+    _adopt_legacy(d, names, legacy)
+    key = os.path.abspath(d)
+    _NAMED_FOLDERS.add(key)
     try:
-        yield Path(folder)
+        yield d
     finally:
-        _NAMED_FOLDERS.pop(key, None)
+        _NAMED_FOLDERS.discard(key)
 
 
 @contextmanager
-def work_folder(folder: str | Path, option: str, names, legacy: tuple[str, bytes] | None = None):
+def work_folder(folder: str | Path, option: str, names, legacy=None, inputs=()):
     """A command's own folder (``replicate --out``, ``pipeline --work-dir``, ``refine
-    --work-dir``): created if need be, under :func:`named_folder`, and its fixed-name files
-    ``names`` checked before any work — an existing one (a link: its target) that fitadvisor
-    did not write is an :class:`OutputPathError`, and nothing is written."""
+    --work-dir``) with the files of ``names`` in it: created if need be, the stale
+    temporaries of dead writers beside its files removed, under :func:`named_folder`, and
+    every name checked before any work — a symbolic link there (the folder holds the
+    command's own files), one of the command's ``inputs``, or a file fitadvisor did not write
+    is an :class:`OutputPathError`, and nothing is written."""
     d = ensure_folder(folder, option)
-    with named_folder(d, legacy):
+    for name in names:
+        clean_stale_temporaries(d / name)
+    with named_folder(d, names, legacy):
         for name in names:
-            if not replaceable(d / name):
+            p = d / name
+            if p.is_symlink():
+                raise OutputPathError(f"{option} {d}: {name} there is a symbolic link; the folder holds the command's "
+                                      "own files — remove the link, or give another folder")
+            for src in inputs:
+                if src is not None and os.path.lexists(p) and is_same_file(p, Path(src)):
+                    raise OutputPathError(f"{option} {d}: {name} there is the input file {src}: refusing to "
+                                          "overwrite it")
+            if not replaceable(p):
                 raise OutputPathError(f"{option} {d}: {name} there {NOT_OURS}")
         yield d
+
+
+def is_same_file(a: Path, b: Path) -> bool:
+    """Whether ``a`` and ``b`` are one existing file (hard or symbolic links included)."""
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
 
 
 def check_output_files(folder: str | Path, names, option: str, inputs=()) -> None:

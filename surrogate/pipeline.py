@@ -139,9 +139,10 @@ def judge(candidate, current, holdout, budget: str) -> tuple[dict, dict, bool, l
 #: The fixed-name files of the pipeline's work folder (besides ``model/``, the default
 #: ``--model-out``): checked before any work, each replaced only if the pipeline wrote it.
 WORK_FILES = ("origins.json", "dataset.parquet", "holdout.parquet", "metrics.json", "summary.md")
-#: How the pipeline's ``metrics.json`` begins (its state first): a work folder filled before
-#: the outputs were recorded is known by it (:func:`highfi.io.named_folder`).
-STATE_MARK = b'{\n  "state": '
+#: What the pipeline's ``metrics.json`` holds whatever its state: a work folder filled
+#: before the outputs were recorded is known by it (:func:`highfi.io.named_folder`).
+STATE_KEYS = ("state", "budget", "started", "code_version", "promoted", "model_out")
+STATES = ("running", "promoting", "done")
 
 
 def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_out: str | Path | None = None,
@@ -150,11 +151,12 @@ def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_ou
     work folder's files are replaced only where the pipeline wrote them
     (:func:`highfi.io.work_folder`)."""
     from highfi.params import ParameterError
-    from highfi.io import work_folder
+    from highfi.io import json_object_with, work_folder
 
     if budget not in REGRESSION_TOLERANCE:
         raise ParameterError(f"budget {budget!r}; allowed: {', '.join(REGRESSION_TOLERANCE)}")
-    with work_folder(work_dir, "--work-dir", WORK_FILES, ("metrics.json", STATE_MARK)) as work:
+    ours = ("metrics.json", json_object_with(STATE_KEYS, state=STATES))
+    with work_folder(work_dir, "--work-dir", WORK_FILES, ours, inputs=(dataset, holdout)) as work:
         return _pipeline_in(work, budget, dataset, model_out, holdout, log)
 
 

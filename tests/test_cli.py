@@ -246,41 +246,86 @@ def test_a_folder_output_killed_between_two_files_keeps_the_first_ours(tmp_path)
 
 
 def test_a_named_folder_replaces_only_its_own_files(tmp_path):
-    """replicate --out (highfi.io.named_folder): any file written straight into the folder
-    follows the named-output protocol; a folder without a manifest whose report carries the
-    command's title was filled by it before outputs were recorded, so its files are ours —
-    and only while no manifest exists, only for a report that begins with the mark."""
-    from highfi.io import MANIFEST, OutputPathError, atomic_write_text, named_folder, replaceable
+    """replicate --out, pipeline/refine --work-dir (highfi.io.named_folder / work_folder):
+    any file written straight into the folder follows the named-output protocol, through a
+    link too; a folder without a manifest whose marker the command recognises was filled by
+    it before outputs were recorded: its own names there are recorded at entry, persisted
+    (a kill or a later run finds them ours), and nothing else is adopted."""
+    from highfi.io import (MANIFEST, OutputPathError, atomic_write_text, json_object_with, named_folder, replaceable,
+                           work_folder)
 
-    mark = ("report.md", b"# Title of ours")
+    names = ("metrics.json", "fig.png", "new.csv")
+    ours = ("metrics.json", json_object_with(("state", "budget"), state=("done",)))
     d = tmp_path / "out"
     d.mkdir()
     (d / "fig.png").write_bytes(b"the user's figure")
-    with pytest.raises(OutputPathError, match="not a file fitadvisor wrote"), named_folder(d, mark):
+    with pytest.raises(OutputPathError, match="not a file fitadvisor wrote"), named_folder(d, names, ours):
         atomic_write_text(d / "fig.png", "ours")
-    assert (d / "fig.png").read_bytes() == b"the user's figure"
-    # the mark must open the report (a user's file that quotes it later is not ours)
-    (d / "report.md").write_text("my notes on # Title of ours")
-    with named_folder(d, mark):
-        assert not replaceable(d / "fig.png") and not replaceable(d / "report.md")
-    (d / "report.md").write_text("# Title of ours — 6 of 13")
-    with named_folder(d, mark):
-        assert replaceable(d / "fig.png")
-        atomic_write_text(d / "fig.png", "ours")
+    assert (d / "fig.png").read_bytes() == b"the user's figure" and not (d / MANIFEST).exists()
+    # a marker that is not the command's (other keys, another state) adopts nothing
+    for text in ('{"state": "done"}', '{"state": "finished", "budget": "ci"}', "my notes: state budget"):
+        (d / "metrics.json").write_text(text)
+        with named_folder(d, names, ours):
+            assert not replaceable(d / "fig.png")
+        assert not (d / MANIFEST).exists()
+    (d / "metrics.json").write_text('{\n  "state": "done",\n  "budget": "ci"\n}')
+    (d / "notes.md").write_text("mine")
+    with named_folder(d, names, ours):
+        assert set(json.loads((d / MANIFEST).read_text())) == {"metrics.json", "fig.png"}   # persisted at entry
         atomic_write_text(d / "new.csv", "a,b")
-    # outside the block: what it wrote is recorded, the report it found was not
-    assert replaceable(d / "fig.png") and not replaceable(d / "report.md")
-    assert set(json.loads((d / MANIFEST).read_text())) == {"fig.png", "new.csv"}
-    # with a manifest the legacy rule is over: the unlisted report is judged like any file
-    (d / "other.png").write_bytes(b"added by the user later")
-    with named_folder(d, mark):
-        assert replaceable(d / "fig.png") and not replaceable(d / "other.png")
-        assert not replaceable(d / "report.md")
+    assert replaceable(d / "fig.png") and replaceable(d / "metrics.json") and not replaceable(d / "notes.md")
+    assert set(json.loads((d / MANIFEST).read_text())) == {"metrics.json", "fig.png", "new.csv"}
+    # with a manifest the legacy rule is over: a file added since is the user's
+    (d / "new.csv").write_text("edited by the user")
+    with named_folder(d, names, ours):
+        assert not replaceable(d / "new.csv") and replaceable(d / "fig.png")
+    # a link at any name in the folder is judged at its target: a user's file elsewhere is refused
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / "mine.png").write_bytes(b"user png")
+    (d / "fig2.png").symlink_to(elsewhere / "mine.png")
+    with pytest.raises(OutputPathError, match="not a file fitadvisor wrote"), named_folder(d, names, ours):
+        atomic_write_text(d / "fig2.png", "ours")
+    assert (elsewhere / "mine.png").read_bytes() == b"user png"
+    # work_folder: a link at one of its names, or one of its inputs, is refused before any write
+    (d / "new.csv").unlink()
+    (d / "new.csv").symlink_to(elsewhere / "later.csv")
+    with pytest.raises(OutputPathError, match="symbolic link"), work_folder(d, "--out", names, ours):
+        pass
+    (d / "new.csv").unlink()
+    with pytest.raises(OutputPathError, match="input file"), work_folder(d, "--out", names, ours,
+                                                                         inputs=(d / "fig.png",)):
+        pass
     # a subfolder is not covered (the replication's cache names files by their run's hash)
     (d / "sub").mkdir()
-    with named_folder(d, mark):
+    with named_folder(d, names, ours):
         atomic_write_text(d / "sub" / "x.txt", "anything")
     assert "sub" not in json.loads((d / MANIFEST).read_text())
+
+
+def test_a_manifest_that_is_a_link_or_a_pipe_is_refused_not_followed(tmp_path):
+    from highfi.io import MANIFEST, OutputPathError, atomic_write_text, named_output
+
+    settings = tmp_path / "settings.json"
+    settings.write_text('{"theme": "dark"}')
+    d = tmp_path / "d"
+    d.mkdir()
+    (d / MANIFEST).symlink_to(settings)
+    with pytest.raises(OutputPathError, match="not a regular file"), named_output(d / "x.png"):
+        atomic_write_text(d / "x.png", "ours")
+    assert settings.read_text() == '{"theme": "dark"}' and not (d / "x.png").exists()
+    p = tmp_path / "p"
+    p.mkdir()
+    os.mkfifo(p / MANIFEST)
+    with pytest.raises(OutputPathError, match="not a regular file"), named_output(p / "x.png"):
+        atomic_write_text(p / "x.png", "ours")   # refused at once: a pipe is never opened
+    os.mkfifo(p / "metrics.json")
+    from highfi.io import json_object_with, named_folder
+
+    (p / MANIFEST).unlink()
+    with named_folder(p, ("metrics.json",), ("metrics.json", json_object_with(("state",)))):
+        pass   # a pipe as the marker is not read (no hang) and adopts nothing
+    assert not (p / MANIFEST).exists()
 
 
 def test_replicate_keeps_a_users_report_and_reruns_into_its_own_folder(tmp_path, capsys):

@@ -28,6 +28,15 @@ def test_clearance_values(quick):
     assert _finding(quick[1], "1")["passed"]
 
 
+def test_every_file_a_replication_writes_is_one_it_names(quick):
+    """replicate --out checks rep.OUTPUTS before the runs (highfi.io.work_folder): a file it
+    writes under another name would escape that check."""
+    written = {p.name for p in quick[0].iterdir() if p.is_file()}
+    assert written <= set(rep.OUTPUTS), written - set(rep.OUTPUTS)
+    # the quick run draws neither the branches nor Fig. 13 (the full plan only)
+    assert set(rep.OUTPUTS) - written == {"fig13_branches.png", "fig13_speed.png"}
+
+
 @pytest.mark.parametrize("temperature_K", [100.0, 300.0, 600.0])
 def test_spectrum_peaks_at_harmonics_with_1x_or_2x_largest(quick, temperature_K):
     r = quick[2][Spec(temperature_K, 18000.0)]

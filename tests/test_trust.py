@@ -242,7 +242,9 @@ def test_metrics_json_says_running_while_a_run_is_in_progress(tmp_path, monkeypa
     work = tmp_path / "w"
     work.mkdir()
     # a previous run's folder, as the pipeline wrote it before its outputs were recorded
-    (work / "metrics.json").write_text(json.dumps({"state": "done", "promoted": True}, indent=2))
+    (work / "metrics.json").write_text(json.dumps({"state": "done", "budget": "ci", "started": "2026-12-01T00:00:00",
+                                                   "code_version": "0", "promoted": True, "model_out": "w/model"},
+                                                  indent=2))
     (work / "summary.md").write_text("# old: PROMOTED\n")
 
     def die(*a, **k):
