@@ -318,7 +318,7 @@ def _checked_inputs(files: RefineFiles) -> _Inputs:
     run is spent: the dataset must be the model's own training data, of this physics code;
     the work directory and ``model_out`` must be the tool's to write."""
     from highfi.cliutil import UserError, check_output_dir
-    from highfi.io import ensure_folder
+    from highfi.io import check_apart_from, ensure_folder
     from highfi.version import code_version
     from surrogate.campaign.store import dataset_hash, read_dataset, successful
     from surrogate.persist import check_model_out, holdout_dataset_path, load_model, load_reference, \
@@ -347,6 +347,7 @@ def _checked_inputs(files: RefineFiles) -> _Inputs:
         check_output_dir(work, "work directory")
     except UserError as exc:
         raise ParameterError(str(exc)) from None
+    check_apart_from(model_out, "--model-out", work, WORK_FILES)
     check_model_out(model_out, "--model-out")   # new, empty, or a model directory fitadvisor wrote
     ensure_folder(work, "work directory")
     return _Inputs(model, data, meta, hold, hold_path, work, model_out)

@@ -120,7 +120,9 @@ def clean_stale_temporaries(target: str | Path) -> list[Path]:
     removed: list[Path] = []
     if not t.parent.is_dir():
         return removed
-    for q in t.parent.glob(f".{t.name}.*"):
+    import glob
+
+    for q in t.parent.glob(f".{glob.escape(t.name)}.*"):   # escaped: a '?' in a name must not match another's
         kind, _, rest = q.name[len(t.name) + 2:].partition("-")
         pid = rest.split("-", 1)[0].split(".", 1)[0]
         if kind not in ("tmp", "old") or not pid.isdigit() or q.is_symlink() or pid_alive(int(pid)):
@@ -299,8 +301,9 @@ def _is_named(given: Path, target: Path) -> bool:
             or os.path.abspath(target.parent) in _NAMED_FOLDERS)
 
 
-#: The longest opening of a legacy folder's marker file read to recognise it (bytes).
-LEGACY_MARKER_BYTES = 65536
+#: The most of a legacy folder's marker file read to recognise it (bytes): all of any the
+#: commands write (a refine.json of 600 runs is ≈ 80 kB).
+LEGACY_MARKER_BYTES = 64 * 2 ** 20
 
 
 def _adopt_legacy(folder: Path, names, rule) -> list[str]:
@@ -425,7 +428,8 @@ def work_folder(folder: str | Path, option: str, names, legacy=None, inputs=()):
     command's own files), one of the command's ``inputs``, or a file fitadvisor did not write
     is an :class:`OutputPathError`, and nothing is written."""
     d = ensure_folder(folder, option)
-    for name in names:
+    _manifest(d)                       # an unreadable manifest is said now, not at the first write
+    for name in (*names, MANIFEST):
         clean_stale_temporaries(d / name)
     with named_folder(d, names, legacy):
         for name in names:
@@ -438,8 +442,22 @@ def work_folder(folder: str | Path, option: str, names, legacy=None, inputs=()):
                     raise OutputPathError(f"{option} {d}: {name} there is the input file {src}: refusing to "
                                           "overwrite it")
             if not replaceable(p):
+                if recorded_state(p) == "changed":   # ours once: edited since, or restored (git checkout)
+                    raise OutputPathError(f"{option} {d}: {name} there was written by fitadvisor and has changed "
+                                          f"since (edited, or restored from version control): refusing to replace "
+                                          f"it — move it, or, if every file there is fitadvisor's, delete {MANIFEST} "
+                                          "in that folder")
                 raise OutputPathError(f"{option} {d}: {name} there {NOT_OURS}")
         yield d
+
+
+def check_apart_from(path: str | Path, option: str, folder: str | Path, names) -> None:
+    """An output folder of its own (a ``--model-out``) must not be a command's work folder
+    ``folder`` nor one of its files ``names``: the one would fill the other. An
+    :class:`OutputPathError` before any work."""
+    p, d = os.path.abspath(path), os.path.abspath(folder)
+    if p == d or (os.path.dirname(p) == d and os.path.basename(p) in names):
+        raise OutputPathError(f"{option} {path} is the work folder {folder} or one of its files: give another path")
 
 
 def is_same_file(a: Path, b: Path) -> bool:

@@ -163,12 +163,13 @@ def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_ou
 def _pipeline_in(work: Path, budget: str, dataset, model_out, holdout, log) -> dict:
     """:func:`run_pipeline` in its checked work folder."""
     from highfi.params import ParameterError
-    from highfi.io import clean_stale_temporaries
+    from highfi.io import check_apart_from, clean_stale_temporaries
     from surrogate.persist import (CARD, check_model_out, holdout_dataset_path, load_model, load_reference, recover,
                                    reference_dataset_path, save_model)
     from surrogate.campaign.store import read_dataset
 
     model_out = Path(model_out) if model_out is not None else work / "model"
+    check_apart_from(model_out, "--model-out", work, WORK_FILES)
     check_model_out(model_out, "--model-out")   # before any work: never replaces what the user owns
     recover(model_out)                           # a promotion killed between its two renames: the old model back
     clean_stale_temporaries(model_out)           # then what a promotion killed midway left beside it

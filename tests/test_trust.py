@@ -94,6 +94,54 @@ def test_pipeline_and_refine_keep_a_users_files_in_their_work_folder(tmp_path, c
     assert os.listdir(work) == [name] and (work / name).read_bytes() == b"the user's own " + name.encode()
 
 
+def test_work_folders_refuse_at_entry_what_would_fail_after_the_work(tmp_path, capsys):
+    """A bad manifest, a --model-out that is the work folder or one of its files: one line
+    before any run (a second review found them refused only after all of it)."""
+    from highfi.io import MANIFEST
+
+    t = tmp_path / "t"
+    t.mkdir()
+    os.mkfifo(t / MANIFEST)
+    started = time.perf_counter()
+    _one_line_exit_2(capsys, ["replicate", "--quick", "--out", str(t)], "not a regular file")
+    assert time.perf_counter() - started < 5 and os.listdir(t) == [MANIFEST]   # no run made, nothing written
+    for model_out in ("w", "w/summary.md", "w/metrics.json"):
+        _one_line_exit_2(capsys, ["pipeline", "--work-dir", str(tmp_path / "w"), "--model-out",
+                                  str(tmp_path / model_out)], "is the work folder")
+    _one_line_exit_2(capsys, ["refine", "--budget", "1", "--work-dir", str(tmp_path / "r"), "--model-out",
+                              str(tmp_path / "r" / "refine.json")], "is the work folder")
+    assert not (tmp_path / "w" / "metrics.json").exists()
+
+
+def test_a_file_of_ours_restored_from_version_control_is_refused_with_the_way_out(tmp_path):
+    from highfi.io import MANIFEST, OutputPathError, atomic_write_text, named_folder, work_folder
+
+    d = tmp_path / "d"
+    d.mkdir()
+    with named_folder(d):
+        atomic_write_text(d / "report.md", "ours, newer")
+    (d / "report.md").write_text("ours, as committed")          # git checkout -- d
+    with pytest.raises(OutputPathError, match=f"changed since.*delete {MANIFEST}"):
+        with work_folder(d, "--out", ("report.md",)):
+            pass
+
+
+def test_stale_temporaries_of_a_name_with_glob_characters_spare_other_models(tmp_path):
+    """clean_stale_temporaries('model?') must not take '.models.old-PID' (another model's
+    previous version, which recover() puts back) for its own."""
+    from highfi.io import clean_stale_temporaries
+
+    dead = 2 ** 22 + 12345   # above Linux's default pid_max: no such process
+    (tmp_path / "model?").mkdir()
+    (tmp_path / "models").mkdir()
+    other = tmp_path / f".models.old-{dead}"
+    other.mkdir()
+    own = tmp_path / f".model?.tmp-{dead}-x.tmp"
+    own.write_text("")
+    assert clean_stale_temporaries(tmp_path / "model?") == [own]
+    assert other.is_dir()
+
+
 def test_export_ross_never_overwrites_its_config(tmp_path, capsys):
     cfg = tmp_path / "c.toml"
     cfg.write_text("[dynamics]\nrotor_mass_kg = 3.0\n")
