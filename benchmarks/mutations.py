@@ -111,7 +111,7 @@ MUTATIONS = [
              'return {"gates_passed": True, "gate_status": "never judged",',
              tests=(T_TRUST + "::test_a_model_trained_without_holdout_is_not_advice",)),
     # files and processes
-    Mutation("origins-no-state", "surrogate/pipeline.py", ' and entry.get("state") == "ready":', ":",
+    Mutation("origins-no-state", "surrogate/pipeline.py", ' and entry.get("state") == "ready"\n', "\n",
              tests=(T_TRUST + "::test_a_kill_before_the_copy_is_not_taken_for_the_copy",)),
     Mutation("origins-no-hash", "surrogate/pipeline.py", 'entry.get("sha256") == digest and ', "",
              tests=(T_TRUST + "::test_a_kill_between_copy_and_record_cannot_promote_the_other_dataset",)),
@@ -242,6 +242,8 @@ MUTATIONS = [
     Mutation("model-out-in-work-folder", "surrogate/pipeline.py",
              '    check_apart_from(model_out, "--model-out", work, WORK_FILES)\n', "",
              tests=(T_TRUST + "::test_work_folders_refuse_at_entry_what_would_fail_after_the_work",)),
+    Mutation("working-copy-any-campaign", "surrogate/pipeline.py", "            and _same_campaign(src, dst)):", "            ):",
+             tests=(T_TRUST + "::test_another_commands_dataset_at_the_copys_name_is_not_taken_for_the_copy",)),
     Mutation("manifest-link-followed", "highfi/io.py", "    if path.is_symlink() or not path.is_file():",
              "    if not path.is_file():",
              tests=("tests/test_cli.py::test_a_manifest_that_is_a_link_or_a_pipe_is_refused_not_followed",)),

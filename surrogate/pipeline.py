@@ -37,7 +37,9 @@ def _working_copy(src: Path, work: Path, name: str) -> Path:
     The entry says ``copying`` before the copy starts and ``ready`` only after the atomic
     rename, so a kill at any instant leaves a state a rerun reads right: a copy not marked
     ``ready`` for this very source (same content hash) is made again, never reused — a copy
-    of another dataset cannot be promoted under this one's name.
+    of another dataset cannot be promoted under this one's name. A ready copy is reused only
+    while it is still a campaign of the source's design (:func:`_same_campaign`): another
+    command's dataset written at that name since is not taken for it.
     """
     from highfi.io import atomic_copy, atomic_write_text, clean_stale_temporaries, sha256_file
 
@@ -57,7 +59,8 @@ def _working_copy(src: Path, work: Path, name: str) -> Path:
     clean_stale_temporaries(dst)
     digest = sha256_file(src)
     entry = origins.get(name)
-    if dst.is_file() and isinstance(entry, dict) and entry.get("sha256") == digest and entry.get("state") == "ready":
+    if (dst.is_file() and isinstance(entry, dict) and entry.get("sha256") == digest and entry.get("state") == "ready"
+            and _same_campaign(src, dst)):
         return dst
     origins[name] = {"source": str(src.resolve()), "sha256": digest, "state": "copying"}
     atomic_write_text(origins_file, json.dumps(origins, indent=2))
@@ -65,6 +68,28 @@ def _working_copy(src: Path, work: Path, name: str) -> Path:
     origins[name]["state"] = "ready"
     atomic_write_text(origins_file, json.dumps(origins, indent=2))
     return dst
+
+
+#: The metadata that say which campaign a dataset is (the rows it is meant to hold): a
+#: working copy resumed or regenerated keeps them; another command's dataset at the copy's
+#: name (refine's combined one adds ``refinements``) does not.
+CAMPAIGN_KEYS = ("params", "design", "n_runs", "seed", "duration_s", "branches", "ball_seeds", "refinements")
+
+
+def _same_campaign(src: Path, dst: Path) -> bool:
+    """Whether the working copy ``dst`` is still a campaign of ``src``'s design
+    (:data:`CAMPAIGN_KEYS` alike): ``origins.json`` vouches for where the copy came from,
+    this for what it became since (a campaign extends it; nothing else may replace it)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from surrogate.campaign.store import META_KEY
+
+    try:
+        a, b = (json.loads((pq.read_schema(f).metadata or {})[META_KEY]) for f in (src, dst))
+    except (pa.ArrowException, OSError, KeyError, ValueError, RecursionError):   # unreadable: copied again
+        return False
+    return isinstance(a, dict) and isinstance(b, dict) and all(a.get(k) == b.get(k) for k in CAMPAIGN_KEYS)
 
 
 def _fresh_dataset(src: Path, work: Path, name: str, log) -> Path:

@@ -243,6 +243,25 @@ def test_a_kill_before_the_copy_is_not_taken_for_the_copy(tmp_path, monkeypatch,
     assert pl._working_copy(HOLDOUT, work, "dataset.parquet").read_bytes() == HOLDOUT.read_bytes()
 
 
+def test_another_commands_dataset_at_the_copys_name_is_not_taken_for_the_copy(tmp_path, small_dataset):
+    """A review found it: refine, pointed at the pipeline's work folder, writes its combined
+    dataset at dataset.parquet; origins.json still says 'ready' for the source, so the next
+    pipeline run trained on refine's rows. A ready copy must still be a campaign of the
+    source's design (surrogate.pipeline._same_campaign)."""
+    import surrogate.pipeline as pl
+    from surrogate.campaign.store import read_dataset, write_dataset
+
+    work = tmp_path / "work"
+    work.mkdir()
+    copy = pl._working_copy(small_dataset, work, "dataset.parquet")
+    df, meta = read_dataset(copy)
+    write_dataset(copy, df, {**meta, "refinements": [{"runs": 0}]})     # what refine's combined dataset adds
+    assert pl._working_copy(small_dataset, work, "dataset.parquet").read_bytes() == small_dataset.read_bytes()
+    # a campaign that only resumed the copy (more rows, the same design) is still the copy
+    write_dataset(copy, df.head(6), meta)
+    assert read_dataset(pl._working_copy(small_dataset, work, "dataset.parquet"))[0].shape[0] == 6
+
+
 def test_a_kill_halfway_through_the_copy_leaves_the_old_copy_and_a_rerun_works(tmp_path, monkeypatch, small_dataset):
     import highfi.io as hio
     import surrogate.pipeline as pl
