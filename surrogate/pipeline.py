@@ -23,7 +23,7 @@ import json
 from pathlib import Path
 
 from highfi.io import atomic_write_text
-from highfi.params import ModelParams
+from highfi.params import ModelParams, ParameterError
 from highfi.version import code_version
 
 #: The candidate may be at most this much worse (relative log-RMSE) than the current model.
@@ -85,11 +85,21 @@ def _same_campaign(src: Path, dst: Path) -> bool:
 
     from surrogate.campaign.store import META_KEY
 
+    from surrogate.campaign.design import design_from_spec
+
+    def campaign(f: Path) -> dict:
+        meta = json.loads((pq.read_schema(f).metadata or {})[META_KEY])
+        out = {k: meta.get(k) for k in CAMPAIGN_KEYS}
+        # read through the current code, so a copy regenerated after an upgrade (its parameters
+        # and design spelled with today's fields) is still the source's campaign
+        out["params"] = ModelParams.from_dict(meta["params"]).to_dict()
+        out["design"] = design_from_spec(meta["design"]).spec()
+        return out
+
     try:
-        a, b = (json.loads((pq.read_schema(f).metadata or {})[META_KEY]) for f in (src, dst))
-    except (pa.ArrowException, OSError, KeyError, ValueError, RecursionError):   # unreadable: copied again
-        return False
-    return isinstance(a, dict) and isinstance(b, dict) and all(a.get(k) == b.get(k) for k in CAMPAIGN_KEYS)
+        return campaign(src) == campaign(dst)
+    except (pa.ArrowException, OSError, KeyError, ValueError, TypeError, RecursionError, ParameterError):
+        return False   # unreadable, or not a campaign this code can read: copied again
 
 
 def _fresh_dataset(src: Path, work: Path, name: str, log) -> Path:

@@ -260,6 +260,12 @@ def test_another_commands_dataset_at_the_copys_name_is_not_taken_for_the_copy(tm
     # a campaign that only resumed the copy (more rows, the same design) is still the copy
     write_dataset(copy, df.head(6), meta)
     assert read_dataset(pl._working_copy(small_dataset, work, "dataset.parquet"))[0].shape[0] == 6
+    # and so is one whose parameters are spelled otherwise (a field at its default left out,
+    # as by an older version): read through today's code they are the same machine
+    older = {**meta, "params": {sec: {k: v for k, v in vals.items() if k != "contact_damping_ratio"}
+                                for sec, vals in meta["params"].items()}}
+    write_dataset(copy, df.head(5), older)
+    assert read_dataset(pl._working_copy(small_dataset, work, "dataset.parquet"))[0].shape[0] == 5
 
 
 def test_a_kill_halfway_through_the_copy_leaves_the_old_copy_and_a_rerun_works(tmp_path, monkeypatch, small_dataset):
