@@ -239,11 +239,8 @@ class RefineResult:
     changes: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
-        """JSON-ready result (what ``refine --json`` prints)."""
-        return {"budget": self.budget, "points": self.points, "campaign": self.campaign,
-                "gates_passed": self.gates_passed, "gate_failures": self.gate_failures, "promoted": self.promoted,
-                "model_out": self.model_out, "dataset": self.dataset, "scores": self.scores,
-                "before": self.before, "after": self.after, "changes": self.changes}
+        """JSON-ready result (what ``refine --json`` prints): every field, by its name."""
+        return dataclasses.asdict(self)
 
 
 def _summary(advice) -> dict:
@@ -296,8 +293,7 @@ class Runner:
 WORK_FILES = ("refine_runs.parquet", "dataset.parquet", "refine.json")
 #: What refine's result file holds (:meth:`RefineResult.to_dict`): a work folder filled
 #: before the outputs were recorded is known by it (:func:`highfi.io.named_folder`).
-RESULT_KEYS = ("budget", "points", "campaign", "gates_passed", "gate_failures", "promoted", "model_out", "dataset",
-               "scores", "before", "after", "changes")
+RESULT_KEYS = tuple(f.name for f in dataclasses.fields(RefineResult))
 
 
 @dataclass(frozen=True)
@@ -371,8 +367,8 @@ def refine(budget: int, req=None, files: RefineFiles = RefineFiles(), runner: Ru
     req = req or AdviceRequest()
     inp = _checked_inputs(files)
     # its work folder's files are replaced only where refine wrote them (highfi.io.work_folder)
-    ours = ("refine.json", json_object_with(RESULT_KEYS))
-    with work_folder(inp.work, "--work-dir", WORK_FILES, ours, inputs=(files.dataset, inp.hold_path)):
+    legacy = ("refine.json", json_object_with(RESULT_KEYS))
+    with work_folder(inp.work, "--work-dir", WORK_FILES, legacy, inputs=(files.dataset, inp.hold_path)):
         return _refine_in(inp, budget, req, runner, seed, log, params, command)
 
 

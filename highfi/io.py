@@ -12,6 +12,7 @@ import errno
 import os
 import sys
 import tempfile
+from collections import Counter
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Callable
@@ -285,9 +286,10 @@ NOT_OURS = ("exists and is not a file fitadvisor wrote (or it was changed since)
             "or give another name")
 
 #: Targets (absolute paths) whose writes follow the named-output protocol now (:func:`named_output`).
-_NAMED_TARGETS: set = set()
-#: Folders (absolute paths) every file written directly into follows it now (:func:`named_folder`).
-_NAMED_FOLDERS: set = set()
+_NAMED_TARGETS: Counter = Counter()
+#: Folders (absolute paths) every file written directly into follows it now
+#: (:func:`named_folder`), with the number of blocks open on each.
+_NAMED_FOLDERS: Counter = Counter()
 
 
 def _is_named(given: Path, target: Path) -> bool:
@@ -381,11 +383,13 @@ def named_output(path: str | Path):
     (:class:`_NamedRecord`), so the next run may replace it. Library calls outside such a
     block write where they are told."""
     key = os.path.abspath(output_target(path))
-    _NAMED_TARGETS.add(key)
+    _NAMED_TARGETS[key] += 1
     try:
         yield Path(path)
     finally:
-        _NAMED_TARGETS.discard(key)
+        _NAMED_TARGETS[key] -= 1
+        if _NAMED_TARGETS[key] <= 0:
+            del _NAMED_TARGETS[key]
 
 
 @contextmanager
@@ -403,20 +407,22 @@ def named_outputs(folder: str | Path, names):
 
 
 @contextmanager
-def named_folder(folder: str | Path, names=(), legacy=None):
+def named_folder(folder: str | Path, adopt=(), legacy=None):
     """Within the block, every file written straight into ``folder`` (through
     :func:`atomic_write`, whatever its name; through a link too, judged and recorded at its
     target) follows the protocol of :func:`named_output`. ``legacy`` = (marker file name,
     recognise(bytes) → bool): a folder the command filled before outputs were recorded has
-    its files among ``names`` recorded first (:func:`_adopt_legacy`)."""
+    its files among ``adopt`` recorded first (:func:`_adopt_legacy`). Blocks may nest."""
     d = Path(folder)
-    _adopt_legacy(d, names, legacy)
+    _adopt_legacy(d, adopt, legacy)
     key = os.path.abspath(d)
-    _NAMED_FOLDERS.add(key)
+    _NAMED_FOLDERS[key] += 1
     try:
         yield d
     finally:
-        _NAMED_FOLDERS.discard(key)
+        _NAMED_FOLDERS[key] -= 1
+        if _NAMED_FOLDERS[key] <= 0:
+            del _NAMED_FOLDERS[key]
 
 
 @contextmanager
@@ -426,36 +432,42 @@ def work_folder(folder: str | Path, option: str, names, legacy=None, inputs=()):
     temporaries of dead writers beside its files removed, under :func:`named_folder`, and
     every name checked before any work — a symbolic link there (the folder holds the
     command's own files), one of the command's ``inputs``, or a file fitadvisor did not write
-    is an :class:`OutputPathError`, and nothing is written."""
+    is an :class:`OutputPathError`. Nothing is written before a refusal but, in a folder
+    from before the manifest, the record of the command's own files found there."""
     d = ensure_folder(folder, option)
     _manifest(d)                       # an unreadable manifest is said now, not at the first write
     for name in (*names, MANIFEST):
         clean_stale_temporaries(d / name)
-    with named_folder(d, names, legacy):
+    for name in names:                 # what needs no manifest: refused before anything is written
+        _refuse_link_or_input(d / name, f"{option} {d}: {name} there", inputs)
+    with named_folder(d, adopt=names, legacy=legacy):
         for name in names:
             p = d / name
-            if p.is_symlink():
-                raise OutputPathError(f"{option} {d}: {name} there is a symbolic link; the folder holds the command's "
-                                      "own files — remove the link, or give another folder")
-            for src in inputs:
-                if src is not None and os.path.lexists(p) and is_same_file(p, Path(src)):
-                    raise OutputPathError(f"{option} {d}: {name} there is the input file {src}: refusing to "
-                                          "overwrite it")
             if not replaceable(p):
                 if recorded_state(p) == "changed":   # ours once: edited since, or restored (git checkout)
                     raise OutputPathError(f"{option} {d}: {name} there was written by fitadvisor and has changed "
-                                          f"since (edited, or restored from version control): refusing to replace "
-                                          f"it — move it, or, if every file there is fitadvisor's, delete {MANIFEST} "
-                                          "in that folder")
+                                          "since (edited, or restored from version control): refusing to replace "
+                                          "it — move it away, or delete it if it may be made again")
                 raise OutputPathError(f"{option} {d}: {name} there {NOT_OURS}")
         yield d
+
+
+def _refuse_link_or_input(p: Path, where: str, inputs=(), links: bool = False) -> None:
+    """An :class:`OutputPathError` if ``p`` is one of ``inputs`` (links followed) or, unless
+    ``links``, a symbolic link."""
+    if not links and p.is_symlink():
+        raise OutputPathError(f"{where} is a symbolic link; the folder holds the command's own files — remove the "
+                              "link, or give another folder")
+    for src in inputs:
+        if src is not None and os.path.lexists(p) and is_same_file(p, Path(src)):
+            raise OutputPathError(f"{where} is the input file {src}: refusing to overwrite it")
 
 
 def check_apart_from(path: str | Path, option: str, folder: str | Path, names) -> None:
     """An output folder of its own (a ``--model-out``) must not be a command's work folder
     ``folder`` nor one of its files ``names``: the one would fill the other. An
     :class:`OutputPathError` before any work."""
-    p, d = os.path.abspath(path), os.path.abspath(folder)
+    p, d = os.path.realpath(path), os.path.realpath(folder)   # a link to the folder is the folder
     if p == d or (os.path.dirname(p) == d and os.path.basename(p) in names):
         raise OutputPathError(f"{option} {path} is the work folder {folder} or one of its files: give another path")
 
@@ -477,14 +489,7 @@ def check_output_files(folder: str | Path, names, option: str, inputs=()) -> Non
     known = _manifest(d)
     for name in names:
         p = d / name
-        for src in inputs:
-            if src is not None and os.path.exists(src) and os.path.lexists(p):
-                try:
-                    same = os.path.samefile(p, src)
-                except OSError:
-                    same = False
-                if same:
-                    raise OutputPathError(f"{option} {d}: {name} there is the input file {src}: refusing to overwrite it")
+        _refuse_link_or_input(p, f"{option} {d}: {name} there", inputs, links=True)
         if os.path.lexists(p) and not _recorded(p, known):
             raise OutputPathError(f"{option} {d}: {name} exists and was not written by fitadvisor: refusing to replace "
                                   "it (move it, or give another folder)")

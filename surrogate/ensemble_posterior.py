@@ -12,6 +12,8 @@ the query path.
 from __future__ import annotations
 
 import os
+import threading
+from contextlib import nullcontext
 
 import numpy as np
 
@@ -23,17 +25,26 @@ FLOAT32_FROM_ROWS = 4096
 
 
 #: Rows per chunk of the forward pass (:meth:`EnsemblePosterior.member_outputs`): measured
-#: 4096 fastest of 2048–16384 on 1e5 rows (0.098 s vs 0.195 s unchunked, 5 members).
+#: 4096 fastest of 2048–16384 on 1e5 rows (then 0.098 s vs 0.195 s unchunked, 5 members,
+#: one thread; the pass has grown since: 0.138 s alone on this machine).
 CHUNK_ROWS = 4096
 
-#: From this many rows on, the chunks are shared among BATCH_THREADS threads, the BLAS of
-#: each held to one thread (threadpoolctl): numpy's products and ufuncs release the GIL,
-#: and OpenBLAS's own threads do not speed up products this small. Measured on 2 cores, 1e5
-#: rows: 0.138 s in one thread (the same with 1 or 2 BLAS threads), 0.072 s in two threads,
-#: 0.168 s in two threads that each keep 2 BLAS threads. Each row's result is the same
-#: either way (the same chunks, computed alike).
+#: From this many rows on, the chunks are shared among BATCH_THREADS threads; from
+#: FLOAT32_FROM_ROWS on, the BLAS is held to one thread per thread (threadpoolctl): numpy's
+#: products and ufuncs release the GIL, and OpenBLAS's own threads do not speed up products
+#: this small — on a busy machine they oversubscribe it. Measured on 2 cores, 1e5 rows, an
+#: idle machine: 0.138 s in one thread (1 or 2 BLAS threads alike), 0.072 s in two threads,
+#: 0.168 s in two threads that each keep 2 BLAS threads; under a CI job: serial with 2 BLAS
+#: threads 0.99–2.2 s, with 1 BLAS thread 0.155 s, two threads 0.173 s. Each row's result is
+#: the same either way (the same chunks, computed alike; tests/test_surrogate.py).
 PARALLEL_FROM_ROWS = 4 * CHUNK_ROWS
-BATCH_THREADS = max(1, min(4, os.cpu_count() or 1))
+BATCH_THREADS = max(1, min(4, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+                           else (os.cpu_count() or 1)))
+
+#: threadpoolctl's limit is process-wide and restored on exit: two overlapping limited
+#: passes would restore out of order (measured: BLAS left at one thread for the process).
+#: A pass that finds the lock taken runs as it is, without touching the limit.
+_BLAS_LIMIT = threading.Lock()
 
 
 def _silu(h: np.ndarray) -> np.ndarray:
@@ -110,17 +121,23 @@ class EnsemblePosterior:
                     outs[m, s:s + CHUNK_ROWS] = h
 
         starts = range(0, n, CHUNK_ROWS)
-        if n >= PARALLEL_FROM_ROWS and BATCH_THREADS > 1:
-            from concurrent.futures import ThreadPoolExecutor
+        limit = n >= FLOAT32_FROM_ROWS and _BLAS_LIMIT.acquire(blocking=False)
+        try:
+            if limit:
+                from threadpoolctl import threadpool_limits
+            with threadpool_limits(1, user_api="blas") if limit else nullcontext():
+                if n >= PARALLEL_FROM_ROWS and BATCH_THREADS > 1 and limit:
+                    from concurrent.futures import ThreadPoolExecutor
 
-            from threadpoolctl import threadpool_limits
-
-            # a pool per call: nothing to go stale in a process forked later (campaign workers)
-            with threadpool_limits(1, user_api="blas"), ThreadPoolExecutor(BATCH_THREADS) as pool:
-                list(pool.map(chunk, starts))
-        else:
-            for s in starts:
-                chunk(s)
+                    # a pool per call: nothing to go stale in a process forked later (campaign workers)
+                    with ThreadPoolExecutor(BATCH_THREADS) as pool:
+                        list(pool.map(chunk, starts))
+                else:
+                    for s in starts:
+                        chunk(s)
+        finally:
+            if limit:
+                _BLAS_LIMIT.release()
         return outs[..., 0], np.exp(np.clip(outs[..., 1], -12.0, 6.0))
 
     def predict(self, X, return_std: bool = False, include_noise: bool = True):

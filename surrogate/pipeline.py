@@ -30,6 +30,20 @@ from highfi.version import code_version
 REGRESSION_TOLERANCE = {"ci": 0.10, "full": 0.05}
 
 
+def _read_origins(work: Path) -> dict:
+    """``work/origins.json`` ({} when missing or unreadable: every copy is then made again)."""
+    f = work / "origins.json"
+    try:
+        origins = json.loads(f.read_text(encoding="utf-8")) if f.is_file() else {}
+    except (ValueError, OSError):
+        origins = {}
+    return origins if isinstance(origins, dict) else {}
+
+
+def _write_origins(work: Path, origins: dict) -> None:
+    atomic_write_text(work / "origins.json", json.dumps(origins, indent=2))
+
+
 def _working_copy(src: Path, work: Path, name: str) -> Path:
     """``work/name``, a copy of ``src`` that is known to come from it.
 
@@ -37,69 +51,68 @@ def _working_copy(src: Path, work: Path, name: str) -> Path:
     The entry says ``copying`` before the copy starts and ``ready`` only after the atomic
     rename, so a kill at any instant leaves a state a rerun reads right: a copy not marked
     ``ready`` for this very source (same content hash) is made again, never reused — a copy
-    of another dataset cannot be promoted under this one's name. A ready copy is reused only
-    while it is still a campaign of the source's design (:func:`_same_campaign`): another
-    command's dataset written at that name since is not taken for it.
+    of another dataset cannot be promoted under this one's name. The entry also holds the
+    campaign the copy is (:func:`campaign_signature`), kept up to date by
+    :func:`_fresh_dataset` when it regenerates the copy: a ready copy is reused only while
+    it still is that campaign, so another command's dataset written at that name since is
+    not taken for it.
     """
-    from highfi.io import atomic_copy, atomic_write_text, clean_stale_temporaries, sha256_file
+    from highfi.io import atomic_copy, clean_stale_temporaries, sha256_file
 
     dst = work / name
-    if dst.is_symlink():   # the copy is the pipeline's own: a link there would let a resume write into its target
+    if dst.is_symlink():   # work_folder refuses it at entry; kept for library callers
         from highfi.io import OutputPathError
 
         raise OutputPathError(f"--work-dir {work}: {name} there is a symbolic link; the working copy must be the "
                               "pipeline's own file — remove the link, or give another --work-dir")
-    origins_file = work / "origins.json"
-    try:
-        origins = json.loads(origins_file.read_text(encoding="utf-8")) if origins_file.is_file() else {}
-    except (ValueError, OSError):
-        origins = {}   # unreadable: every copy is made again
-    if not isinstance(origins, dict):
-        origins = {}
+    origins = _read_origins(work)
     clean_stale_temporaries(dst)
     digest = sha256_file(src)
     entry = origins.get(name)
     if (dst.is_file() and isinstance(entry, dict) and entry.get("sha256") == digest and entry.get("state") == "ready"
-            and _same_campaign(src, dst)):
+            and _is_campaign(dst, entry.get("campaign") or _signature_of(src))):
         return dst
     origins[name] = {"source": str(src.resolve()), "sha256": digest, "state": "copying"}
-    atomic_write_text(origins_file, json.dumps(origins, indent=2))
+    _write_origins(work, origins)
     atomic_copy(src, dst)   # the source itself is never modified
-    origins[name]["state"] = "ready"
-    atomic_write_text(origins_file, json.dumps(origins, indent=2))
+    origins[name] = {**origins[name], "state": "ready", "campaign": _signature_of(src)}
+    _write_origins(work, origins)
     return dst
 
 
-#: The metadata that say which campaign a dataset is (the rows it is meant to hold): a
-#: working copy resumed or regenerated keeps them; another command's dataset at the copy's
-#: name (refine's combined one adds ``refinements``) does not.
-CAMPAIGN_KEYS = ("params", "design", "n_runs", "seed", "duration_s", "branches", "ball_seeds", "refinements")
+def campaign_signature(meta: dict) -> dict:
+    """Which campaign a dataset's metadata describe — the rows it is meant to hold: its
+    parameters and design read through today's code, its size, seed, record length, branch
+    and ball-seed rules (with the defaults ``run_campaign`` writes) and its refinements.
+    A resumed campaign keeps it; another command's dataset (refine's combined one adds
+    ``refinements``, a campaign of its own has another design) does not. JSON-normal."""
+    from surrogate.campaign.design import design_from_spec
+
+    sig = {"params": ModelParams.from_dict(meta["params"]).to_dict(),
+           "design": design_from_spec(meta["design"]).spec(), "n_runs": int(meta["n_runs"]),
+           "seed": int(meta.get("seed", 0)), "duration_s": float(meta.get("duration_s", 0.1)),
+           "branches": meta.get("branches", "rest"), "ball_seeds": meta.get("ball_seeds", "fixed"),
+           "refinements": list(meta.get("refinements", []))}
+    return json.loads(json.dumps(sig))
 
 
-def _same_campaign(src: Path, dst: Path) -> bool:
-    """Whether the working copy ``dst`` is still a campaign of ``src``'s design
-    (:data:`CAMPAIGN_KEYS` alike): ``origins.json`` vouches for where the copy came from,
-    this for what it became since (a campaign extends it; nothing else may replace it)."""
+def _signature_of(path: Path) -> dict | None:
+    """:func:`campaign_signature` of the dataset file at ``path``; None if it is unreadable
+    or not a campaign this code can read."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
     from surrogate.campaign.store import META_KEY
 
-    from surrogate.campaign.design import design_from_spec
-
-    def campaign(f: Path) -> dict:
-        meta = json.loads((pq.read_schema(f).metadata or {})[META_KEY])
-        out = {k: meta.get(k) for k in CAMPAIGN_KEYS}
-        # read through the current code, so a copy regenerated after an upgrade (its parameters
-        # and design spelled with today's fields) is still the source's campaign
-        out["params"] = ModelParams.from_dict(meta["params"]).to_dict()
-        out["design"] = design_from_spec(meta["design"]).spec()
-        return out
-
     try:
-        return campaign(src) == campaign(dst)
+        return campaign_signature(json.loads((pq.read_schema(path).metadata or {})[META_KEY]))
     except (pa.ArrowException, OSError, KeyError, ValueError, TypeError, RecursionError, ParameterError):
-        return False   # unreadable, or not a campaign this code can read: copied again
+        return None
+
+
+def _is_campaign(path: Path, signature: dict | None) -> bool:
+    found = _signature_of(path)
+    return found is not None and found == signature
 
 
 def _fresh_dataset(src: Path, work: Path, name: str, log) -> Path:
@@ -116,6 +129,12 @@ def _fresh_dataset(src: Path, work: Path, name: str, log) -> Path:
     stale = meta.get("code_version") != code_version()
     if stale:
         log(f"{dst}: made by model code {meta.get('code_version')}, now {code_version()}: regenerating")
+        # the regenerated copy is the same campaign without the refinements (the design's own
+        # runs): recorded before the first write, so a kill midway leaves it resumable
+        origins = _read_origins(work)
+        origins[name] = {**origins[name], "campaign": campaign_signature({k: v for k, v in meta.items()
+                                                                          if k != "refinements"})}
+        _write_origins(work, origins)
         dst.unlink()
     s = run_campaign(dst, design, int(meta["n_runs"]), params, seed=int(meta.get("seed", 0)),
                      duration_s=float(meta.get("duration_s", 0.1)), progress=True,
@@ -186,12 +205,14 @@ def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_ou
     work folder's files are replaced only where the pipeline wrote them
     (:func:`highfi.io.work_folder`)."""
     from highfi.params import ParameterError
-    from highfi.io import json_object_with, work_folder
+    from highfi.io import check_apart_from, json_object_with, work_folder
 
     if budget not in REGRESSION_TOLERANCE:
         raise ParameterError(f"budget {budget!r}; allowed: {', '.join(REGRESSION_TOLERANCE)}")
-    ours = ("metrics.json", json_object_with(STATE_KEYS, state=STATES))
-    with work_folder(work_dir, "--work-dir", WORK_FILES, ours, inputs=(dataset, holdout)) as work:
+    if model_out is not None:   # before the folder is made: a --model-out that is it, or one of its files
+        check_apart_from(model_out, "--model-out", work_dir, WORK_FILES)
+    legacy = ("metrics.json", json_object_with(STATE_KEYS, state=STATES))
+    with work_folder(work_dir, "--work-dir", WORK_FILES, legacy, inputs=(dataset, holdout)) as work:
         return _pipeline_in(work, budget, dataset, model_out, holdout, log)
 
 

@@ -255,50 +255,50 @@ def test_a_named_folder_replaces_only_its_own_files(tmp_path):
                            work_folder)
 
     names = ("metrics.json", "fig.png", "new.csv")
-    ours = ("metrics.json", json_object_with(("state", "budget"), state=("done",)))
+    legacy = ("metrics.json", json_object_with(("state", "budget"), state=("done",)))
     d = tmp_path / "out"
     d.mkdir()
     (d / "fig.png").write_bytes(b"the user's figure")
-    with pytest.raises(OutputPathError, match="not a file fitadvisor wrote"), named_folder(d, names, ours):
+    with pytest.raises(OutputPathError, match="not a file fitadvisor wrote"), named_folder(d, names, legacy):
         atomic_write_text(d / "fig.png", "ours")
     assert (d / "fig.png").read_bytes() == b"the user's figure" and not (d / MANIFEST).exists()
     # a marker that is not the command's (other keys, another state) adopts nothing
     for text in ('{"state": "done"}', '{"state": "finished", "budget": "ci"}', "my notes: state budget"):
         (d / "metrics.json").write_text(text)
-        with named_folder(d, names, ours):
+        with named_folder(d, names, legacy):
             assert not replaceable(d / "fig.png")
         assert not (d / MANIFEST).exists()
     (d / "metrics.json").write_text('{\n  "state": "done",\n  "budget": "ci"\n}')
     (d / "notes.md").write_text("mine")
-    with named_folder(d, names, ours):
+    with named_folder(d, names, legacy):
         assert set(json.loads((d / MANIFEST).read_text())) == {"metrics.json", "fig.png"}   # persisted at entry
         atomic_write_text(d / "new.csv", "a,b")
     assert replaceable(d / "fig.png") and replaceable(d / "metrics.json") and not replaceable(d / "notes.md")
     assert set(json.loads((d / MANIFEST).read_text())) == {"metrics.json", "fig.png", "new.csv"}
     # with a manifest the legacy rule is over: a file added since is the user's
     (d / "new.csv").write_text("edited by the user")
-    with named_folder(d, names, ours):
+    with named_folder(d, names, legacy):
         assert not replaceable(d / "new.csv") and replaceable(d / "fig.png")
     # a link at any name in the folder is judged at its target: a user's file elsewhere is refused
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
     (elsewhere / "mine.png").write_bytes(b"user png")
     (d / "fig2.png").symlink_to(elsewhere / "mine.png")
-    with pytest.raises(OutputPathError, match="not a file fitadvisor wrote"), named_folder(d, names, ours):
+    with pytest.raises(OutputPathError, match="not a file fitadvisor wrote"), named_folder(d, names, legacy):
         atomic_write_text(d / "fig2.png", "ours")
     assert (elsewhere / "mine.png").read_bytes() == b"user png"
     # work_folder: a link at one of its names, or one of its inputs, is refused before any write
     (d / "new.csv").unlink()
     (d / "new.csv").symlink_to(elsewhere / "later.csv")
-    with pytest.raises(OutputPathError, match="symbolic link"), work_folder(d, "--out", names, ours):
+    with pytest.raises(OutputPathError, match="symbolic link"), work_folder(d, "--out", names, legacy):
         pass
     (d / "new.csv").unlink()
-    with pytest.raises(OutputPathError, match="input file"), work_folder(d, "--out", names, ours,
+    with pytest.raises(OutputPathError, match="input file"), work_folder(d, "--out", names, legacy,
                                                                          inputs=(d / "fig.png",)):
         pass
     # a subfolder is not covered (the replication's cache names files by their run's hash)
     (d / "sub").mkdir()
-    with named_folder(d, names, ours):
+    with named_folder(d, names, legacy):
         atomic_write_text(d / "sub" / "x.txt", "anything")
     assert "sub" not in json.loads((d / MANIFEST).read_text())
 

@@ -256,6 +256,31 @@ def test_large_batches_agree_with_the_float64_path():
     assert np.allclose(big[0], small[0], atol=1e-4) and np.allclose(big[1], small[1], rtol=1e-3)
 
 
+def test_the_threaded_forward_pass_gives_the_serial_rows_and_restores_blas(monkeypatch):
+    """surrogate.ensemble_posterior: a batch of PARALLEL_FROM_ROWS rows or more is shared
+    among threads with BLAS held to one thread each; every row must come out bit for bit as
+    in the serial pass, whatever the machine's core count, and the BLAS threads as they were."""
+    import threadpoolctl
+
+    import surrogate.ensemble_posterior as ep
+    from surrogate import load_reference
+
+    est = load_reference().estimators_["rms_velocity_mm_s"]
+    rng = np.random.default_rng(5)
+    X = rng.normal(size=(3 * ep.CHUNK_ROWS + 17, est.n_features_in_)) * est.x_scale_ + est.x_mean_
+    blas = [i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"]
+    monkeypatch.setattr(ep, "BATCH_THREADS", 1)
+    serial = est.predict(X, return_std=True)
+    monkeypatch.setattr(ep, "BATCH_THREADS", 3)
+    monkeypatch.setattr(ep, "PARALLEL_FROM_ROWS", ep.CHUNK_ROWS)
+    threaded = est.predict(X, return_std=True)
+    assert np.array_equal(serial[0], threaded[0]) and np.array_equal(serial[1], threaded[1])
+    assert [i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"] == blas
+    # a pass that finds another holding the BLAS limit runs unlimited and serial: same rows
+    with ep._BLAS_LIMIT:
+        assert np.array_equal(est.predict(X), serial[0])
+
+
 def test_per_run_ball_sets(tmp_path):
     """A campaign with per-run ball sets gives each run its own seed (seeded, distinct) and
     refuses to be resumed with fixed ones."""

@@ -114,14 +114,14 @@ def test_work_folders_refuse_at_entry_what_would_fail_after_the_work(tmp_path, c
 
 
 def test_a_file_of_ours_restored_from_version_control_is_refused_with_the_way_out(tmp_path):
-    from highfi.io import MANIFEST, OutputPathError, atomic_write_text, named_folder, work_folder
+    from highfi.io import OutputPathError, atomic_write_text, named_folder, work_folder
 
     d = tmp_path / "d"
     d.mkdir()
     with named_folder(d):
         atomic_write_text(d / "report.md", "ours, newer")
     (d / "report.md").write_text("ours, as committed")          # git checkout -- d
-    with pytest.raises(OutputPathError, match=f"changed since.*delete {MANIFEST}"):
+    with pytest.raises(OutputPathError, match="changed since.*restored from version control.*move it away"):
         with work_folder(d, "--out", ("report.md",)):
             pass
 
@@ -247,7 +247,7 @@ def test_another_commands_dataset_at_the_copys_name_is_not_taken_for_the_copy(tm
     """A review found it: refine, pointed at the pipeline's work folder, writes its combined
     dataset at dataset.parquet; origins.json still says 'ready' for the source, so the next
     pipeline run trained on refine's rows. A ready copy must still be a campaign of the
-    source's design (surrogate.pipeline._same_campaign)."""
+    source's design (surrogate.pipeline.campaign_signature)."""
     import surrogate.pipeline as pl
     from surrogate.campaign.store import read_dataset, write_dataset
 
@@ -257,7 +257,7 @@ def test_another_commands_dataset_at_the_copys_name_is_not_taken_for_the_copy(tm
     df, meta = read_dataset(copy)
     write_dataset(copy, df, {**meta, "refinements": [{"runs": 0}]})     # what refine's combined dataset adds
     assert pl._working_copy(small_dataset, work, "dataset.parquet").read_bytes() == small_dataset.read_bytes()
-    # a campaign that only resumed the copy (more rows, the same design) is still the copy
+    # a campaign that resumed the copy (its rows so far, the same design) is still the copy
     write_dataset(copy, df.head(6), meta)
     assert read_dataset(pl._working_copy(small_dataset, work, "dataset.parquet"))[0].shape[0] == 6
     # and so is one whose parameters are spelled otherwise (a field at its default left out,
@@ -266,6 +266,27 @@ def test_another_commands_dataset_at_the_copys_name_is_not_taken_for_the_copy(tm
                                 for sec, vals in meta["params"].items()}}
     write_dataset(copy, df.head(5), older)
     assert read_dataset(pl._working_copy(small_dataset, work, "dataset.parquet"))[0].shape[0] == 5
+
+
+def test_a_copy_regenerated_for_new_physics_code_is_resumed_not_regenerated_again(tmp_path):
+    """A review found it: the copy of a stale source is regenerated with today's metadata
+    (defaults filled in, no refinements); the next run must take that copy as the source's
+    campaign and resume it, not copy the stale source again and start over."""
+    import surrogate.pipeline as pl
+    from surrogate.campaign.store import read_dataset, write_dataset
+
+    df, meta = read_dataset(HOLDOUT)
+    src = tmp_path / "old.parquet"
+    old = {k: v for k, v in meta.items() if k not in ("seed", "ball_seeds")}   # an older file: fewer keys
+    write_dataset(src, df.head(2), {**old, "n_runs": 2, "code_version": "0.0.0+model.old", "refinements": []})
+    work = tmp_path / "w"
+    work.mkdir()
+    said = []
+    pl._fresh_dataset(src, work, "dataset.parquet", said.append)
+    assert any("regenerating" in m for m in said) and any("2 runs made" in m for m in said)
+    said.clear()
+    pl._fresh_dataset(src, work, "dataset.parquet", said.append)
+    assert not any("regenerating" in m for m in said) and any("0 runs made, 2 already there" in m for m in said), said
 
 
 def test_a_kill_halfway_through_the_copy_leaves_the_old_copy_and_a_rerun_works(tmp_path, monkeypatch, small_dataset):
