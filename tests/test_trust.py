@@ -278,7 +278,10 @@ def test_a_copy_regenerated_for_new_physics_code_is_resumed_not_regenerated_agai
     df, meta = read_dataset(HOLDOUT)
     src = tmp_path / "old.parquet"
     old = {k: v for k, v in meta.items() if k not in ("seed", "ball_seeds")}   # an older file: fewer keys
-    write_dataset(src, df.head(2), {**old, "n_runs": 2, "code_version": "0.0.0+model.old", "refinements": []})
+    # a refined dataset (what refine promotes) made by older code: its regeneration holds the
+    # design's own runs, not the refinements, so the copy's campaign is recorded anew
+    write_dataset(src, df.head(2), {**old, "n_runs": 2, "code_version": "0.0.0+model.old",
+                                    "refinements": [{"runs": 0, "source": "refine_runs.parquet"}]})
     work = tmp_path / "w"
     work.mkdir()
     said = []
