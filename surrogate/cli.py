@@ -187,6 +187,18 @@ def load_surrogate(model: Optional[Path], expect_digest: Optional[str] = None):
     return load_model_checked(model, expect_digest)
 
 
+def _machine_line(sur, flags_given: bool) -> str:
+    """Which machine a query answered for (its balance grade), and, for the surrogate's own
+    machine, how to ask for the design machine `advise` answers for."""
+    from highfi.domain import machine_values
+
+    m = machine_values(sur.params)
+    return (f" for a rotor balanced to G {m['balance_grade_mm_s']:g} (at {m['balance_reference_speed_rpm']:.0f} rpm)"
+            + ("" if flags_given or "balance_grade_mm_s" not in getattr(sur, "extra_inputs_", ())
+               else " — the surrogate's machine; `fitadvisor advise` answers for its design machine, "
+                    "--balance-grade-mm-s 2.5 here asks the same"))
+
+
 @app.command()
 def query(
     temperature_K: Optional[float] = typer.Option(None, "--temperature-K", help="Temperature (K)."),
@@ -267,7 +279,8 @@ def query(
                 else:
                     atomic_write(output_file, lambda p: pred.to_csv(p, index=False))
             typer.echo(f"{len(pred)} predictions written to {output_file} "
-                       f"({int((~pred.in_domain).sum())} outside the training domain)", err=True)
+                       f"({int((~pred.in_domain).sum())} outside the training domain),"
+                       + _machine_line(sur, flags_given), err=True)
         if as_json:
             _emit_json(pred.to_dict("records"))
         elif output_file is None:
@@ -286,13 +299,7 @@ def query(
     flag = "" if d["in_domain"] else "   (outside the training domain: extrapolation)"
     typer.echo(f"{d['vibration_mm_s']:.3g} mm/s RMS outer-ring velocity "
                f"({confidence:.0%} interval {d['lower_mm_s']:.3g}–{d['upper_mm_s']:.3g} mm/s){flag}")
-    from highfi.domain import machine_values
-
-    m = machine_values(sur.params)
-    typer.echo(f"  for a rotor balanced to G {m['balance_grade_mm_s']:g} (at {m['balance_reference_speed_rpm']:.0f} rpm)"
-               + ("" if flags_given or "balance_grade_mm_s" not in getattr(sur, "extra_inputs_", ())
-                  else " — the surrogate's machine; `fitadvisor advise` answers for its design machine, "
-                       "--balance-grade-mm-s 2.5 here asks the same"))
+    typer.echo(" " + _machine_line(sur, flags_given))
     if all_targets:
         shown = {"vibration_mm_s", "lower_mm_s", "upper_mm_s", "in_domain", "confidence", *sur.query_inputs()}
         for k, v in d.items():

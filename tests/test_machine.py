@@ -368,3 +368,27 @@ def test_the_bore_limits_reach_the_advice_from_the_cli_and_http(reference, capsy
             "recommendation"]
         assert ans["vibration_criterion"]["value"] == 1.4 and "default" not in ans["vibration_criterion"]["source"]
     assert bad.status_code == 422 and "zone_boundary" in bad.text
+
+
+def test_the_readmes_machine_files_do_what_its_tour_says(tmp_path, capsys):
+    """README's `machine.toml` (a heavier rotor) is answered by the shipped surrogate; its
+    `bearing15.toml` (another bearing) is refused in one line that points at `build` — the
+    tour's `advise --config machine.toml` and `build --config bearing15.toml` lines."""
+    import re
+    from pathlib import Path
+
+    from advisor.cli import main
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    blocks = {}
+    for name in ("machine.toml", "bearing15.toml"):   # the toml block after "as `NAME`"
+        start = re.search(rf"as\s+`{re.escape(name)}`", readme).end()
+        blocks[name] = re.search(r"```toml\n(.*?)```", readme[start:], re.S).group(1)
+    for name, body in blocks.items():
+        (tmp_path / name).write_text(body)
+    assert main(["advise", "--config", str(tmp_path / "machine.toml"), "--json",
+                 "--report", str(tmp_path / "r.html")]) == 0
+    assert "4.5 kg rotor" in json.loads(capsys.readouterr().out)["recommendation"]
+    assert main(["advise", "--config", str(tmp_path / "bearing15.toml")]) == 2
+    err = capsys.readouterr().err
+    assert "bearing.ball_count" in err and "fitadvisor build" in err and err.count("\n") == 1
