@@ -43,6 +43,8 @@ def _iso(range_index, cls, lo, hi):
 
 T_HAND = "tests/test_by_hand.py"
 T_TRUST = "tests/test_trust.py"
+#: The test of the named-folder protocol (highfi.io.named_folder), which most of its mutants meet.
+T_NAMED_FOLDER = ("tests/test_cli.py::test_a_named_folder_replaces_only_its_own_files",)
 MUTATIONS = [
     # ISO 286 (advisor/iso286.json)
     Mutation("iso-D-EI-100to80", "advisor/iso286.json", json_edit=_iso(0, "D8", 80, 126),
@@ -220,16 +222,16 @@ MUTATIONS = [
              "    return (os.path.abspath(target) in _NAMED_TARGETS or os.path.abspath(given.parent) in _NAMED_FOLDERS\n"
              "            or os.path.abspath(target.parent) in _NAMED_FOLDERS)",
              "    return os.path.abspath(target) in _NAMED_TARGETS",
-             tests=("tests/test_cli.py::test_a_named_folder_replaces_only_its_own_files",)),
+             tests=T_NAMED_FOLDER),
     Mutation("named-folder-link-escapes", "highfi/io.py", " or os.path.abspath(given.parent) in _NAMED_FOLDERS\n", "\n",
-             tests=("tests/test_cli.py::test_a_named_folder_replaces_only_its_own_files",)),
+             tests=T_NAMED_FOLDER),
     Mutation("legacy-folder-any-json", "highfi/io.py", "return (isinstance(data, dict) and set(keys) <= set(data)",
              "return (isinstance(data, dict)",
-             tests=("tests/test_cli.py::test_a_named_folder_replaces_only_its_own_files",)),
-    Mutation("legacy-folder-despite-manifest", "highfi/io.py", "        if os.path.lexists(d / MANIFEST):\n            return []\n",
-             "", tests=("tests/test_cli.py::test_a_named_folder_replaces_only_its_own_files",)),
+             tests=T_NAMED_FOLDER),
+    Mutation("legacy-folder-despite-manifest", "highfi/io.py", "        if os.path.lexists(d / MANIFEST):\n            return\n",
+             "", tests=T_NAMED_FOLDER),
     Mutation("legacy-adoption-in-memory", "highfi/io.py", "        if known:\n            _write_manifest(d, known)\n", "",
-             tests=("tests/test_cli.py::test_a_named_folder_replaces_only_its_own_files",)),
+             tests=T_NAMED_FOLDER),
     Mutation("work-folder-not-checked-early", "highfi/io.py", "            if not replaceable(p):",
              "            if False:",
              tests=(T_TRUST + "::test_pipeline_and_refine_keep_a_users_files_in_their_work_folder",
@@ -240,7 +242,7 @@ MUTATIONS = [
     Mutation("stale-temporaries-glob-unescaped", "highfi/io.py", 'glob(f".{glob.escape(t.name)}.*")', 'glob(f".{t.name}.*")',
              tests=(T_TRUST + "::test_stale_temporaries_of_a_name_with_glob_characters_spare_other_models",)),
     Mutation("model-out-in-work-folder", "surrogate/pipeline.py",
-             '    check_apart_from(model_out, "--model-out", work, WORK_FILES)\n', "",
+             '        check_apart_from(model_out, "--model-out", work_dir, WORK_FILES)\n', "        pass\n",
              tests=(T_TRUST + "::test_work_folders_refuse_at_entry_what_would_fail_after_the_work",)),
     Mutation("working-copy-any-campaign", "surrogate/pipeline.py",
              '            and _is_campaign(dst, entry.get("campaign") or _signature_of(src))):', "            ):",

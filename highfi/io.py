@@ -292,6 +292,19 @@ _NAMED_TARGETS: Counter = Counter()
 _NAMED_FOLDERS: Counter = Counter()
 
 
+@contextmanager
+def _registered(counter: Counter, key: str):
+    """``key`` in ``counter`` for the block (counted, so nested blocks on one key keep it
+    until the outermost ends)."""
+    counter[key] += 1
+    try:
+        yield
+    finally:
+        counter[key] -= 1
+        if counter[key] <= 0:
+            del counter[key]
+
+
 def _is_named(given: Path, target: Path) -> bool:
     """Whether a write of ``given`` (landing on ``target``, a link followed) follows the
     named-output protocol: its target is named (:func:`named_output`), or the folder it is
@@ -308,34 +321,33 @@ def _is_named(given: Path, target: Path) -> bool:
 LEGACY_MARKER_BYTES = 64 * 2 ** 20
 
 
-def _adopt_legacy(folder: Path, names, rule) -> list[str]:
+def _adopt_legacy(folder: Path, names, rule) -> None:
     """Record, once, the files a command left in ``folder`` before its outputs were
     recorded: with ``rule`` = (marker file name, recognise(opening bytes) → bool), a folder
     without a :data:`MANIFEST` whose marker (a regular file) the command recognises as its
     own gets a manifest listing those of its own ``names`` that are regular files there, as
     they are now. Persisted (under the folder's lock) so a kill or a later run finds them
-    recorded. Returns the names adopted."""
+    recorded."""
     d = Path(folder)
     if rule is None:
-        return []
+        return
     name, recognise = rule
     with _manifest_lock(d):
         if os.path.lexists(d / MANIFEST):
-            return []
+            return
         marker = d / name
         if marker.is_symlink() or not marker.is_file():
-            return []
+            return
         try:
             with marker.open("rb") as fh:
                 head = fh.read(LEGACY_MARKER_BYTES)
         except OSError:
-            return []
+            return
         if not recognise(head):
-            return []
+            return
         known = {n: sha256_file(d / n) for n in names if (d / n).is_file() and not (d / n).is_symlink()}
         if known:
             _write_manifest(d, known)
-        return sorted(known)
 
 
 def json_object_with(keys, **values) -> Callable[[bytes], bool]:
@@ -382,14 +394,8 @@ def named_output(path: str | Path):
     it took — and is recorded in its folder's :data:`MANIFEST` before and after the rename
     (:class:`_NamedRecord`), so the next run may replace it. Library calls outside such a
     block write where they are told."""
-    key = os.path.abspath(output_target(path))
-    _NAMED_TARGETS[key] += 1
-    try:
+    with _registered(_NAMED_TARGETS, os.path.abspath(output_target(path))):
         yield Path(path)
-    finally:
-        _NAMED_TARGETS[key] -= 1
-        if _NAMED_TARGETS[key] <= 0:
-            del _NAMED_TARGETS[key]
 
 
 @contextmanager
@@ -415,14 +421,8 @@ def named_folder(folder: str | Path, adopt=(), legacy=None):
     its files among ``adopt`` recorded first (:func:`_adopt_legacy`). Blocks may nest."""
     d = Path(folder)
     _adopt_legacy(d, adopt, legacy)
-    key = os.path.abspath(d)
-    _NAMED_FOLDERS[key] += 1
-    try:
+    with _registered(_NAMED_FOLDERS, os.path.abspath(d)):
         yield d
-    finally:
-        _NAMED_FOLDERS[key] -= 1
-        if _NAMED_FOLDERS[key] <= 0:
-            del _NAMED_FOLDERS[key]
 
 
 @contextmanager

@@ -204,7 +204,6 @@ def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_ou
     """Run the pipeline; returns the metrics dict (``promoted`` says what happened). The
     work folder's files are replaced only where the pipeline wrote them
     (:func:`highfi.io.work_folder`)."""
-    from highfi.params import ParameterError
     from highfi.io import check_apart_from, json_object_with, work_folder
 
     if budget not in REGRESSION_TOLERANCE:
@@ -217,15 +216,14 @@ def run_pipeline(budget: str = "ci", dataset: str | Path | None = None, model_ou
 
 
 def _pipeline_in(work: Path, budget: str, dataset, model_out, holdout, log) -> dict:
-    """:func:`run_pipeline` in its checked work folder."""
-    from highfi.params import ParameterError
-    from highfi.io import check_apart_from, clean_stale_temporaries
+    """:func:`run_pipeline` in its checked work folder (a ``model_out`` given was checked apart
+    from it there; the default, ``work/model``, is apart by construction)."""
+    from highfi.io import clean_stale_temporaries
     from surrogate.persist import (CARD, check_model_out, holdout_dataset_path, load_model, load_reference, recover,
                                    reference_dataset_path, save_model)
     from surrogate.campaign.store import read_dataset
 
     model_out = Path(model_out) if model_out is not None else work / "model"
-    check_apart_from(model_out, "--model-out", work, WORK_FILES)
     check_model_out(model_out, "--model-out")   # before any work: never replaces what the user owns
     recover(model_out)                           # a promotion killed between its two renames: the old model back
     clean_stale_temporaries(model_out)           # then what a promotion killed midway left beside it
