@@ -131,12 +131,13 @@ NOT_REPRODUCED = {
     "3a": "the 2× falls from 200 to 300 K (37.7 → 31.7 mm/s) and from 500 to 600 K, the 3× at every step from 200 to "
           "500 K, the 4× from 200 to 300 K: only the 1× rises at every step",
     "3b": "the harmonic sum rises most from 100 to 200 K (+106.2 mm/s), against +12.4 from 200 to 300 K and +21.4 from "
-          "500 to 600 K: not slow below 300 K",
-    "4c-300K": "the modal critical speeds are the same (18900/29900 rpm), but the track covers the clearance only "
-               "from ≈ 34000 rpm and the 300 K response rises monotonically with speed (U·Ω²): no dips, no "
+          "500 to 600 K: not slow below 300 K; above 300 K the ring rides the bore bottom, its travel the chord "
+          "√(h(2c−h)) at a lift h the vertical support caps, so the RMS grows as ≈ √δ (highfi.riding)",
+    "4c-300K": "the modal critical speeds are the same (18900/29900 rpm), but the track covers ≥ 0.5 of the clearance "
+               "only from 33000 rpm and the 300 K response rises monotonically with speed (U·Ω²): no dips, no "
                "maxima at 15000/25000 rpm",
     "5a": "the track covers the whole bore at 100 K (1.00) but only 0.08 of it at 200 K, the least of all "
-          "temperatures: at 200 K the ring is already loose",
+          "temperatures: at 200 K the ring bounces low in the bore (in contact 30 % of the window)",
     "6b": "the friction gap (mean of 4 ball sets) is 14.6 % at 300 K, 15.1 % at 450 K, 11.7 % at 600 K: it shrinks "
           "from 450 to 600 K but grows from 300 to 450 K",
     "8": "the 1…3× rise from 100 to 200 to 300 K except the 3× (16.2 → 10.4 mm/s from 200 to 300 K), and the three "

@@ -1,0 +1,42 @@
+"""highfi.riding: the half-chord law read from a track, on tracks whose answer is known."""
+import math
+
+import numpy as np
+import pytest
+
+from highfi.riding import growth_exponents, read_riding
+
+
+def test_a_track_along_the_bore_bottom_reads_as_its_chord():
+    c, h = 100e-6, 20e-6
+    phi = np.linspace(-1.0, 1.0, 400) * math.acos(1 - h / c)       # the bore's arc up to height h
+    y, z = c * np.sin(phi), -c * np.cos(phi)
+    rd = read_riding(y, z, 2 * c)
+    assert rd.lift_m == pytest.approx(h, rel=1e-9)
+    assert rd.predicted_half_width_m == pytest.approx(math.sqrt(h * (2 * c - h)), rel=1e-12)
+    assert rd.law_error == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_ring_that_lifts_straight_up_misses_the_law():
+    c = 100e-6
+    z = np.linspace(-c, -c + 30e-6, 50)
+    rd = read_riding(np.zeros_like(z), z, 2 * c)
+    assert rd.half_width_m == 0.0 and rd.law_error == pytest.approx(-1.0)
+
+
+def test_a_ring_sliding_flat_without_lifting_is_infinitely_off_the_law():
+    c = 100e-6
+    y = np.linspace(-20e-6, 20e-6, 50)
+    assert read_riding(y, np.full_like(y, -c), 2 * c).law_error == math.inf
+    assert read_riding([0.0], [-c], 2 * c).law_error == 0.0
+
+
+def test_growth_exponents_read_a_power_law_in_any_order():
+    d = np.array([0.4, 0.1, 0.2])
+    assert growth_exponents(d, 3.0 * d ** 0.5) == pytest.approx([0.5, 0.5])
+
+
+@pytest.mark.parametrize("clearance", [0.0, -1e-6, float("nan")])
+def test_no_law_without_a_clearance(clearance):
+    with pytest.raises(ValueError, match="loose ring"):
+        read_riding([0.0], [0.0], clearance)
