@@ -335,6 +335,15 @@ MUTATIONS = [
              "    return {cls: radial_runout_um(cls, diameter_mm) for cls in req.ring_classes}",
              "    return {cls: None for cls in req.ring_classes}",
              tests=("tests/test_machine.py::test_fretting_and_location_are_judged_with_their_sources",)),
+    # the riding law (highfi/riding.py)
+    Mutation("riding-chord-from-the-centre", "highfi/riding.py", "math.sqrt(h * (2.0 * c - h))", "math.sqrt(2.0 * c * h)",
+             tests=("tests/test_riding.py", "tests/test_highfi_dynamics.py::test_the_loose_ring_rides_the_bore_bottom_along_the_chord_at_its_lift"), why="the half-chord at height h, not the parabola's"),
+    Mutation("riding-lift-from-the-centre", "highfi/riding.py", "np.clip(z.max() + c, 0.0, 2.0 * c)",
+             "np.clip(z.max(), 0.0, 2.0 * c)", tests=("tests/test_riding.py", "tests/test_highfi_dynamics.py::test_the_loose_ring_rides_the_bore_bottom_along_the_chord_at_its_lift"), why="the lift above the bore bottom"),
+    Mutation("riding-exponent-unsorted", "highfi/riding.py", "    order = np.argsort(d)\n", "    order = np.arange(d.size)\n",
+             tests=("tests/test_riding.py", "tests/test_highfi_dynamics.py::test_the_loose_ring_rides_the_bore_bottom_along_the_chord_at_its_lift"), why="exponents between neighbours in δ"),
+    Mutation("riding-flat-slide-on-the-law", "highfi/riding.py", "0.0 if self.half_width_m == 0.0 else math.inf", "0.0",
+             tests=("tests/test_riding.py", "tests/test_highfi_dynamics.py::test_the_loose_ring_rides_the_bore_bottom_along_the_chord_at_its_lift"), why="a ring sliding without lifting is off the law"),
 ]
 
 

@@ -36,6 +36,11 @@ def test_growth_exponents_read_a_power_law_in_any_order():
     assert growth_exponents(d, 3.0 * d ** 0.5) == pytest.approx([0.5, 0.5])
 
 
+def test_growth_exponents_go_from_the_smallest_clearance_up():
+    """Linear from 0.1 to 0.2 mm, then as √δ, given out of order."""
+    assert growth_exponents([0.4, 0.1, 0.2], [2 * math.sqrt(2), 1.0, 2.0]) == pytest.approx([1.0, 0.5])
+
+
 @pytest.mark.parametrize("clearance", [0.0, -1e-6, float("nan")])
 def test_no_law_without_a_clearance(clearance):
     with pytest.raises(ValueError, match="loose ring"):
