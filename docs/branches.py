@@ -7,7 +7,7 @@ lowest by ``MULTIVALUED_RATIO``.
 
 Writes ``summary.json`` (the fractions by temperature × speed, by clearance δ(T) and by the
 speed over the lower support critical speed, with the command and code version) and
-``multivalued.png``.
+``multivalued.png``, and how periodic the kept runs are (``harmonic_power``).
 """
 from __future__ import annotations
 
@@ -35,6 +35,21 @@ def table(df, col: str, edges) -> list[dict]:
                                                                   / mv["rest_rms_velocity_mm_s"]).median()), 2)
                     if len(mv) else None})
     return out
+
+
+def harmonic_power(df) -> dict:
+    """How periodic the kept runs are: the share of the ring's kinetic power at the
+    harmonics 1…6× f_r, Σ A_k²/2 / v_RMS² (A_k the per-channel amplitudes), by kind of row.
+    A synchronous periodic orbit puts it all there; the rest is broadband, sub-harmonic or
+    above 6×. The case for multi-start over a harmonic-balance or shooting continuation
+    (docs/calibration.md): the multi-valued rows are mostly far from periodic."""
+    share = sum(df[f"harmonic_{k}x_mm_s"] ** 2 for k in range(1, 7)) / 2 / df["rms_velocity_mm_s"] ** 2
+    kinds = {"bonded": df["clearance_mm"] <= 0, "loose": df["clearance_mm"] > 0,
+             "multivalued": df["multivalued"]}
+    return {name: {"n": int(sel.sum()),
+                   "quantiles_10_25_50_75_90": [round(float(x), 3) for x in share[sel].quantile([.1, .25, .5, .75, .9])],
+                   "fraction_at_least_0.95": round(float((share[sel] >= 0.95).mean()), 3)}
+            for name, sel in kinds.items() if sel.any()}
 
 
 def runup_check(temperatures_K=(400.0, 500.0, 600.0), speeds_rpm=tuple(range(20000, 40001, 2000))) -> list[dict]:
@@ -82,6 +97,7 @@ def main(argv=None) -> int:
         "by_speed_rpm": table(df, "speed_rpm", [9000, 15000, 20000, 25000, 30000, 35000, 40000.001]),
         "by_clearance_mm": table(df, "clearance_mm", [-1, 0, 0.05, 0.1, 0.2, 0.3, 0.4, 1]),
         "by_speed_over_lower_support_critical": table(df, "speed_over_support", [0, 0.5, 0.8, 1.0, 1.25, 1.6, 2.5, 10]),
+        "power_at_harmonics_1_to_6": harmonic_power(df),
         "code_version": code_version(),
         "command": " ".join(shlex.quote(a) for a in ["python", "docs/branches.py", *sys.argv[1:]]),
     }

@@ -6,7 +6,8 @@ the loose ring rides the bore bottom, and its track obeys w = √(h·(2c − h))
 
 Runs the default machine at 15000, 18000 and 24000 rpm and 200…600 K, and at 18000 rpm
 with the vertical support stiffness halved and doubled and without any rotor support (the
-article's equations taken literally), each on the replication's four ball sets; reads every track against the law and fits how the RMS velocity grows with δ(T).
+article's equations taken literally), each on the replication's four ball sets; reads every track against the law and the local exponents of the RMS velocity's
+growth with δ(T).
 Writes ``summary.json`` (every run's reading, with the command and code version),
 ``results.md`` and ``ring_riding.png``.
 """
@@ -84,8 +85,13 @@ def summarise(rows: list[dict]) -> list[dict]:
                                                                  "predicted_half_width_um", "contact_fraction",
                                                                  "rms_velocity_mm_s", "track_coverage")}
         errors = [abs(r["law_error"]) for r in g if r["law_error"] is not None]
-        mean["law_error_max"] = max(errors) if len(errors) == len(g) else None   # None: a run lifted to the top
-        out.append({"variant": v, "speed_rpm": n, "temperature_K": t, **{k: None if x is None else round(x, 3) for k, x in mean.items()},
+        law_defined = len(errors) == len(g)          # no run of the group lifted to the top
+        mean["law_error_max"] = max(errors) if law_defined else None
+        if not law_defined:                          # a mean of chords with some zero says nothing
+            mean["predicted_half_width_um"] = None
+        mean["runs_at_the_top"] = len(g) - len(errors)
+        out.append({"variant": v, "speed_rpm": n, "temperature_K": t,
+                    **{k: None if x is None else round(x, 3) for k, x in mean.items()},
                     "riding": mean["contact_fraction"] >= RIDING_CONTACT_FRACTION})
     for i, row in enumerate(out):
         prev = out[i - 1] if i else None
@@ -97,8 +103,12 @@ def summarise(rows: list[dict]) -> list[dict]:
     return out
 
 
-def _percent(x: float | None) -> str:
-    return "— (reaches the top)" if x is None else f"{100 * x:.0f} %"
+def _percent(x: float | None, at_top: int) -> str:
+    return f"— ({at_top} of the runs at the top)" if x is None else f"{100 * x:.0f} %"
+
+
+def _um(x: float | None) -> str:
+    return "—" if x is None else f"{x:.1f}"
 
 
 def results_md(groups: list[dict], command: str, version: str) -> str:
@@ -108,15 +118,15 @@ def results_md(groups: list[dict], command: str, version: str) -> str:
              "w = half the sideways extent of the track, h = its lift above the bore bottom, "
              "√(h·(2c − h)) the half-chord of the clearance circle at that height (`highfi.riding`). "
              "A group rides when the ring is in contact ≥ 75 % of the window; the growth exponent is "
-             "d ln v / d ln δ against the next lower temperature (½: the law at a fixed lift; the article's "
-             "finding 3 asks for a rise that speeds up at 500–600 K).", "",
+             "d ln v / d ln δ against the next lower temperature (c/(2c − h) ≈ ½: the law at a fixed lift; "
+             "the article's finding 3 asks for a rise that speeds up at 500–600 K).", "",
              "| variant | speed (rpm) | T (K) | c = δ/2 (µm) | h (µm) | w (µm) | √(h(2c−h)) (µm) | worst law error | "
              "contact | rides | RMS (mm/s) | growth exponent |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for g in groups:
         ge = g["growth_exponent_from_below"]
         lines.append(f"| {g['variant']} | {g['speed_rpm']:g} | {g['temperature_K']:g} | {g['clearance_radius_um']:.1f} | "
-                     f"{g['lift_um']:.1f} | {g['half_width_um']:.1f} | {g['predicted_half_width_um']:.1f} | "
-                     f"{_percent(g['law_error_max'])} | {g['contact_fraction']:.2f} | {'yes' if g['riding'] else 'no'} | "
+                     f"{g['lift_um']:.1f} | {g['half_width_um']:.1f} | {_um(g['predicted_half_width_um'])} | "
+                     f"{_percent(g['law_error_max'], g['runs_at_the_top'])} | {g['contact_fraction']:.2f} | {'yes' if g['riding'] else 'no'} | "
                      f"{g['rms_velocity_mm_s']:.1f} | {'' if ge is None else f'{ge:.2f}'} |")
     return "\n".join(lines) + "\n"
 
@@ -127,6 +137,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from highfi.io import atomic_write, atomic_write_text, ensure_folder
+    from highfi.jsonsafe import clean
     from highfi.version import code_version
 
     out = ensure_folder(Path(args.out), "--out")
@@ -135,7 +146,7 @@ def main(argv=None) -> int:
     command = " ".join(shlex.quote(a) for a in ["python", "docs/ring_riding.py", *(argv if argv is not None
                                                                                  else sys.argv[1:])])
     summary = {"code_version": code_version(), "command": command, "groups": groups, "runs": rows}
-    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    atomic_write_text(out / "summary.json", json.dumps(clean(summary), indent=2, allow_nan=False) + "\n")
     atomic_write_text(out / "results.md", results_md(groups, command, code_version()))
 
     import matplotlib
@@ -144,14 +155,15 @@ def main(argv=None) -> int:
     import matplotlib.pyplot as plt
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
-    for v, marker in (("default", "o"), *((f"k_z ×{f:g}", m) for f, m in zip(KZ_FACTORS, "sD")),
-                      ("article-literal", "^")):
+    shown = []                  # the article-literal ring crosses the clearance: no chord to read
+    for v, marker in (("default", "o"), *((f"k_z ×{f:g}", m) for f, m in zip(KZ_FACTORS, "sD"))):
         for riding, fill in ((True, None), (False, "none")):
             g = [r for r in groups if r["variant"] == v and r["riding"] == riding and r["law_error_max"] is not None]
             if g:
                 ax1.plot([r["predicted_half_width_um"] for r in g], [r["half_width_um"] for r in g], marker,
                          mfc=fill, label=f"{v}, {'rides' if riding else 'leaves the bore'}")
-    lim = max(max(r["predicted_half_width_um"], r["half_width_um"]) for r in groups) * 1.05
+                shown += g
+    lim = max(max(r["predicted_half_width_um"], r["half_width_um"]) for r in shown) * 1.05
     ax1.plot([0, lim], [0, lim], "k--", lw=0.8, label="w = √(h(2c−h))")
     ax1.set(xlabel="√(h·(2c − h)) from the lift (µm)", ylabel="measured half-width w (µm)",
             title="the track is the bore's chord at the lift height")
@@ -167,12 +179,14 @@ def main(argv=None) -> int:
         ax2.loglog(d, g18[0]["rms_velocity_mm_s"] * (d / d[0]) ** 1.0, "k:", lw=0.8, label="∝ δ")
     from matplotlib.ticker import ScalarFormatter
 
-    for axis in (ax2.xaxis, ax2.yaxis):
-        axis.set_major_formatter(ScalarFormatter())
-        axis.set_minor_formatter(ScalarFormatter())
+    ax2.set_xticks([0.08, 0.15, 0.23, 0.31, 0.385], minor=False)
+    ax2.xaxis.set_major_formatter(ScalarFormatter())
+    ax2.xaxis.set_minor_formatter(plt.NullFormatter())
+    ax2.yaxis.set_major_formatter(ScalarFormatter())
+    ax2.yaxis.set_minor_formatter(ScalarFormatter())
     ax2.tick_params(which="minor", labelsize=7)
     ax2.set(xlabel="fit clearance δ(T) (mm), 200…600 K", ylabel="RMS velocity (mm/s)",
-            title="so the vibration grows as √δ")
+            title="so the vibration grows as √δ or slower")
     ax2.legend(fontsize=7)
     fig.tight_layout()
     atomic_write(out / "ring_riding.png", lambda p: fig.savefig(p, dpi=110, format="png"))

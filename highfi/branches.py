@@ -24,8 +24,11 @@ round's run-up: the jump there is chaotic). At 2 points the starts find a branch
 run-up's (400 K, 38000–40000 rpm: 406–452 vs 158–239 mm/s). The starts are a lower bound
 of the worst branch, not a proof of it.
 Time-integration multi-start was chosen over a harmonic-
-balance continuation: the rattling ring's orbits are not periodic (chaotic impacts), where a
-harmonic balance has no solution to continue; the starts reuse the compiled kernel.
+balance continuation: where the response is multi-valued the rattling ring's orbits are
+mostly not periodic (chaotic impacts; on the shipped dataset's multi-valued rows a median
+0.83 of the kinetic power lies on the harmonics 1…6×, ≥ 0.95 in only 14 % of them:
+docs/calibration.md), where a harmonic balance has no solution to continue; the starts reuse
+the compiled kernel.
 
 References
 ----------

@@ -8,10 +8,11 @@ rises by ``h`` above the bottom of a clearance circle of radius c = δ/2 reaches
     w = √(h·(2c − h))      (the half-chord of the circle at height h above its bottom)
 
 so with h set by the vertical support and not by the clearance, the sideways travel — and
-the vibration velocity, ≈ Ω·w — grows as √δ: fastest at small clearance, slower and slower
-as δ(T) opens. The article's finding 3 (slow up to 300 K, faster at 500–600 K) needs the
+the vibration velocity, ≈ Ω·w — grows as √δ (the exponent at a fixed lift is c/(2c − h),
+½ for h ≪ c): fastest at small clearance, slower and slower as δ(T) opens. The article's finding 3 (slow up to 300 K, faster at 500–600 K) needs the
 opposite curvature, a ring that leaves the bore (its "impacts dominate"). ``docs/ring_riding.py``
-measures the law on the model's runs; ``tests/test_ring_riding.py`` holds it.
+measures the law on the model's runs; ``tests/test_riding.py`` (the reading) and
+``tests/test_highfi_dynamics.py`` (the law on the model) hold it.
 
 Pure functions of a recorded track; nothing here changes a run's numbers (not a hashed
 physics module, :data:`highfi.version.PHYSICS_MODULES`).
@@ -76,14 +77,20 @@ def read_riding(y_m, z_m, clearance_m: float) -> RidingReading:
     if not clearance_m > 0:
         raise ValueError(f"clearance_m = {clearance_m!r}: the riding law needs a loose ring (δ > 0)")
     y, z = np.asarray(y_m, float), np.asarray(z_m, float)
+    if y.shape != z.shape or not y.size or not (np.isfinite(y).all() and np.isfinite(z).all()):
+        raise ValueError("the track needs as many finite y as z positions, at least one")
     c = 0.5 * clearance_m
     h = float(np.clip(z.max() + c, 0.0, 2.0 * c))
     return RidingReading(c, 0.5 * float(y.max() - y.min()), h, math.sqrt(h * (2.0 * c - h)))
 
 
 def growth_exponents(clearance_m, rms_mm_s) -> np.ndarray:
-    """Local exponents d ln v / d ln δ between neighbouring points (sorted by δ): ½ for the
-    riding law at a fixed lift, above 1 for a response that grows faster than the clearance."""
+    """Local exponents d ln v / d ln δ between neighbouring points (sorted by δ): about ½
+    for the riding law at a fixed lift, above 1 for a response that grows faster than the
+    clearance. ``clearance_m`` distinct and positive, ``rms_mm_s`` positive, of one length."""
     d, v = np.asarray(clearance_m, float), np.asarray(rms_mm_s, float)
+    if d.shape != v.shape or d.ndim != 1 or d.size < 2 or not (d > 0).all() or not (v > 0).all() \
+            or np.unique(d).size != d.size:
+        raise ValueError("growth_exponents needs ≥ 2 distinct positive clearances and as many positive values")
     order = np.argsort(d)
     return np.diff(np.log(v[order])) / np.diff(np.log(d[order]))

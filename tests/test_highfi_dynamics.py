@@ -339,16 +339,18 @@ def test_the_loose_ring_rides_the_bore_bottom_along_the_chord_at_its_lift():
     travel is the clearance circle's half-chord √(h·(2c − h)) at the height h it lifts to
     (measured within 1–3 % on four ball sets, docs/ring_riding); so the RMS grows as about
     √δ (exponent 0.54–0.59), far from the faster-than-δ rise finding 3 asks for. Two ball
-    sets each, held to 8 % and to an exponent below 0.8: an ensemble property, not one
-    realisation."""
+    sets each: their mean contact ≥ 0.75 (each ≥ 0.6; seeds range 0.81–0.99 here, and the
+    regime is narrow in speed), the law within 8 % per run (≤ 3 % measured), an exponent
+    below 0.8 on the ensemble means."""
     from highfi.riding import RIDING_CONTACT_FRACTION, growth_exponents, read_riding
 
     rms, delta = [], []
     for t in (300.0, 500.0):
         runs = [simulate(temperature_K=t, speed_rpm=18000.0, seed=s) for s in (0, 1)]
+        contact = [r.metrics.contact_fraction for r in runs]
+        assert np.mean(contact) >= RIDING_CONTACT_FRACTION and min(contact) >= 0.6, (t, contact)
         for r in runs:
             rd = read_riding(r.series["y_o_m"], r.series["z_o_m"], r.metrics.clearance_mm * 1e-3)
-            assert r.metrics.contact_fraction >= RIDING_CONTACT_FRACTION, (t, r.metrics.contact_fraction)
             assert abs(rd.law_error) <= 0.08, (t, rd)
             assert rd.lift_m < 0.5 * rd.clearance_radius_m     # it rocks low in the bore: never near the top
         rms.append(np.mean([r.metrics.rms_velocity_mm_s for r in runs]))

@@ -45,3 +45,22 @@ def test_growth_exponents_go_from_the_smallest_clearance_up():
 def test_no_law_without_a_clearance(clearance):
     with pytest.raises(ValueError, match="loose ring"):
         read_riding([0.0], [0.0], clearance)
+
+
+def test_a_track_that_reaches_the_top_is_clipped_to_the_circle():
+    c = 100e-6
+    rd = read_riding([0.0, 0.0], [-c, c + 1e-6], 2 * c)     # penetrating the top
+    assert rd.lift_m == pytest.approx(2 * c) and rd.predicted_half_width_m == 0.0
+
+
+@pytest.mark.parametrize("y, z", [([0.0, float("nan")], [0.0, 0.0]), ([0.0], [0.0, 1.0]), ([], [])])
+def test_a_broken_track_is_refused(y, z):
+    with pytest.raises(ValueError, match="finite"):
+        read_riding(y, z, 1e-4)
+
+
+@pytest.mark.parametrize("d, v", [([0.1], [1.0]), ([0.1, 0.1], [1.0, 2.0]), ([0.1, 0.2], [1.0, 0.0]),
+                                  ([0.1, 0.2], [1.0]), ([-0.1, 0.2], [1.0, 2.0])])
+def test_growth_exponents_refuse_what_has_no_exponent(d, v):
+    with pytest.raises(ValueError, match="distinct positive"):
+        growth_exponents(d, v)
