@@ -139,7 +139,8 @@ NOT_REPRODUCED = {
     "5a": "the track covers the whole bore at 100 K (1.00) but only 0.08 of it at 200 K, the least of all "
           "temperatures: at 200 K the ring bounces low in the bore (in contact 30 % of the window)",
     "6b": "the friction gap (mean of 4 ball sets) is 14.6 % at 300 K, 15.1 % at 450 K, 11.7 % at 600 K: it shrinks "
-          "from 450 to 600 K but grows from 300 to 450 K",
+          "from 450 to 600 K but grows from 300 to 450 K — by one speed: at 40000 rpm the frictionless ring at 450 K runs "
+          "on an upper branch in all four ball sets (451–549 vs 237–240 mm/s); without it 15.4 → 12.6 → 10.8 %",
     "8": "the 1…3× rise from 100 to 200 to 300 K except the 3× (16.2 → 10.4 mm/s from 200 to 300 K), and the three "
          "largest peaks are not 400/800/1200 Hz: 1360 Hz at 100 K (the ring's friction-sustained line on the bore), "
          "600 Hz at 200 K, 520 Hz at 300 K",
