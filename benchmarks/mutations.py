@@ -344,6 +344,21 @@ MUTATIONS = [
              tests=("tests/test_riding.py", "tests/test_highfi_dynamics.py::test_the_loose_ring_rides_the_bore_bottom_along_the_chord_at_its_lift"), why="exponents between neighbours in δ"),
     Mutation("riding-flat-slide-on-the-law", "highfi/riding.py", "0.0 if self.half_width_m == 0.0 else math.inf", "0.0",
              tests=("tests/test_riding.py", "tests/test_highfi_dynamics.py::test_the_loose_ring_rides_the_bore_bottom_along_the_chord_at_its_lift"), why="a ring sliding without lifting is off the law"),
+    # the strict rules and what checks them (issue #23, round 33)
+    Mutation("verify-from-rest", "advisor/verify.py", 'specs = ([RunSpec(float(t), float(n), float(c), branches="worst")',
+             'specs = ([RunSpec(float(t), float(n), float(c), branches="rest")',
+             tests=("tests/test_advisor.py::test_verify_reruns_every_point_on_the_worst_branch",),
+             why="--verify on the worst branch"),
+    Mutation("4b-one-peak-enough", "highfi/findings.py", "bool(m600) and len(shown) == len(m600))", "bool(shown))",
+             tests=("tests/test_replication.py::test_full_replication_not_reproduced",),
+             why="peaks at each critical speed"),
+    Mutation("5b-one-ball-set", "highfi/findings.py",
+             "hot = {t: max(reach(s) for s in groups[t]) for t in LARGE_CLEARANCE_K if t in groups}",
+             "hot = {t: reach(groups[t][0]) for t in LARGE_CLEARANCE_K if t in groups}",
+             tests=("tests/test_replication.py::test_strict_5b_reads_every_ball_set_at_500_and_600_K",),
+             why="every ball set at the article's Figure 12 temperatures"),
+    Mutation("report-first-line-loose", "highfi/replication.py", "findings reproduced under the strict rules\",",
+             "findings reproduced\",", tests=("tests/test_replication.py::test_the_reports_first_line_is_the_strict_score",)),
 ]
 
 

@@ -225,14 +225,18 @@ def check_4a(r: Readings) -> tuple[str, bool]:
 
 
 def check_4b(r: Readings) -> tuple[str, bool]:
-    """At least one modal critical speed at 600 K has a response peak within ±2000 rpm."""
+    """Every modal critical speed at 600 K (there is at least one) has a response peak within
+    ±2000 rpm: the article's "peaks at critical speeds", each of them."""
     from .replication import CRITICAL_MATCH_RPM
 
     m600, peaks = r.modal.get(600.0, []), r.response_peaks[600.0]
     shown = [c for c in m600 if _near(peaks, c)]
+    missed = [f"{c:.0f} (nearest peak {min(peaks, key=lambda x: abs(x - c)):g})" if peaks else f"{c:.0f} (no peak)"
+              for c in m600 if c not in shown]
     return (f"modal critical speeds {np.round(m600).tolist()} rpm; response peaks (prominence rule) "
-            f"{peaks} rpm; critical speeds with a peak within ±{CRITICAL_MATCH_RPM:g}: {np.round(shown).tolist()}",
-            bool(shown))
+            f"{peaks} rpm; critical speeds with a peak within ±{CRITICAL_MATCH_RPM:g}: {np.round(shown).tolist()}"
+            + (f"; without: {', '.join(missed)}" if missed else ""),
+            bool(m600) and len(shown) == len(m600))
 
 
 def check_4c_600(r: Readings) -> tuple[str, bool]:
@@ -282,19 +286,27 @@ def check_5a(r: Readings) -> tuple[str, bool]:
             + f" (circle: ≥ {CIRCLE_COVERAGE:g} at {', '.join(f'{t:g}' for t in small)} K)", ok)
 
 
+#: the temperatures of the article's Figure 12, where the ring "does not reach the top"
+LARGE_CLEARANCE_K = (500.0, 600.0)
+
+
 def check_5b(r: Readings) -> tuple[str, bool]:
-    """The contrast the article draws: at the hottest temperature (largest clearance) the
-    track's highest point stays below 0.9·δ/2 — the ring does not reach the top of the bore —
-    while at the coldest (smallest clearance) it does (≥ 0.9·δ/2: the ring goes round)."""
-    by_t = sorted(r.fig9[1], key=lambda s: s.temperature_K)
+    """At 500 and 600 K (the article's Figure 12) the highest point of every ball set's track
+    stays below 0.9·δ/2 — the ring does not reach the top of the bore — while at the coldest
+    temperature (smallest clearance) it does in every ball set (≥ 0.9·δ/2: the ring goes
+    round, the contrast with Figure 11)."""
+    groups = {g[0].temperature_K: g for g in r.fig9[0]}
 
     def reach(spec) -> float:
         run = r.results[spec]
         return float(np.max(run["track_z_um"])) / (0.5 * run["clearance_mm"] * 1e3)
 
-    cold, hot = reach(by_t[0]), reach(by_t[-1])
-    return (f"highest point of the track: {by_t[0].temperature_K:g} K {cold:.2f}·δ/2, "
-            f"{by_t[-1].temperature_K:g} K {hot:.2f}·δ/2", bool(hot < 0.9 <= cold))
+    cold_t = min(groups)
+    hot = {t: max(reach(s) for s in groups[t]) for t in LARGE_CLEARANCE_K if t in groups}
+    cold = min(reach(s) for s in groups[cold_t])
+    return ("highest point of the track, the highest of the ball sets: " + ", ".join(
+        f"{t:g} K {v:.2f}·δ/2" for t, v in hot.items()) + f"; the lowest at {cold_t:g} K {cold:.2f}·δ/2",
+            bool(len(hot) == len(LARGE_CLEARANCE_K) and max(hot.values()) < 0.9 <= cold))
 
 
 def check_6a(r: Readings) -> tuple[str, bool]:
@@ -402,7 +414,8 @@ FINDINGS: tuple[FindingRule, ...] = (
     FindingRule("5a", "Small clearance: the track follows the bore (near a circle); large clearance: irregular, the ring "
                 "covers less of the bore", "fig9", "fig11_12_tracks_by_temperature.png", check_5a),
     FindingRule("5b", "Large clearance: the ring does not reach the top of the bore", "fig9",
-                "fig11_12_tracks_by_temperature.png", check_5b),
+                "fig11_12_tracks_by_temperature.png", check_5b,
+                lambda r: set(LARGE_CLEARANCE_K) <= {s.temperature_K for s in r.fig9[1]}),
     FindingRule("6a", "With f = 0 instead of 0.2 the trends stay similar", "fig16", "fig16_friction.png", check_6a),
     FindingRule("6b", "… and the gap between the two shrinks as T rises", "fig16", "fig16_friction.png", check_6b),
     FindingRule("8", "24000 rpm: peaks near 400, 800, 1200 Hz; amplitudes rise from 100 K to 300 K", "fig8",

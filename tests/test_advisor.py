@@ -685,3 +685,23 @@ def test_a_window_above_a_sliding_critical_speed_keeps_the_peak_offset():
     assert actual_margin_pct(slide, (9000.0, 15000.0)) == pytest.approx(100 * 5000 / 15000)
     # a well-damped sliding crossing needs no margin, offset or not
     assert exclusion_zone_rpm(CriticalSpeed(20000.0, 2.0, "rotor y", "sliding")) == (20000.0, 20000.0)
+
+
+def test_verify_reruns_every_point_on_the_worst_branch(default_advice, syn, monkeypatch):
+    """Issue #23.1: --verify checks the window on both branches — every high-fidelity rerun
+    is asked for the worst of its branches (highfi.branches), and the branch it found is
+    reported. The runner is replaced by one that records what it was asked (the real runs
+    are the main-job test's)."""
+    import highfi.sweep as sweep
+    from advisor.verify import verify_with_highfi
+
+    asked = []
+
+    def fake_run_many(params, specs, workers=None, progress=True, desc=""):
+        asked.extend(specs)
+        return [{"status": "ok", "rms_velocity_mm_s": 1.0, "branch": "orbit180", "multivalued": True} for _ in specs]
+
+    monkeypatch.setattr(sweep, "run_many", fake_run_many)
+    v = verify_with_highfi(default_advice, syn)
+    assert asked and all(s.branches == "worst" for s in asked), {s.branches for s in asked}
+    assert all(p["branch"] == "orbit180" and p["multivalued"] for p in v["points"])

@@ -107,12 +107,35 @@ def test_outputs_written_and_rerun_uses_cache(quick, monkeypatch):
 # every finding the defaults do not reproduce stays a strict xfail with its measured
 # reason, so that a later fix of the model shows up.
 @pytest.fixture(scope="module")
-def full(tmp_path_factory):
-    res = replicate(tmp_path_factory.mktemp("replication_full"), quick=False, progress=False, extras=False)
-    return {f["id"]: f for f in res["findings"]}
+def full_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("replication_full")
+    return out, replicate(out, quick=False, progress=False, extras=False)
 
 
-@pytest.mark.parametrize("fid", ["1", "2a", "4a", "4b", "5b", "6a"])
+@pytest.fixture(scope="module")
+def full(full_run):
+    return {f["id"]: f for f in full_run[1]["findings"]}
+
+
+def test_the_reports_first_line_is_the_strict_score(full_run):
+    """Issue #23.3: the report opens with the strict score, counted from the findings it
+    lists (the calibrated input apart), and the table says PASS exactly where they passed."""
+    import re
+
+    out, res = full_run
+    text = (out / "report.md").read_text(encoding="utf-8")
+    first = text.splitlines()[0]
+    scored = [f for f in res["findings"] if not f["calibrated"]]
+    n_pass = sum(f["passed"] for f in scored)
+    assert re.search(rf"— {n_pass} of {len(scored)} findings reproduced under the strict rules$", first), first
+    for f in res["findings"]:
+        row = next(line for line in text.splitlines() if line.startswith(f"| {f['id']} |"))
+        verdict = row.rsplit("|", 2)[-2]
+        assert ("CALIBRATED INPUT" in verdict) == f["calibrated"], row
+        assert ("**PASS**" in verdict) == (f["passed"] and not f["calibrated"]), row
+
+
+@pytest.mark.parametrize("fid", ["1", "2a", "4a", "5b", "6a"])
 def test_full_replication_reproduced(full, fid):
     assert full[fid]["passed"] and not full[fid]["calibrated"], full[fid]["evidence"]
 
@@ -126,24 +149,27 @@ def test_calibrated_input_is_marked_and_still_holds(full):
 # The strict rules (issue #23.3: each harmonic, each temperature step, each temperature the
 # article names), read on the mean of 4 ball sets; the numbers are this machine's.
 NOT_REPRODUCED = {
-    "2b": "at 200 K the 2× (37.7 mm/s) and the 3× (33.0) exceed the 1× (30.0); at 100 K the 4× (1.9) exceeds the 2× "
+    "2b": "at 200 K the 2× (37.5 mm/s) and the 3× (33.0) exceed the 1× (30.0); at 100 K the 4× (1.9) exceeds the 2× "
           "(1.6): f_r and 2f_r are the two largest orders only from 300 K up",
-    "3a": "the 2× falls from 200 to 300 K (37.7 → 31.7 mm/s) and from 500 to 600 K, the 3× at every step from 200 to "
+    "3a": "the 2× falls from 200 to 300 K (37.5 → 31.7 mm/s) and from 500 to 600 K, the 3× at every step from 200 to "
           "500 K, the 4× from 200 to 300 K: only the 1× rises at every step",
-    "3b": "the harmonic sum rises most from 100 to 200 K (+106.2 mm/s), against +12.4 from 200 to 300 K and +21.4 from "
+    "3b": "the harmonic sum rises most from 100 to 200 K (+106.1 mm/s), against +12.6 from 200 to 300 K and +21.4 from "
           "500 to 600 K: not slow below 300 K; above 300 K the ring rides the bore bottom, its travel the chord "
           "√(h(2c−h)) at a lift h the vertical support caps, so the RMS grows as ≈ √δ (highfi.riding)",
+    "4b": "at 600 K the response peaks at 21000 and 29000 rpm: the 29000 rpm peak is within 2000 rpm of the 29900 rpm "
+          "critical speed, the 21000 rpm one 2100 rpm above the 18900 rpm critical speed (bore-limited: its linear "
+          "orbit exceeds δ/2), so not every critical speed has its peak",
     "4c-300K": "the modal critical speeds are the same (18900/29900 rpm), but the track covers ≥ 0.5 of the clearance "
                "only from 33000 rpm and the 300 K response rises monotonically with speed (U·Ω²): no dips, no "
                "maxima at 15000/25000 rpm",
-    "5a": "the track covers the whole bore at 100 K (1.00) but only 0.08 of it at 200 K, the least of all "
-          "temperatures: at 200 K the ring bounces low in the bore (in contact 30 % of the window)",
-    "6b": "the friction gap (mean of 4 ball sets) is 14.6 % at 300 K, 15.1 % at 450 K, 11.7 % at 600 K: it shrinks "
+    "5a": "the track covers the whole bore at 100 K (1.00) but only 0.09 of it at 200 K: at 200 K the ring bounces "
+          "low in the bore (in contact 30 % of the window)",
+    "6b": "the friction gap (mean of 4 ball sets) is 14.5 % at 300 K, 15.0 % at 450 K, 12.3 % at 600 K: it shrinks "
           "from 450 to 600 K but grows from 300 to 450 K — by one speed: at 40000 rpm the frictionless ring at 450 K runs "
-          "on an upper branch in all four ball sets (451–549 vs 237–240 mm/s); without it 15.4 → 12.6 → 10.8 %",
-    "8": "the 1…3× rise from 100 to 200 to 300 K except the 3× (16.2 → 10.4 mm/s from 200 to 300 K), and the three "
+          "on an upper branch in all four ball sets (526–565 vs 238–241 mm/s); without it 15.2 → 12.3 → 11.3 %",
+    "8": "the 1…3× rise from 100 to 200 to 300 K except the 3× (16.0 → 12.6 mm/s from 200 to 300 K), and the three "
          "largest peaks are not 400/800/1200 Hz: 1360 Hz at 100 K (the ring's friction-sustained line on the bore), "
-         "600 Hz at 200 K, 520 Hz at 300 K",
+         "600 Hz at 200 K, 510 Hz at 300 K",
 }
 
 
@@ -168,3 +194,27 @@ def test_findings_are_one_table_with_a_rule_and_a_figure_each():
         assert f.figure == "—" or (committed / f.figure).is_file(), (f.id, f.figure)
     report = (committed / "report.md").read_text(encoding="utf-8")
     assert [line.split("|")[1].strip() for line in report.splitlines() if line.startswith("| ") and "**" in line] == ids
+
+
+def test_strict_5b_reads_every_ball_set_at_500_and_600_K():
+    """5b as the article's Figure 12 reads: at 500 and 600 K no ball set's track reaches the
+    top (0.9·δ/2), while at 100 K every one goes round. One ball set at 600 K that reaches the
+    top fails it; so does a missing 500 K."""
+    from types import SimpleNamespace
+
+    from highfi.findings import check_5b
+
+    def readings(reach_by_point):
+        groups, results = [], {}
+        for t, reaches in reach_by_point.items():
+            g = [Spec(t, 18000.0, seed=k) for k in range(len(reaches))]
+            groups.append(g)
+            for s, x in zip(g, reaches):
+                results[s] = {"track_z_um": np.array([-50.0, x * 50.0]), "clearance_mm": 0.1}   # δ/2 = 50 µm
+        return SimpleNamespace(fig9=(groups, [g[0] for g in groups], None), results=results)
+
+    ok = {100.0: [1.1, 1.0, 0.95, 1.2], 500.0: [-0.8, -0.9, -0.7, -0.85], 600.0: [-0.9, -0.6, -0.8, -0.9]}
+    assert check_5b(readings(ok))[1]
+    assert not check_5b(readings({**ok, 600.0: [-0.9, 0.95, -0.8, -0.9]}))[1]     # one ball set at the top
+    assert not check_5b(readings({**ok, 100.0: [1.1, 0.5, 1.0, 1.2]}))[1]         # one cold set that does not go round
+    assert not check_5b(readings({t: v for t, v in ok.items() if t != 500.0}))[1]
