@@ -151,8 +151,8 @@ def test_calibrated_input_is_marked_and_still_holds(full):
 NOT_REPRODUCED = {
     "2b": "at 200 K the 2× (37.5 mm/s) and the 3× (33.0) exceed the 1× (30.0); at 100 K the 4× (1.9) exceeds the 2× "
           "(1.6): f_r and 2f_r are the two largest orders only from 300 K up",
-    "3a": "the 2× falls from 200 to 300 K (37.5 → 31.7 mm/s) and from 500 to 600 K, the 3× at every step from 200 to "
-          "500 K, the 4× from 200 to 300 K: only the 1× rises at every step",
+    "3a": "only the 1× rises at every step: among the falls, the 2× from 200 to 300 K (37.5 → 31.7 mm/s) and from 500 "
+          "to 600 K, the 3× at every step from 200 to 500 K, the 4×…6× from 200 to 300 K",
     "3b": "the harmonic sum rises most from 100 to 200 K (+106.1 mm/s), against +12.6 from 200 to 300 K and +21.4 from "
           "500 to 600 K: not slow below 300 K; above 300 K the ring rides the bore bottom, its travel the chord "
           "√(h(2c−h)) at a lift h the vertical support caps, so the RMS grows as ≈ √δ (highfi.riding)",
@@ -160,8 +160,8 @@ NOT_REPRODUCED = {
           "critical speed, the 21000 rpm one 2100 rpm above the 18900 rpm critical speed (bore-limited: its linear "
           "orbit exceeds δ/2), so not every critical speed has its peak",
     "4c-300K": "the modal critical speeds are the same (18900/29900 rpm), but the track covers ≥ 0.5 of the clearance "
-               "only from 33000 rpm and the 300 K response rises monotonically with speed (U·Ω²): no dips, no "
-               "maxima at 15000/25000 rpm",
+               "only from 33000 rpm and the 300 K response rises with speed (U·Ω²) but for a 14 % dip at 22000 rpm "
+               "(coverage 0.21): no dips where the track covers the clearance, no maxima at 15000/25000 rpm",
     "5a": "the track covers the whole bore at 100 K (1.00) but only 0.09 of it at 200 K: at 200 K the ring bounces "
           "low in the bore (in contact 30 % of the window)",
     "6b": "the friction gap (mean of 4 ball sets) is 14.5 % at 300 K, 15.0 % at 450 K, 12.3 % at 600 K: it shrinks "
