@@ -43,7 +43,9 @@ def harmonic_power(df) -> dict:
     A synchronous periodic orbit puts it all there; the rest is broadband, sub-harmonic or
     above 6×. The case for multi-start over a harmonic-balance or shooting continuation
     (docs/calibration.md): the multi-valued rows are mostly far from periodic."""
-    share = sum(df[f"harmonic_{k}x_mm_s"] ** 2 for k in range(1, 7)) / 2 / df["rms_velocity_mm_s"] ** 2
+    from highfi.metrics import HARMONIC_ORDERS
+
+    share = sum(df[f"harmonic_{k}x_mm_s"] ** 2 for k in HARMONIC_ORDERS) / 2 / df["rms_velocity_mm_s"] ** 2
     kinds = {"bonded": df["clearance_mm"] <= 0, "loose": df["clearance_mm"] > 0,
              "multivalued": df["multivalued"]}
     return {name: {"n": int(sel.sum()),

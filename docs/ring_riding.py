@@ -131,24 +131,12 @@ def results_md(groups: list[dict], command: str, version: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--out", default=str(ROOT / "docs" / "ring_riding"))
-    args = ap.parse_args(argv)
+#: the files the study writes into its folder, and no other
+OUTPUTS = ("summary.json", "results.md", "ring_riding.png")
 
-    from highfi.io import atomic_write, atomic_write_text, ensure_folder
-    from highfi.jsonsafe import clean
-    from highfi.version import code_version
 
-    out = ensure_folder(Path(args.out), "--out")
-    rows = study()
-    groups = summarise(rows)
-    command = " ".join(shlex.quote(a) for a in ["python", "docs/ring_riding.py", *(argv if argv is not None
-                                                                                 else sys.argv[1:])])
-    summary = {"code_version": code_version(), "command": command, "groups": groups, "runs": rows}
-    atomic_write_text(out / "summary.json", json.dumps(clean(summary), indent=2, allow_nan=False) + "\n")
-    atomic_write_text(out / "results.md", results_md(groups, command, code_version()))
-
+def figure(groups: list[dict]):
+    """The two panels of ``ring_riding.png``: the law, and the growth with δ."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -189,8 +177,38 @@ def main(argv=None) -> int:
             title="so the vibration grows as √δ or slower")
     ax2.legend(fontsize=7)
     fig.tight_layout()
-    atomic_write(out / "ring_riding.png", lambda p: fig.savefig(p, dpi=110, format="png"))
-    print(results_md(groups, command, code_version()))
+    return fig
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default=str(ROOT / "docs" / "ring_riding"))
+    args = ap.parse_args(argv)
+
+    from highfi.io import OutputPathError, atomic_write, atomic_write_text, json_object_with, work_folder
+    from highfi.jsonsafe import clean
+    from highfi.version import code_version
+
+    command = " ".join(shlex.quote(a) for a in ["python", "docs/ring_riding.py", *(argv if argv is not None
+                                                                                 else sys.argv[1:])])
+    version = code_version()
+    # the study's own folder: a file of the user's at one of its names is refused before the
+    # runs, and a folder filled before outputs were recorded is known by its summary
+    legacy = ("summary.json", json_object_with(("code_version", "command", "groups", "runs")))
+    try:
+        with work_folder(args.out, "--out", OUTPUTS, legacy) as out:
+            rows = study()
+            groups = summarise(rows)
+            md = results_md(groups, command, version)
+            summary = {"code_version": version, "command": command, "groups": groups, "runs": rows}
+            atomic_write_text(out / "summary.json", json.dumps(clean(summary), indent=2, allow_nan=False) + "\n")
+            atomic_write_text(out / "results.md", md)
+            fig = figure(groups)
+            atomic_write(out / "ring_riding.png", lambda p: fig.savefig(p, dpi=110, format="png"))
+    except OutputPathError as exc:
+        print(f"ring_riding: {exc}", file=sys.stderr)
+        return 2
+    print(md)
     return 0
 
 

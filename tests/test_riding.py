@@ -64,3 +64,23 @@ def test_a_broken_track_is_refused(y, z):
 def test_growth_exponents_refuse_what_has_no_exponent(d, v):
     with pytest.raises(ValueError, match="distinct positive"):
         growth_exponents(d, v)
+
+
+def test_the_study_script_keeps_a_users_files_and_says_why_in_one_line(tmp_path, capsys):
+    """docs/ring_riding.py writes only its own three files into --out (highfi.io.work_folder):
+    a user's summary.json there, or a file given as the folder, is refused before any run,
+    with one line and exit 2, and left as it was."""
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location("ring_riding", Path(__file__).parents[1] / "docs" / "ring_riding.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    script.study = lambda seeds=None: pytest.fail("ran the study despite the refusal")
+    mine = tmp_path / "summary.json"
+    mine.write_text('{"mine": 1}')
+    assert script.main(["--out", str(tmp_path)]) == 2
+    assert mine.read_text() == '{"mine": 1}'
+    assert script.main(["--out", str(mine)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all(line.startswith("ring_riding: --out ") for line in err), err
