@@ -75,6 +75,26 @@ class BuildResult:
         return asdict(self)
 
 
+def _first_model_of(first_dir: Path, data_path: Path):
+    """The first model a killed build left in ``first_dir``, if it loads, passes its
+    integrity check and was fitted on exactly the start design now in ``data_path`` (the
+    dataset hash its card records); else None (fit it again). Reusing it keeps its card
+    digest, which names the refinement folder: the rerun resumes the refinement's runs
+    instead of making them all again in a new folder (issue #35)."""
+    from surrogate.campaign.store import dataset_hash, read_dataset, successful
+    from surrogate.persist import ModelFileError, load_model
+
+    if not (first_dir / "model_card.json").is_file():
+        return None
+    try:
+        model = load_model(first_dir)
+    except (ModelFileError, ParameterError, OSError, ValueError):
+        return None
+    if getattr(model, "train_hash_", None) != dataset_hash(successful(read_dataset(data_path)[0])):
+        return None
+    return model
+
+
 def build(params: ModelParams, out: str | Path, req=None, work_dir: str | Path | None = None,
           sizes: BuildSizes = BuildSizes(), seed: int = 0, workers: int | None = None, log=print) -> BuildResult:
     """Build, gate and promote a surrogate for the machine of ``params`` (module docs)."""
@@ -98,6 +118,9 @@ def build(params: ModelParams, out: str | Path, req=None, work_dir: str | Path |
     check_model_out(out, "--out")   # before any run: never replaces what the user owns
     work = ensure_folder(Path(work_dir) if work_dir is not None else out.parent / f"{out.name}-build", "--work-dir")
     req = req or AdviceRequest()
+    from .request import validate
+
+    validate(req, DESIGN_BOUNDS)   # the advice it aims at, judged on the design's domain before any run
     command = f"fitadvisor build --out {out} --seed {seed}"
     log(f"build: {initial_runs} start runs + {holdout_runs} hold-out runs at the machine of the parameter file …")
     data_path, hold_path = work / "dataset.parquet", work / "holdout.parquet"
@@ -108,15 +131,21 @@ def build(params: ModelParams, out: str | Path, req=None, work_dir: str | Path |
     from surrogate.campaign.store import read_dataset
 
     hold, _ = read_dataset(hold_path)
-    log("build: fitting the first model (GP) …")
-    first = fit_surrogate(data_path, "gp", (MAIN_TARGET, *BORE_TARGETS), progress=None)   # refine keeps them
-    first_scores = evaluate(first, hold)
-    first_ok, first_fails = passes_gates(first_scores)
     first_dir = work / "first-model"
     check_model_out(first_dir, "the work directory's first-model")
-    save_model(first, first_dir, {"dataset": str(data_path), "holdout": str(hold_path), "held_out": first_scores,
-                                  "reference_gates": {"pass": first_ok, "failures": first_fails, "by": command}},
-               {"command": command})
+    first = _first_model_of(first_dir, data_path)
+    reused = first is not None
+    if not reused:
+        log("build: fitting the first model (GP) …")
+        first = fit_surrogate(data_path, "gp", (MAIN_TARGET, *BORE_TARGETS), progress=None)   # refine keeps them
+    else:   # a rerun after a kill: the same model, so the same refinement folder, resumed
+        log(f"build: the first model in {first_dir} was fitted on this start design: reused")
+    first_scores = evaluate(first, hold)
+    first_ok, first_fails = passes_gates(first_scores)
+    if not reused:
+        save_model(first, first_dir, {"dataset": str(data_path), "holdout": str(hold_path), "held_out": first_scores,
+                                      "reference_gates": {"pass": first_ok, "failures": first_fails, "by": command}},
+                   {"command": command})
     log(f"build: first model: held-out R² {first_scores['r2_log']:.4f}, coverage {first_scores['coverage_95']:.3f}"
         f"{'' if first_ok else ' — fails: ' + '; '.join(first_fails)}")
     keep = ("r2_log", "rmse_log", "coverage_95")

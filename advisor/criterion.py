@@ -128,5 +128,5 @@ def resolve_criterion(model, speeds_rpm, vibration_limit_mm_s: float | None = No
            "initial_clearance_mm": np.full(s.shape, REFERENCE_CLEARANCE_MM)}
     import pandas as pd
 
-    ref = model.predict_frame(pd.DataFrame(pts), 0.95, warn=False).vibration_mm_s.to_numpy()
+    ref = model.predict_frame(pd.DataFrame(pts), 0.95, warn=False, outside="extrapolate").vibration_mm_s.to_numpy()
     return Criterion("relative", float(ratio), "user ratio", tuple(float(x) for x in ref), tuple(float(x) for x in s))

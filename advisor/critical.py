@@ -210,7 +210,7 @@ def vibration_map(model, clearances_mm, speeds_rpm, temperatures_K, confidence: 
     q = pd.DataFrame({"temperature_K": T.ravel(), "speed_rpm": S.ravel(), "initial_clearance_mm": C.ravel()})
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        pred = model.predict_frame(q, confidence, warn=False)
+        pred = model.predict_frame(q, confidence, warn=False, outside="extrapolate")
     shape = C.shape
     return VibrationMap(c, s, t, pred.vibration_mm_s.to_numpy().reshape(shape), pred.upper_mm_s.to_numpy().reshape(shape),
                         pred.lower_mm_s.to_numpy().reshape(shape), pred.in_domain.to_numpy().reshape(shape))

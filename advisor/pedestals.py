@@ -58,6 +58,8 @@ def pedestal_record(params, trained_params) -> dict:
     entry = catalogued(m) or PedestalMaterial(None, m, None, None, "the user's parameter file (constant expansion "
                                                                    "coefficient assumed)")
     rec = entry.to_dict()
+    if entry.key is None:   # the file's own numbers: not "a pedestal of steel" because it kept the name
+        rec["name"] = f"the parameter file's own material {m.name!r} (α {m.thermal_expansion_1_K:.3g} /K)"
     same = m == trained_params.pedestal_material
     rec["differs_from_surrogate"] = not same
     rec["surrogate"] = ("trained with this pedestal" if same else
@@ -66,12 +68,18 @@ def pedestal_record(params, trained_params) -> dict:
     return rec
 
 
-def compare_pedestals(model, req: AdviceRequest, params, keys, say=None) -> list[dict]:
+def compare_pedestals(model, req: AdviceRequest, params=None, keys=("all",), say=None) -> list[dict]:
     """The advice for each catalogued material in ``keys`` (``"all"``: the catalogue), the
     rest of the machine as ``params``: one row each, side by side (the report's table), every
     row the same question — one window, no robustness, each material's own stress allowable
-    (so the own pedestal's row may differ from a robust advice or a user's allowable)."""
+    (so the own pedestal's row may differ from a robust advice or a user's allowable).
+    ``params`` None: the design machine the CLI and the service assume where the user gives
+    none (:func:`advisor.machine.design_params`, G 2.5), not the calibration's G 40."""
     from .advise import advise
+    from .machine import design_params
+
+    if params is None:
+        params = design_params(model)
 
     keys = list(PEDESTAL_MATERIALS) if list(keys) == ["all"] else list(dict.fromkeys(keys))
     own = catalogued(params.pedestal_material)

@@ -11,7 +11,7 @@ import base64
 import io
 from pathlib import Path
 
-from highfi.io import atomic_write_text
+from highfi.io import atomic_write_text, signed_report
 
 REFERENCES = [
     "\"Effect of Thermal-Related Fit Clearance between Outer Ring and Pedestal on the Vibration of Full Ceramic "
@@ -233,5 +233,7 @@ def render(advice, refinement: dict | None = None) -> str:
 
 
 def write_report(advice, path: str | Path, refinement: dict | None = None) -> Path:
-    """Write the report of ``advice`` to ``path`` (atomically; the folder must exist or be creatable)."""
-    return atomic_write_text(path, render(advice, refinement))
+    """Write the report of ``advice`` to ``path`` (atomically; the folder must exist or be
+    creatable), signed (:func:`highfi.io.signed_report`) so that a later run knows it as its
+    own, unchanged, even where no manifest lists it."""
+    return atomic_write_text(path, signed_report(render(advice, refinement)))

@@ -169,7 +169,7 @@ def validate(req: AdviceRequest, domain: dict) -> Resolved:
     for cls in req.ring_classes:
         from .fits import is_bearing_class, iso492_table
 
-        if not (is_bearing_class(cls) or cls[:1].islower()):
+        if not is_bearing_class(cls):   # an ISO 286 shaft class (h5) is not a bearing class: refused as over HTTP
             raise ParameterError(f"bearing tolerance class {cls!r} unknown; ISO 492 classes: "
                                  f"{', '.join(iso492_table()['classes'])}")
     if req.max_bore_force_N is not None:
@@ -184,9 +184,9 @@ def validate(req: AdviceRequest, domain: dict) -> Resolved:
         for key in req.compare_pedestals:
             pedestal_material(key)
     if req.variations:
-        from .sensitivity import parse_variations
+        from .sensitivity import check_variations, parse_variations
 
-        parse_variations(list(req.variations))
+        check_variations(parse_variations(list(req.variations)), domain)
     required = None
     if req.required_speed_rpm is not None:
         required = _pair("required_speed_rpm", req.required_speed_rpm, 0, 1e5, "rpm")

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from highfi.domain import MACHINE_INPUTS, machine_values, with_machine
+from highfi.domain import MACHINE_INPUTS, MODEL_LIMITS, machine_values, with_machine
 from highfi.params import ParameterError
 
 #: Step between neighbouring ISO 21940-11 balance grades (G 6.3, 16, 40, 100, …).
@@ -75,8 +75,28 @@ def parse_variations(items: list[str]) -> tuple[Variation, ...]:
             raise ParameterError(f"--vary {name!r} is not a machine input; allowed: {', '.join(MACHINE_INPUTS)}")
         if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
             raise ParameterError(f"--vary {name}: need finite LOW < HIGH, got {lo:g}:{hi:g}")
+        for x in (lo, hi):   # the hard limit a flag, a config, a batch row and an HTTP field apply
+            MODEL_LIMITS[name].check(x, f"--vary {name}")
         out.append(Variation(f"{name} {lo:g}…{hi:g}", (name,), lo, hi, absolute=True))
     return tuple(out)
+
+
+def check_variations(variations, bounds: dict) -> None:
+    """A value the user named (an absolute ``--vary``) is judged as the flag judges it:
+    outside the surrogate's domain ``bounds`` ({input: (low, high)}) it is refused, not
+    clipped (issue #35: 10–20 kg was clipped to 6 kg and called robust to 10…20)."""
+    for v in variations:
+        if not v.absolute:
+            continue
+        for k in v.inputs:
+            if k not in bounds:
+                raise ParameterError(f"--vary {k}: this surrogate was trained with {k} fixed; train one on a "
+                                     "dataset that varies it (fitadvisor dataset)")
+            lo, hi = bounds[k]
+            if not (lo <= v.low and v.high <= hi):
+                raise ParameterError(f"--vary {k}={v.low:g}:{v.high:g} leaves the surrogate's domain "
+                                     f"[{lo:g}, {hi:g}] of {k}, as the flag would: narrow it, or build a "
+                                     "model for that machine (fitadvisor build)")
 
 
 def variants(model, params, variations=DEFAULT_VARIATIONS) -> list[dict]:

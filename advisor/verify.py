@@ -38,7 +38,7 @@ def verify_with_highfi(advice, model, workers: int | None = None, sweep_step_rpm
                     desc=f"verify: {len(pts)} points + a {len(sweep)}-speed sweep (high-fidelity runs)")
     q = pd.DataFrame({"temperature_K": [s.temperature_K for s in specs], "speed_rpm": [s.speed_rpm for s in specs],
                       "initial_clearance_mm": [s.initial_clearance_mm for s in specs]})
-    pred = model.predict_frame(q, advice.data["confidence"], warn=False)
+    pred = model.predict_frame(q, advice.data["confidence"], warn=False, outside="extrapolate")
     limits = {k: v["limit"] for k, v in (advice.data.get("bore") or {}).items()
               if isinstance(v, dict) and v.get("limit") is not None}
     points = []

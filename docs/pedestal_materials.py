@@ -89,21 +89,34 @@ def verified() -> list[dict]:
     return out
 
 
+#: The files this script writes into --out (nothing else there is touched).
+OUTPUTS = ('summary.json',)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "pedestal_materials")
     args = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT))
+    from highfi.io import atomic_write_text
     from highfi.jsonsafe import clean
     from highfi.version import code_version
 
-    summary = {"pairs": pairs(), "advice_verified": verified(), "seeds": list(SEEDS), "code_version": code_version(),
-               "command": "python docs/pedestal_materials.py " + shlex.join(argv if argv is not None else sys.argv[1:])}
-    args.out.mkdir(parents=True, exist_ok=True)
-    tmp = args.out / "summary.json.tmp"
-    tmp.write_text(json.dumps(clean(summary), indent=1) + "\n", encoding="utf-8")
-    tmp.replace(args.out / "summary.json")
-    return 0
+    from highfi.io import OutputPathError, json_object_with, work_folder
+
+    # the study's own folder: a file of the user's at one of its names is refused before the
+    # work, with one line and exit 2 (highfi.io.work_folder, as docs/ring_riding.py); a folder
+    # filled before outputs were recorded is known by its summary
+    legacy = ("summary.json", json_object_with(('pairs', 'advice_verified', 'code_version', 'command')))
+    try:
+        with work_folder(args.out, "--out", OUTPUTS, legacy) as out:
+            summary = {"pairs": pairs(), "advice_verified": verified(), "seeds": list(SEEDS), "code_version": code_version(),
+                       "command": "python docs/pedestal_materials.py " + shlex.join(argv if argv is not None else sys.argv[1:])}
+            atomic_write_text(out / "summary.json", json.dumps(clean(summary), indent=1) + "\n")
+            return 0
+    except OutputPathError as exc:
+        print(f"pedestal_materials: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -41,10 +41,18 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(ROOT / "docs" / "learning_curve" / "svgp.json"))
     args = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT))
-    import gpytorch
-    import torch
+    try:
+        import gpytorch
+        import torch
+    except ImportError:
+        print("svgp_comparison: needs GPyTorch, which is not installed (pip install -e \".[svgp]\")", file=sys.stderr)
+        return 2
 
-    from highfi.io import atomic_write_text
+    from highfi.io import NOT_OURS, atomic_write_text, named_output, replaceable
+
+    if not replaceable(args.out):   # a file of the user's (or one of ours changed since): refused before the fit
+        print(f"svgp_comparison: {args.out} {NOT_OURS}", file=sys.stderr)
+        return 2
     from highfi.version import code_version
     from surrogate import load_reference
     from surrogate.campaign.store import read_dataset, successful
@@ -116,7 +124,8 @@ def main(argv=None) -> int:
            "batch_1e5_with_variance_s": round(batch_s, 3), "gpytorch": gpytorch.__version__,
            "code_version": code_version(),
            "command": "python docs/svgp_comparison.py " + shlex.join(argv if argv is not None else sys.argv[1:])}
-    atomic_write_text(Path(args.out), json.dumps(out, indent=2) + "\n")
+    with named_output(args.out):
+        atomic_write_text(Path(args.out), json.dumps(out, indent=2) + "\n")
     print(json.dumps(out, indent=2))
     return 0
 

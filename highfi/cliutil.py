@@ -199,6 +199,12 @@ def check_output_path(path: Path, option: str, suffixes: tuple[str, ...] | None 
 def check_output_dir(path: Path, option: str) -> Path:
     """An output folder: it may exist (as a folder) or be creatable (no file in the way,
     no symbolic-link loop)."""
+    from .io import OutputPathError, check_writable
+
     p = Path(path)
     _check_path_reachable(p, option, start=p)
+    try:
+        check_writable(p, option)
+    except OutputPathError as exc:
+        raise UserError(str(exc)) from None
     return p

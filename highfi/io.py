@@ -9,7 +9,9 @@ and nothing else is removed than the temporary file of a write that failed.
 from __future__ import annotations
 
 import errno
+import hashlib
 import os
+import re
 import sys
 import tempfile
 from collections import Counter
@@ -74,6 +76,27 @@ def ensure_folder(folder: str | Path, what: str = "output folder") -> Path:
         if exc.errno == errno.ELOOP:
             raise OutputPathError(f"{what} {d}: the path is a symbolic-link loop") from None
         raise
+    return d
+
+
+def check_writable(path: str | Path, what: str = "output folder") -> Path:
+    """That a file can be created in the folder ``path`` — or, where it does not exist yet,
+    in its nearest existing ancestor (where it will be created) — by creating and removing
+    a probe file there: permissions, a read-only file system and ACLs all answer, as they
+    will for the real write. An :class:`OutputPathError` (one line) before any work, instead
+    of a traceback after it (issue #35: ``train --out`` failed only after a 15 s fit)."""
+    d = Path(path)
+    probe_in = d
+    while not probe_in.is_dir():
+        if probe_in.parent == probe_in:
+            break
+        probe_in = probe_in.parent
+    try:
+        fd, name = tempfile.mkstemp(prefix=".fitadvisor-probe-", dir=probe_in)
+    except OSError as exc:
+        raise OutputPathError(f"{what} {d}: cannot write in {probe_in} ({exc.strerror or exc})") from None
+    os.close(fd)
+    os.unlink(name)
     return d
 
 
@@ -277,9 +300,30 @@ class _NamedRecord:
         _write_manifest(self.target.parent, {**self.known, self.target.name: self.new})
 
 
-#: The title every advice report carries: how a report written before outputs were recorded
-#: in a manifest (fitadvisor before this mark's round) is still recognised as the tool's.
-LEGACY_REPORT_MARK = b"<title>fitadvisor recommendation</title>"
+#: The signature an HTML report ends with: the SHA-256 of every byte before it. A report
+#: the manifest does not list (one copied elsewhere, or from a folder whose manifest was
+#: lost) is the tool's only when it ends with a signature its bytes still match: a title is
+#: no proof of authorship (issue #35: a user's file with the report's title, and a report
+#: the user had annotated, were replaced). A report from before signatures is refused.
+REPORT_SIGNATURE = "<!-- fitadvisor report sha256:{} -->\n"
+_SIGNATURE_RE = re.compile(rb"<!-- fitadvisor report sha256:([0-9a-f]{64}) -->\n\Z")
+
+
+def signed_report(html: str) -> str:
+    """``html`` with its :data:`REPORT_SIGNATURE` appended (the hash of its UTF-8 bytes)."""
+    body = html if html.endswith("\n") else html + "\n"
+    return body + REPORT_SIGNATURE.format(hashlib.sha256(body.encode("utf-8")).hexdigest())
+
+
+def is_signed_report(data: bytes) -> bool:
+    """Whether ``data`` (a whole file) ends with a :data:`REPORT_SIGNATURE` that its bytes
+    before it still match: a report fitadvisor wrote, unchanged since."""
+    m = _SIGNATURE_RE.search(data[-128:])
+    if m is None:
+        return False
+    body = data[:len(data) - len(m.group(0))]
+    return hashlib.sha256(body).hexdigest() == m.group(1).decode()
+
 
 #: Why a named output is refused (:func:`replaceable` said no), after the path or option.
 NOT_OURS = ("exists and is not a file fitadvisor wrote (or it was changed since): refusing to replace it — move it, "
@@ -369,8 +413,8 @@ def json_object_with(keys, **values) -> Callable[[bytes], bool]:
 def replaceable(path: str | Path) -> bool:
     """Whether a command may write ``path`` (a file the user named): it does not exist, or
     the folder's :data:`MANIFEST` lists it with a hash it still has; a report the manifest
-    does not list is known by its title :data:`LEGACY_REPORT_MARK` (one from before the
-    manifest). A symbolic link is judged by the file it points to (:func:`output_target`)."""
+    does not list only by its intact signature (:func:`is_signed_report`). A symbolic link
+    is judged by the file it points to (:func:`output_target`)."""
     p = output_target(path)
     if not os.path.lexists(p):
         return True
@@ -379,11 +423,17 @@ def replaceable(path: str | Path) -> bool:
         return state == "recorded"
     if p.suffix.lower() in (".html", ".htm") and p.is_file():
         try:
-            with p.open("rb") as fh:
-                return LEGACY_REPORT_MARK in fh.read(4096)
+            if p.stat().st_size > REPORT_MAX_BYTES:
+                return False
+            return is_signed_report(p.read_bytes())
         except OSError:
             return False
     return False
+
+
+#: The largest file judged as a report by its signature (bytes): a report is ≈ 0.3–2 MB
+#: with its embedded figures.
+REPORT_MAX_BYTES = 64 * 2 ** 20
 
 
 @contextmanager

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .metrics import HARMONIC_ORDERS, amplitude_spectrum
+from .series import sample_interval_s
 
 
 def _axes(ax):
@@ -47,7 +48,7 @@ def plot_spectrum(res, ax=None, max_frequency_Hz: float | None = None):
     ax = _axes(ax)
     s = res.series
     fmax = spectrum_max_frequency_Hz(res) if max_frequency_Hz is None else float(max_frequency_Hz)
-    dt = float(s["t_s"][1] - s["t_s"][0])
+    dt = sample_interval_s(res)
     f, ay = amplitude_spectrum(s["vy_o_m_s"] * 1e3, dt, fmax)
     _, az = amplitude_spectrum(s["vz_o_m_s"] * 1e3, dt, fmax)
     _, av = amplitude_spectrum(np.hypot(s["vy_o_m_s"], s["vz_o_m_s"]) * 1e3, dt, fmax)

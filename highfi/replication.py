@@ -20,6 +20,7 @@ from .findings import Finding, Readings, evaluate, strict_score
 from .io import atomic_write, atomic_write_text
 from .params import ModelParams
 from .runner import run_tasks
+from .series import sample_interval_s
 from .thermal import clearance_table
 from .version import code_version
 
@@ -105,7 +106,7 @@ def run_one(params: ModelParams, spec: Spec) -> dict:
     res = simulate(params, temperature_K=spec.temperature_K, speed_rpm=spec.speed_rpm, friction=spec.friction,
                    duration_s=spec.duration_s, seed=spec.seed)
     s = res.series
-    dt_s = float(s["t_s"][1] - s["t_s"][0])
+    dt_s = sample_interval_s(res)
     # per channel (MODEL.md §4): the vector amplitude sqrt(|Ẏ|² + |Ż|²) at each frequency
     f, ay = amplitude_spectrum(s["vy_o_m_s"] * 1e3, dt_s, SPECTRUM_MAX_HZ)
     _, az = amplitude_spectrum(s["vz_o_m_s"] * 1e3, dt_s, SPECTRUM_MAX_HZ)

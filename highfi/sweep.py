@@ -18,6 +18,7 @@ import numpy as np
 from .domain import WORK_LIMITS
 from .params import ModelParams, ParameterError
 from .runner import default_workers, run_tasks
+from .series import sample_interval_s
 
 __all__ = ["RunSpec", "run_metrics", "grid_specs", "run_many", "parse_range", "default_workers",
            "continuation_sweep", "SweepResult", "DIRECTIONS"]
@@ -142,7 +143,7 @@ def _spectrum(res, max_frequency_Hz: float) -> tuple[float, np.ndarray]:
     from .metrics import amplitude_spectrum
 
     s = res.series
-    dt = float(s["t_s"][1] - s["t_s"][0])
+    dt = sample_interval_s(res)   # not t[1] - t[0]: one grid on every CPU (highfi.series)
     f, ay = amplitude_spectrum(s["vy_o_m_s"] * 1e3, dt, max_frequency_Hz)
     _, az = amplitude_spectrum(s["vz_o_m_s"] * 1e3, dt, max_frequency_Hz)
     return float(f[1] - f[0]) if len(f) > 1 else 0.0, np.hypot(ay, az).astype(np.float32)

@@ -187,16 +187,38 @@ def load_surrogate(model: Optional[Path], expect_digest: Optional[str] = None):
     return load_model_checked(model, expect_digest)
 
 
-def _machine_line(sur, flags_given: bool) -> str:
-    """Which machine a query answered for (its balance grade), and, for the surrogate's own
-    machine, how to ask for the design machine `advise` answers for."""
-    from highfi.domain import machine_values
+def _machine_line(sur, flags_given: bool, per_row=()) -> str:
+    """Which machine a query answered for: its balance grade, every machine input that is
+    not the surrogate's own (a flag's, a --config's), the pedestal when it is not the trained
+    one; for a batch whose columns carry machine inputs, "each row's machine" for those.
+    For the surrogate's own machine, how to ask for the design machine `advise` answers for."""
+    from highfi.domain import MACHINE_INPUTS, machine_values
 
-    m = machine_values(sur.params)
-    return (f" for a rotor balanced to G {m['balance_grade_mm_s']:g} (at {m['balance_reference_speed_rpm']:.0f} rpm)"
-            + ("" if flags_given or "balance_grade_mm_s" not in getattr(sur, "extra_inputs_", ())
-               else " — the surrogate's machine; `fitadvisor advise` answers for its design machine, "
-                    "--balance-grade-mm-s 2.5 here asks the same"))
+    m, trained = machine_values(sur.params), machine_values(sur.trained_params)
+    per_row = [c for c in per_row if c in MACHINE_INPUTS]
+    named = [k for k in MACHINE_INPUTS if k not in per_row and k not in ("balance_grade_mm_s",
+                                                                         "balance_reference_speed_rpm")
+             and m[k] != trained[k]]
+    text = ""
+    if per_row:
+        text = f" for each row's machine ({', '.join(per_row)} from the file's columns)"
+        text += "; otherwise" if len(per_row) < len(MACHINE_INPUTS) else ""
+    if "balance_grade_mm_s" not in per_row:
+        ref = "" if "balance_reference_speed_rpm" in per_row else f" (at {m['balance_reference_speed_rpm']:.0f} rpm)"
+        text += f" for a rotor balanced to G {m['balance_grade_mm_s']:g}{ref}"
+    if named:
+        text += ", " + ", ".join(f"{k} = {m[k]:g}" for k in named)
+    if sur.params.pedestal_material != sur.trained_params.pedestal_material:
+        from highfi.materials import catalogued
+
+        mat = sur.params.pedestal_material
+        entry = catalogued(mat)
+        text += (f", in a pedestal of {entry.key}" if entry is not None else
+                 f", in the parameter file's own pedestal material ({mat.name!r}, α {mat.thermal_expansion_1_K:.3g} /K)")
+    if not (flags_given or per_row) and "balance_grade_mm_s" in getattr(sur, "extra_inputs_", ()):
+        text += (" — the surrogate's machine; `fitadvisor advise` answers for its design machine, "
+                 "--balance-grade-mm-s 2.5 here asks the same")
+    return text
 
 
 @app.command()
@@ -261,7 +283,9 @@ def query(
             raise UserError(f"cannot read {input_file}: {str(exc)[:200]}") from None
         if len(pts) == 0:
             raise UserError(f"{input_file} has no rows (only a header?): nothing to predict")
-        known = set(sur.query_inputs()) | {"confidence"}
+        from highfi.domain import MACHINE_INPUTS
+
+        known = set(sur.query_inputs()) | {"confidence"} | set(MACHINE_INPUTS)   # a fixed input's column is checked
         extra = [c for c in pts.columns if c not in known]
         if extra:
             shown = ", ".join(str(c)[:40] for c in extra[:5]) + (f" and {len(extra) - 5} more" if len(extra) > 5 else "")
@@ -270,6 +294,11 @@ def query(
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             pred = sur.predict_frame(pts, confidence, all_targets=all_targets)
+        per_row = [c for c in sur.query_inputs() if c in pts.columns and c in MACHINE_INPUTS]
+        outside = int((~pred.in_domain).sum())
+        if outside:
+            typer.echo(f"note: {outside} of {len(pred)} rows lie outside the training domain: answered with the "
+                       "extrapolated median and no interval (NaN: no hold-out set measured the spread there)", err=True)
         if output_file is not None:
             from highfi.io import atomic_write, named_output
 
@@ -278,15 +307,17 @@ def query(
                     atomic_write(output_file, lambda p: pred.to_parquet(p, index=False))
                 else:
                     atomic_write(output_file, lambda p: pred.to_csv(p, index=False))
-            typer.echo(f"{len(pred)} predictions written to {output_file} "
-                       f"({int((~pred.in_domain).sum())} outside the training domain),"
-                       + _machine_line(sur, flags_given), err=True)
+            typer.echo(f"{len(pred)} predictions written to {output_file} ({outside} outside the training domain),"
+                       + _machine_line(sur, flags_given, per_row), err=True)
         if as_json:
             _emit_json(pred.to_dict("records"))
+            if output_file is None:
+                typer.echo("answered" + _machine_line(sur, flags_given, per_row), err=True)
         elif output_file is None:
-            cols = ["temperature_K", "speed_rpm", "initial_clearance_mm", "vibration_mm_s", "lower_mm_s", "upper_mm_s",
-                    "in_domain"]
+            cols = ["temperature_K", "speed_rpm", "initial_clearance_mm", *per_row, "vibration_mm_s", "lower_mm_s",
+                    "upper_mm_s", "in_domain"]
             print_table(pred.to_dict("records"), cols + ([c for c in pred.columns if c not in cols] if all_targets else []))
+            typer.echo("answered" + _machine_line(sur, flags_given, per_row), err=True)
         return
     if None in (temperature_K, speed_rpm, initial_clearance_mm):
         raise UserError("give --temperature-K, --speed-rpm and --initial-clearance-mm (or --input FILE)")
@@ -296,9 +327,12 @@ def query(
     if as_json:
         _emit_json(d)
         return
-    flag = "" if d["in_domain"] else "   (outside the training domain: extrapolation)"
-    typer.echo(f"{d['vibration_mm_s']:.3g} mm/s RMS outer-ring velocity "
-               f"({confidence:.0%} interval {d['lower_mm_s']:.3g}–{d['upper_mm_s']:.3g} mm/s){flag}")
+    if d["in_domain"]:
+        typer.echo(f"{d['vibration_mm_s']:.3g} mm/s RMS outer-ring velocity "
+                   f"({confidence:.0%} interval {d['lower_mm_s']:.3g}–{d['upper_mm_s']:.3g} mm/s)")
+    else:
+        typer.echo(f"{d['vibration_mm_s']:.3g} mm/s RMS outer-ring velocity, extrapolated: outside the training "
+                   "domain, with no interval (no hold-out set measured the spread there)")
     typer.echo(" " + _machine_line(sur, flags_given))
     if all_targets:
         shown = {"vibration_mm_s", "lower_mm_s", "upper_mm_s", "in_domain", "confidence", *sur.query_inputs()}

@@ -47,17 +47,59 @@ _DYNAMIC = {"balance_grade_mm_s", "balance_reference_speed_rpm", "support_stiffn
             "rotor_mass_kg", "radial_load_N"}
 
 
-def validate_inputs(df: pd.DataFrame, columns=INPUTS) -> pd.DataFrame:
-    """Check the query columns exist and hold finite numbers in plausible units: rejects
-    NaN, non-positive speeds and temperatures (kelvin), clearances beyond ±1 mm."""
+def validate_inputs(df: pd.DataFrame, columns=INPUTS, optional=()) -> pd.DataFrame:
+    """Check the query columns exist and hold finite numbers inside the model's hard limits
+    (:data:`highfi.domain.MODEL_LIMITS`, the rule every door applies: a flag, a config, an
+    HTTP field): rejects NaN, text, true/false, non-positive speeds and temperatures
+    (kelvin), clearances beyond ±1 mm. ``optional`` columns (the machine inputs) are checked
+    the same way where ``df`` carries them, and returned too. A refusal is one line naming
+    the first bad row (counted from 1, as in the file under its header) and the column."""
     import pandas as pd
 
     missing = [c for c in columns if c not in df]
     if missing:
         raise ParameterError(f"missing input column(s) {', '.join(missing)}; need {', '.join(columns)}")
-    out = df[list(columns)].apply(pd.to_numeric, errors="coerce").astype(float)
-    check_point({c: out[c].to_numpy() for c in columns})
+    names = list(columns) + [c for c in optional if c in df and c not in columns]
+    out = pd.DataFrame({c: _numbers(df[c], c) for c in names}, index=df.index)
+    for c in names:
+        _check_rows(c, out[c].to_numpy())
     return out
+
+
+def _numbers(col, name: str):
+    """A column as floats; text, booleans and empty cells refused with their row."""
+    import pandas as pd
+
+    values = col.to_numpy(dtype=object) if col.dtype == object else col.to_numpy()
+    if pd.api.types.is_bool_dtype(col.dtype) or (col.dtype == object and any(isinstance(v, (bool, np.bool_))
+                                                                              for v in values)):
+        row = next(i for i, v in enumerate(values) if isinstance(v, (bool, np.bool_)))
+        raise ParameterError(f"row {row + 1}, column {name}: {values[row]!r} is not a number (true/false is refused, "
+                             "not read as 1/0)")
+    num = pd.to_numeric(col, errors="coerce").astype(float)
+    bad = np.flatnonzero(num.isna().to_numpy() & ~col.isna().to_numpy())
+    if bad.size:
+        raise ParameterError(f"row {bad[0] + 1}, column {name}: {str(values[bad[0]])[:40]!r} is not a number")
+    return num.to_numpy()
+
+
+def _check_rows(name: str, v: np.ndarray) -> None:
+    """Every value of column ``name`` finite and inside its hard limit, or one line naming
+    the first row that is not."""
+    finite = np.isfinite(v)
+    if not finite.all():
+        row = int(np.flatnonzero(~finite)[0])
+        raise ParameterError(f"row {row + 1}, column {name}: must be a finite number (found {v[row]!r}: "
+                             "an empty cell, NaN or inf)")
+    r = MODEL_LIMITS.get(name)
+    if r is None:
+        return
+    ok = (v >= r.low if r.low_inclusive else v > r.low) & (v <= r.high)
+    if not ok.all():
+        row = int(np.flatnonzero(~ok)[0])
+        lb = "[" if r.low_inclusive else "("
+        raise ParameterError(f"row {row + 1}, column {name}: {v[row]:g} must lie in {lb}{r.low:g}, {r.high:g}] "
+                             f"{r.unit} ({r.description})".replace(" )", ")"))
 
 
 def check_point(q: dict) -> None:

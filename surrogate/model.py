@@ -318,20 +318,19 @@ class VibrationSurrogate:
 
     def query_frame(self, rows: pd.DataFrame) -> pd.DataFrame:
         """Validated inputs of dataset rows (or queries), with the optional inputs this model uses."""
-        q = validate_inputs(rows)
-        for c in getattr(self, "extra_inputs_", []):
-            if c in rows:
-                import pandas as pd
-
-                q[c] = pd.to_numeric(rows[c], errors="coerce").astype(float).to_numpy()
-        return q
+        return validate_inputs(rows, INPUTS, optional=getattr(self, "extra_inputs_", []))
 
     def predict_latent(self, inputs: pd.DataFrame, target: str = MAIN_TARGET):
         """Mean and standard deviation (latent space, e.g. log mm/s) of a fresh run."""
         return self.estimators_[target].predict(self.features(inputs), return_std=True)
 
-    def _predict_arrays(self, q: pd.DataFrame | dict, confidence: float, targets: Sequence[str] = ()) -> dict:
-        """Core of the predictions on validated inputs (columns as arrays)."""
+    def _predict_arrays(self, q: pd.DataFrame | dict, confidence: float, targets: Sequence[str] = (),
+                        outside: str = "nan") -> dict:
+        """Core of the predictions on validated inputs (columns as arrays). A row outside
+        the training domain gets a NaN interval unless ``outside="extrapolate"``
+        (:meth:`predict_frame` says why)."""
+        if outside not in ("nan", "extrapolate"):
+            raise ParameterError(f"outside = {outside!r}; allowed: nan, extrapolate")
         z = _z(confidence)  # refuses a confidence outside (0, 1)
         src = self._columns(q)   # resolved once: the features and the domain check read the same columns
         X = self._features_of(src)
@@ -340,6 +339,10 @@ class VibrationSurrogate:
                "lower_mm_s": np.clip(from_latent(MAIN_TARGET, mu - z * sd), 0.0, None),
                "upper_mm_s": from_latent(MAIN_TARGET, mu + z * sd),
                "in_domain": self._domain_of(src)}
+        out["vibration_mm_s"] = np.clip(out["vibration_mm_s"], 0.0, None)   # an RMS (the latent floor is −0.01)
+        if outside == "nan" and not out["in_domain"].all():
+            out["lower_mm_s"] = np.where(out["in_domain"], out["lower_mm_s"], np.nan)
+            out["upper_mm_s"] = np.where(out["in_domain"], out["upper_mm_s"], np.nan)
         for target in targets:
             out[target] = from_latent(target, self.estimators_[target].predict(X))
         return out
@@ -352,13 +355,24 @@ class VibrationSurrogate:
         return from_latent(target, mu), from_latent(target, mu + z * sd)
 
     def predict_frame(self, inputs: pd.DataFrame, confidence: float = 0.95, warn: bool = True,
-                      all_targets: bool = False) -> pd.DataFrame:
+                      all_targets: bool = False, outside: str = "nan") -> pd.DataFrame:
         """Predictions for a frame of inputs: ``vibration_mm_s`` (median of the RMS velocity
         of a fresh high-fidelity run), ``lower_mm_s``/``upper_mm_s`` (two-sided
         ``confidence`` interval), ``in_domain``, and with ``all_targets`` the other
-        targets' medians."""
+        targets' medians.
+
+        Every row is checked as a flag is (:func:`surrogate.features.validate_inputs`: the
+        hard limits of :data:`highfi.domain.MODEL_LIMITS`, numbers only; the whole frame is
+        refused, one line naming row and column); a machine column this model does not read
+        (it was trained, or built, at one value) must hold that value. A row inside the
+        limits but outside the training domain is answered with ``in_domain`` False and,
+        with ``outside="nan"`` (the default), a NaN interval: the ensemble's spread there is
+        an extrapolation no hold-out set measured, so it is not reported as a 95 % interval;
+        its median is the extrapolated one. ``outside="extrapolate"`` keeps the
+        extrapolated interval (the advisor's maps, which mark such cells themselves)."""
+        self._check_fixed_columns(inputs)
         q = self.query_frame(inputs)
-        res = self._predict_arrays(q, confidence, self.targets[1:] if all_targets else ())
+        res = self._predict_arrays(q, confidence, self.targets[1:] if all_targets else (), outside)
         out = q.copy()
         for k, v in res.items():
             out[k] = v
@@ -366,6 +380,22 @@ class VibrationSurrogate:
             warnings.warn(f"{int((~out['in_domain']).sum())} of {len(out)} points lie outside the surrogate's "
                           "training domain: treat their predictions with care", stacklevel=2)
         return out
+
+    def _check_fixed_columns(self, rows) -> None:
+        """A machine column of ``rows`` that this model does not read must hold the value it
+        was trained (or built) at in every row, or the frame is refused as the flag is."""
+        from highfi.domain import MACHINE_INPUTS
+
+        read = set(getattr(self, "extra_inputs_", []))
+        fixed = self._extra_defaults()
+        for c in MACHINE_INPUTS:
+            if c in rows and c not in read:
+                v = validate_inputs(rows, (), optional=(c,))[c].to_numpy()
+                off = np.flatnonzero(v != fixed[c])
+                if off.size:
+                    raise ParameterError(f"row {off[0] + 1}, column {c}: {v[off[0]]:g}: this surrogate was trained with "
+                                         f"{c} fixed at {fixed[c]:g}; drop the column, or train one on a dataset that "
+                                         "varies it (fitadvisor dataset)")
 
     def predict(self, temperature_K: float, speed_rpm: float, initial_clearance_mm: float,
                 confidence: float = 0.95, all_targets: bool = False, **machine: float) -> dict:

@@ -100,7 +100,7 @@ def check_model_out(out_dir: str | Path, option: str = "--out") -> Path:
     ModelOutError
         ``out_dir`` holds something else.
     """
-    from highfi.io import OutputPathError, file_in_the_way, output_target
+    from highfi.io import OutputPathError, check_writable, file_in_the_way, output_target
 
     out = Path(out_dir)
     if out.name in ("", ".", "..") or Path(os.path.abspath(out)) == Path.cwd():
@@ -112,6 +112,10 @@ def check_model_out(out_dir: str | Path, option: str = "--out") -> Path:
     blocker = file_in_the_way(out)
     if blocker is not None:
         raise ModelOutError(f"{option} {out}: {blocker} is a file, not a folder")
+    try:
+        check_writable(out, option)   # a folder nobody may write in: one line before the fit, not after
+    except OutputPathError as exc:
+        raise ModelOutError(str(exc)) from None
     if not os.path.lexists(out):
         return out
     if out.is_symlink():
@@ -136,6 +140,15 @@ def check_model_out(out_dir: str | Path, option: str = "--out") -> Path:
         shown = ", ".join(foreign[:3] or [n for n in present if (out / n).is_dir()][:3])
         raise ModelOutError(f"{option} {out} is a model directory that also holds files fitadvisor did not write "
                             f"({shown}): refusing to replace it; move them away or give another folder")
+    from highfi.io import sha256_file
+
+    # a model of ours that was changed since (its card or a file it lists): the user's now, as a named file is
+    changed = ([CARD] if card.get("card_sha256") != _card_digest(card) else []) + sorted(
+        n for n, digest in card["files"].items() if (out / n).is_file() and sha256_file(out / n) != digest)
+    if changed:
+        raise ModelOutError(f"{option} {out} is a model directory whose files were changed since fitadvisor wrote "
+                            f"them ({', '.join(changed[:3])}): refusing to replace it; move it away or give "
+                            "another folder")
     return out
 
 

@@ -11,3 +11,11 @@ def params():
     from highfi import ModelParams
 
     return ModelParams()
+
+
+@pytest.fixture(scope="session")
+def reference():
+    """The shipped reference surrogate (loaded and integrity-checked once per session)."""
+    from surrogate import load_reference
+
+    return load_reference()

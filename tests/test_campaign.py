@@ -105,6 +105,83 @@ def test_failing_run_is_recorded_not_fatal(tmp_path, monkeypatch):
     assert failed.error.str.contains("non-finite").all() and failed.rms_velocity_mm_s.isna().all()
 
 
+def _nudged(design, monkeypatch):
+    """The design with every value it gives moved by one ulp (``np.nextafter`` up), as
+    another CPU's transcendental or another numpy's sampler gives it (issue #35)."""
+    cls, plain = type(design), type(design).__call__
+
+    def call(self, n=None):
+        pts = plain(self, n)
+        return pts.apply(lambda c: np.nextafter(c.to_numpy(float), np.inf))
+
+    monkeypatch.setattr(cls, "__call__", call)
+
+
+def test_resume_with_every_value_nudged_one_ulp_makes_no_run(tmp_path, monkeypatch):
+    """A run's identity hashes no computed float: the same campaign resumed where every
+    design value comes out one ulp away (another CPU) makes 0 runs and adds no row."""
+    out = tmp_path / "ds.parquet"
+    d = Sobol(FAST_BOUNDS, 3)
+    run_campaign(out, d, 4, workers=1, duration_s=0.02, progress=False)
+    before = _rows(out)[0]
+    _nudged(d, monkeypatch)
+    assert not np.array_equal(d(4)["speed_rpm"], before.sort_values("design_index")["speed_rpm"])
+    s = run_campaign(out, d, 4, workers=1, duration_s=0.02, progress=False)
+    assert (s.done, s.failed, s.skipped) == (0, 0, 4)
+    after = _rows(out)[0]
+    assert len(after) == 4 and after.design_index.is_unique
+    # the stored inputs are the ones that ran, not the nudged ones
+    pd.testing.assert_frame_equal(after[list(store.INPUT_COLUMNS)], before[list(store.INPUT_COLUMNS)])
+    # extended: only the new points run, and they get ids of the same rule
+    s = run_campaign(out, d, 6, workers=1, duration_s=0.02, progress=False)
+    assert (s.done, s.skipped) == (2, 4) and _rows(out)[0].run_id.is_unique
+
+
+def test_shipped_dataset_resumes_without_a_run(tmp_path, monkeypatch):
+    """Migration: the shipped dataset's stored ids hashed its values (the old rule); a resume
+    of (a part of) it under today's ids, with its values nudged by one ulp, makes no run."""
+    from surrogate.campaign.design import design_from_spec
+    from surrogate.persist import reference_dataset_path
+    import surrogate.campaign.run as cr
+
+    df, meta = store.read_dataset(reference_dataset_path())
+    n = 40
+    part = tmp_path / "part.parquet"
+    store.write_dataset(part, df.sort_values("design_index").iloc[:n], {**meta, "n_runs": n})
+    design = design_from_spec(meta["design"])
+    _nudged(design, monkeypatch)
+    monkeypatch.setattr(cr, "execute_run", lambda *a, **k: pytest.fail("a stored run was made again"))
+    s = run_campaign(part, design, n, ModelParams.from_dict(meta["params"]), workers=1,
+                     seed=int(meta["seed"]), duration_s=float(meta["duration_s"]), progress=False,
+                     branches=meta["branches"], ball_seeds=meta["ball_seeds"])
+    assert (s.done, s.skipped) == (0, n) and len(_rows(part)[0]) == n
+
+
+def test_shipped_dataset_holds_no_two_rows_of_one_design_point():
+    from surrogate.persist import holdout_dataset_path, reference_dataset_path
+
+    for path in (reference_dataset_path(), holdout_dataset_path()):
+        df, _ = store.read_dataset(path)
+        assert df.design_index.is_unique and df.run_id.is_unique
+        # nor two rows of one operating point and machine under other indexes (to 9 digits)
+        key = df[list(store.INPUT_COLUMNS)].apply(lambda c: c.map(lambda x: f"{x:.9g}"))
+        assert not key.duplicated().any(), path
+
+
+def test_a_stored_row_that_is_not_the_design_point_is_refused(tmp_path):
+    """A plain campaign whose file holds, at one of its indexes, a run at other inputs (the
+    design regenerates other points: a sampler changed) is refused, not appended to."""
+    out = tmp_path / "ds.parquet"
+    d = Sobol(FAST_BOUNDS, 4)
+    run_campaign(out, d, 3, workers=1, duration_s=0.02, progress=False)
+    df, meta = store.read_dataset(out)
+    df.loc[df.design_index == 1, "speed_rpm"] += 500.0
+    store.write_dataset(out, df, meta)
+    with pytest.raises(store.DatasetError, match="two rows of one design point"):
+        run_campaign(out, d, 3, workers=1, duration_s=0.02, progress=False)
+    assert len(store.read_dataset(out)[0]) == 3
+
+
 @pytest.mark.parametrize("content", [b"this is not parquet at all", None])
 def test_corrupt_or_foreign_file_untouched(tmp_path, content):
     out = tmp_path / "x.parquet"

@@ -125,10 +125,10 @@ def test_named_outputs_replace_only_what_fitadvisor_wrote(tmp_path, monkeypatch,
     """A file at a path the user names (--plot, --output, --report, export-ross --out) is
     replaced only if fitadvisor wrote it and nobody changed it since (the folder's manifest,
     highfi.io.MANIFEST); a user's own file, or one of ours edited since, is refused with one
-    line and exit 2 and left byte for byte; a report from before the manifest is known by
-    its title."""
+    line and exit 2 and left byte for byte; a report no manifest lists is the tool's only by
+    its intact signature — not by its title (issue #35)."""
     from highfi.cliutil import UserError, check_output_path
-    from highfi.io import LEGACY_REPORT_MARK
+    from highfi.io import signed_report
 
     monkeypatch.chdir(tmp_path)
     mine = tmp_path / "mine.png"
@@ -149,12 +149,19 @@ def test_named_outputs_replace_only_what_fitadvisor_wrote(tmp_path, monkeypatch,
     assert main(["query", "--input", "in.csv", "--output", "pred.csv"]) == 0
     assert main(["query", "--input", "in.csv", "--output", "pred.csv"]) == 0
     assert "vibration_mm_s" in (tmp_path / "pred.csv").read_text()
-    old = tmp_path / "old-report.html"
-    old.write_bytes(b"<!DOCTYPE html><html><head>" + LEGACY_REPORT_MARK + b"</head></html>")
-    assert check_output_path(old, "--report", (".html",)) == old
+    ours = tmp_path / "copied-report.html"     # signed, listed by no manifest (copied here)
+    ours.write_text(signed_report("<!DOCTYPE html><html><head><title>fitadvisor recommendation</title></head></html>"))
+    assert check_output_path(ours, "--report", (".html",)) == ours
     (tmp_path / "notes.html").write_text("<html><title>my notes</title></html>")
-    with pytest.raises(UserError, match="not a file fitadvisor wrote"):
-        check_output_path(tmp_path / "notes.html", "--report", (".html",))
+    titled = "<!DOCTYPE html><html><head><title>fitadvisor recommendation</title></head><body>my notes</body></html>"
+    (tmp_path / "titled.html").write_text(titled)          # the report's title, the user's file
+    annotated = signed_report(titled).replace("my notes", "my notes, annotated")   # ours, changed since
+    (tmp_path / "annotated.html").write_text(annotated)
+    for name in ("notes.html", "titled.html", "annotated.html"):
+        before = (tmp_path / name).read_bytes()
+        with pytest.raises(UserError, match="not a file fitadvisor wrote"):
+            check_output_path(tmp_path / name, "--report", (".html",))
+        assert main(["advise", "--report", name]) == 2 and (tmp_path / name).read_bytes() == before
 
 
 def _recorder(folder, n, tag):

@@ -5,7 +5,7 @@ import time
 from pathlib import Path
 
 from .limits import ADVISE_CONCURRENCY, MAX_BODY_BYTES, PREDICT_THREADS, SWITCH_INTERVAL_S, AdviceAdmission, BodySizeLimit
-from .schemas import PREDICT_RESPONSE_DEFS, PREDICT_SCHEMA_DEFS, error_response, invalid_response
+from .schemas import PREDICT_RESPONSE_DEFS, PREDICT_SCHEMA_DEFS, error_response, field_named, invalid_response
 from .state import ServiceState
 
 
@@ -26,11 +26,23 @@ def install_error_handlers(app) -> None:
 
     @app.exception_handler(StarletteHTTPException)
     async def http_error(request: Request, exc: StarletteHTTPException):
+        if exc.status_code == 400 and exc.detail == FASTAPI_BODY_PARSE_ERROR:
+            # FastAPI's answer to a body its JSON parser raised on other than a syntax error
+            # (RecursionError: nested past the parser's depth): invalid input, as on /predict
+            return error_response(422, "the body is not JSON this service reads (nested deeper than the "
+                                       "parser allows?)")
         return error_response(exc.status_code, str(exc.detail), headers=getattr(exc, "headers", None))
 
     @app.exception_handler(ParameterError)
     async def parameter_error(request: Request, exc: ParameterError):
-        return error_response(422, str(exc), "model" if isinstance(exc, UngatedModelError) else "body")
+        if isinstance(exc, UngatedModelError):
+            return error_response(422, str(exc), "model")
+        return error_response(422, str(exc), field_named(str(exc)))
+
+
+#: FastAPI's detail for a body it could not parse for another reason than a JSON syntax
+#: error (fastapi/routing.py, ``get_request_handler``).
+FASTAPI_BODY_PARSE_ERROR = "There was an error parsing the body"
 
 
 def publish_hand_written_schemas(app) -> None:

@@ -266,6 +266,16 @@ class ErrorBody(BaseModel):
     detail: list[ErrorItem]
 
 
+def field_named(message: str) -> str:
+    """The request field a refusal is about: the first field name of the published
+    schemas the message starts with, or mentions; "body" when it names none."""
+    import re
+
+    names = {*AdviseRequest.model_fields, *ClearanceRequest.model_fields, *PointRequest.model_fields}
+    words = re.findall(r"[A-Za-z_][A-Za-z0-9_]*", message)
+    return next((w for w in words if w in names), "body")
+
+
 def error_response(status: int, message: str, field: str = "body", headers: dict | None = None):
     """An :class:`ErrorBody` response with one item."""
     from fastapi.responses import JSONResponse

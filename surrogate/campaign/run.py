@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from highfi.domain import MACHINE_INPUTS, machine_values
-from highfi.io import ensure_folder, output_target
+from highfi.io import check_writable, ensure_folder, output_target
 from highfi.params import ModelParams, ParameterError
 from highfi.runner import DaskBackend, default_workers, run_tasks
 from highfi.version import code_version
@@ -144,10 +144,11 @@ BALL_SEED_STRIDE = 1_000_003
 
 
 def design_rows(design: _Design, n_runs: int, params: ModelParams, seed: int, duration_s: float,
-                ball_seeds: str = "fixed") -> pd.DataFrame:
+                ball_seeds: str = "fixed", branches: str = "worst") -> pd.DataFrame:
     """The design's first ``n_runs`` points with every input column filled (fixed inputs
-    from ``params``; the ball-set seeds by ``ball_seeds``, :data:`BALL_SEED_MODES`) and
-    their run ids."""
+    from ``params``; the ball-set seeds by ``ball_seeds``, :data:`BALL_SEED_MODES`), their
+    design index and their run ids (:func:`surrogate.campaign.store.run_id`: the campaign
+    and the index, no computed float)."""
     pts = design(n_runs)
     n = len(pts)
     fixed = {"temperature_K": np.nan, "speed_rpm": np.nan,
@@ -161,10 +162,10 @@ def design_rows(design: _Design, n_runs: int, params: ModelParams, seed: int, du
     missing = [c for c in ("temperature_K", "speed_rpm") if rows[c].isna().any()]
     if missing:
         raise ParameterError(f"the design must vary or fix {', '.join(missing)}")
-    pdict = params.to_dict()
-    cv = code_version()
-    rows["run_id"] = [store.run_id(r, pdict, cv) for r in rows[store.INPUT_COLUMNS].to_dict("records")]
+    campaign = store.campaign_key(params.to_dict(), design.spec(), seed, duration_s, branches, ball_seeds,
+                                  code_version())
     rows["design_index"] = np.arange(n, dtype=np.int64)
+    rows["run_id"] = [store.run_id(campaign, i) for i in range(n)]
     return rows
 
 
@@ -190,6 +191,23 @@ def _check_compatible(meta: dict, design: _Design, params: ModelParams, path: Pa
                                  "(fitadvisor pipeline does) or write to another --out")
 
 
+def _check_held(existing: pd.DataFrame, rows: pd.DataFrame, held: np.ndarray, meta: dict, path: Path) -> None:
+    """A stored row at one of the design's indexes whose inputs are not the design's point
+    there is a refinement's run (:mod:`advisor.refine` adds them, and says so in the
+    metadata's ``refinements``); in a plain campaign it means the design regenerates other
+    points than the file holds (a sampler changed): resuming would append near-duplicates,
+    so it is refused."""
+    if meta.get("refinements"):
+        return
+    own = existing["design_index"].astype("int64").isin(rows["design_index"])
+    stray = int(own.sum()) - int(held.sum())
+    if stray > 0:
+        first = sorted(set(existing.loc[own, "design_index"].astype(int)) - set(rows.loc[held, "design_index"]))[:3]
+        raise store.DatasetError(f"{path}: {stray} stored run(s) (design index {', '.join(map(str, first))}…) are "
+                                 "not the points this design gives there (another sampler version?); resuming "
+                                 "would hold two rows of one design point: write to another --out")
+
+
 def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelParams | None = None, *,
                  workers: int | None = None, seed: int = 0, duration_s: float = 0.1,
                  timeout_s: float | None = 120.0, dt_s: float | None = None, scheduler: str | None = None,
@@ -209,10 +227,11 @@ def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelPar
     params = params or ModelParams()
     path = store.resolve_path(out)
     output_target(path)   # a link loop or a file in the way: one line before any work
+    check_writable(path.parent, "--out")   # and a folder nobody may write in
     workers = default_workers() if workers is None else int(workers)
     if workers < 1:
         raise ParameterError(f"workers = {workers} must be ≥ 1")
-    rows = design_rows(design, n_runs, params, seed, duration_s, ball_seeds)
+    rows = design_rows(design, n_runs, params, seed, duration_s, ball_seeds, branches)
     now = dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")
     if path.exists():
         existing, meta = store.read_dataset(path)
@@ -233,8 +252,9 @@ def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelPar
                 "machine": machine_facts(),
                 "command": command or "surrogate.campaign.run_campaign(...)", "history": []}
     meta["code_version_last"] = code_version()
-    done_ids = set(existing["run_id"])
-    todo = rows[~rows["run_id"].isin(done_ids)]
+    held = store.matching_rows(existing, rows)   # by design index and inputs, never by a float's last bits
+    _check_held(existing, rows, held, meta, path)
+    todo = rows[~held]
     skipped = len(rows) - len(todo)
     ensure_folder(path.parent, "--out")
     store.write_dataset(path, existing, meta)  # claim the path early: a foreign file fails before any work
@@ -250,7 +270,7 @@ def run_campaign(out: str | Path, design: _Design, n_runs: int, params: ModelPar
         if buffer:
             new = pd.DataFrame(buffer)
             frame = pd.concat([frame, new], ignore_index=True) if len(frame) else new
-            frame = frame.drop_duplicates("run_id", keep="first")
+            frame = frame.drop_duplicates("run_id", keep="first")   # a run is written once
             buffer = []
         store.write_dataset(path, frame, meta)
         last_flush = time.monotonic()

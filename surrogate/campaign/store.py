@@ -52,11 +52,58 @@ class DatasetError(ParameterError):
     """A dataset file is missing, corrupt, foreign or incompatible."""
 
 
-def run_id(inputs: dict, params_dict: dict, code_version: str) -> str:
-    """SHA-256 (16 hex digits) of the run's inputs, the model parameters and the code version."""
-    blob = json.dumps({"inputs": {k: inputs[k] for k in INPUT_COLUMNS}, "params": params_dict,
-                       "code": code_version}, sort_keys=True, default=float)
+#: How close a stored run's inputs must be to the design point it is matched with when a
+#: campaign resumes (relative, per input; the design index must match too): ≈ 4.5e6 ulp, far
+#: above the last-bit differences another CPU, numba target or numpy version gives a design's
+#: log-uniform columns (1 ulp, 2e-16 relative, measured on an AVX-512 machine, issue #35), far
+#: below any change of an input that could change a run (1e-9 K at 1 K, 4e-5 rpm at 40000 rpm).
+MATCH_RTOL = 1e-9
+#: Absolute floor of that match, per input in its own unit (K, rpm, mm, …): a value the
+#: design puts at zero may come out as ±1e-17 elsewhere.
+MATCH_ATOL = 1e-12
+
+
+def campaign_key(params_dict: dict, design_spec: dict, seed: int, duration_s: float, branches: str,
+                 ball_seeds: str, code_version: str) -> str:
+    """SHA-256 (16 hex digits) of what makes a campaign's rows: the model parameters, the
+    design's spec (its kind, bounds and seed — numbers as the user gave them, never the
+    output of a transcendental), the ball-set seed, the window, the branch and ball-seed
+    rules and the physics code version. The campaign's size is not in it: an extended
+    campaign keeps its runs' ids."""
+    blob = json.dumps({"params": params_dict, "design": design_spec, "seed": int(seed),
+                       "duration_s": repr(float(duration_s)), "branches": branches, "ball_seeds": ball_seeds,
+                       "code": code_version}, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def run_id(campaign: str, design_index: int) -> str:
+    """A run's identity: its campaign (:func:`campaign_key`) and its index in the design
+    (16 hex digits). It hashes no computed float, so it is the same on every CPU (issue #35:
+    ids that hashed the design's values moved by 1 ulp on an AVX-512 machine and a resumed
+    campaign reran 121 of 800 runs). Datasets written before this rule keep their stored ids;
+    a resume matches rows by :func:`matching_rows`, not by id."""
+    return hashlib.sha256(f"{campaign}:{int(design_index)}".encode()).hexdigest()[:16]
+
+
+def matching_rows(existing: pd.DataFrame, rows: pd.DataFrame) -> np.ndarray:
+    """Which of the design's ``rows`` the ``existing`` dataset already holds (boolean per
+    row): a stored row with the same design index whose every input column agrees within
+    :data:`MATCH_RTOL` / :data:`MATCH_ATOL`. Rows of the file at that index with other inputs
+    (a refinement's points, :mod:`advisor.refine`) are not a match."""
+    if not len(existing) or not len(rows):
+        return np.zeros(len(rows), dtype=bool)
+    cols = list(INPUT_COLUMNS)
+    left = rows[["design_index"] + cols].reset_index(drop=True).assign(_row=lambda d: np.arange(len(d)))
+    right = existing[["design_index"] + cols].astype({"design_index": "int64"})
+    pairs = left.merge(right, on="design_index", suffixes=("", "_stored"))
+    if not len(pairs):
+        return np.zeros(len(rows), dtype=bool)
+    a = pairs[cols].to_numpy(float)
+    b = pairs[[c + "_stored" for c in cols]].to_numpy(float)
+    close = (np.isclose(a, b, rtol=MATCH_RTOL, atol=MATCH_ATOL) | (np.isnan(a) & np.isnan(b))).all(axis=1)
+    found = np.zeros(len(rows), dtype=bool)
+    found[pairs["_row"].to_numpy()[close]] = True
+    return found
 
 
 def resolve_path(out: str | Path) -> Path:

@@ -15,7 +15,7 @@ from highfi.jsonsafe import clean
 
 from ..limits import MAX_BATCH
 from ..schemas import (PREDICT_BODY, PREDICT_OPENAPI, PREDICT_RESPONSE_SCHEMA, Batch, error_response,
-                       error_responses, invalid_response)
+                       error_responses, field_named, invalid_response)
 from ..state import service_state
 
 router = APIRouter()
@@ -27,9 +27,13 @@ def answer_batch(model, body: Batch) -> Response:
     (0.35 s per batch, measured) and stalled /health behind back-to-back batches."""
     from pydantic_core import to_json
 
+    from highfi.domain import machine_values
+
     q = {k: np.array([getattr(p, k) for p in body.points]) for k in ("temperature_K", "speed_rpm",
                                                                     "initial_clearance_mm")}
-    cols = {**q, **model._predict_arrays(q, body.confidence)}
+    n = len(body.points)
+    machine = {k: np.full(n, v) for k, v in machine_values(model.params).items()}   # each row names its machine
+    cols = {**q, **machine, **model._predict_arrays(q, body.confidence)}
     names = list(cols)
     preds = [dict(zip(names, row)) for row in zip(*(cols[k].tolist() for k in names))]
     return Response(to_json({"predictions": preds, "confidence": body.confidence}, inf_nan_mode="null"),
@@ -49,8 +53,7 @@ def for_body_machine(model, body):
     try:
         return model.for_machine(with_machine(model.params, given)), None
     except ParameterError as exc:
-        field = next((k for k in given if str(exc).startswith(k)), "body")
-        return None, error_response(422, str(exc), field)
+        return None, error_response(422, str(exc), field_named(str(exc)))
 
 
 def answer_raw(model, raw: bytes) -> Response:
@@ -70,8 +73,11 @@ def answer_raw(model, raw: bytes) -> Response:
         return answer_batch(model, body)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return JSONResponse(clean(model.predict(body.temperature_K, body.speed_rpm, body.initial_clearance_mm,
-                                                body.confidence)))
+        from highfi.domain import machine_values
+
+        return JSONResponse(clean({**machine_values(model.params),
+                                   **model.predict(body.temperature_K, body.speed_rpm, body.initial_clearance_mm,
+                                                   body.confidence)}))
 
 
 @router.post("/predict", openapi_extra=PREDICT_OPENAPI,
