@@ -100,12 +100,11 @@ def _range_for(diameter_mm: float) -> dict:
                          f"over/up to {spans} mm); add the range to advisor/iso286.json")
 
 
-def limit_deviations_um(tolerance_class: str, diameter_mm: float) -> tuple[float, float]:
-    """(lower, upper) limit deviation (µm) of a hole class (upper-case letter, e.g. ``J6``)
-    or a shaft class (lower-case, e.g. ``h5``) or the ISO 492 class of the bearing's outer
-    ring (``Normal``, ``P6``, ``P5``, ``P4``) at nominal diameter ``diameter_mm``."""
-    if is_bearing_class(tolerance_class):
-        return _iso492_deviations_um(tolerance_class, diameter_mm)
+def iso286_deviations_um(tolerance_class: str, diameter_mm: float) -> tuple[float, float]:
+    """(lower, upper) limit deviation (µm) of an ISO 286-2 hole class (upper-case letter,
+    e.g. ``J6``, ``P6``) or shaft class (lower-case, e.g. ``h5``) at ``diameter_mm``. A bore
+    class is always read here: the hole P6 (−45/−26 µm at Ø65–80) is not the bearing class
+    ISO 492 P6 (issue #38: a bore "P6" was read from ISO 492 as 0/−11 µm)."""
     r = _range_for(diameter_mm)
     table = r["holes"] if tolerance_class[:1].isupper() else r["shafts"]
     if tolerance_class not in table:
@@ -113,6 +112,18 @@ def limit_deviations_um(tolerance_class: str, diameter_mm: float) -> tuple[float
                              f"Ø{diameter_mm:g} mm; available: {', '.join(table)}")
     lo, hi = table[tolerance_class]
     return float(lo), float(hi)
+
+
+def ring_deviations_um(ring_class: str, diameter_mm: float) -> tuple[float, float]:
+    """(lower, upper) deviation (µm) of the bearing's outer ring: its ISO 492 class
+    (``Normal``, ``P6``, ``P5``, ``P4``) or, for a ring made to an ISO 286 shaft class
+    (lower-case, e.g. ``h5``), that class."""
+    if is_bearing_class(ring_class):
+        return _iso492_deviations_um(ring_class, diameter_mm)
+    if ring_class[:1].isupper():
+        raise ParameterError(f"ring class {ring_class!r} is neither an ISO 492 class ("
+                             f"{', '.join(iso492_table()['classes'])}) nor an ISO 286 shaft class (lower-case)")
+    return iso286_deviations_um(ring_class, diameter_mm)
 
 
 @dataclass(frozen=True)
@@ -145,7 +156,7 @@ class IsoFit:
     def limit_sizes_mm(self) -> dict:
         """The sizes to machine and to buy, as a drawing states them: the bore and the ring's
         outside diameter, (smallest, largest) in mm (ISO 286-1 limits of size)."""
-        b, r = limit_deviations_um(self.bore_class, self.diameter_mm), limit_deviations_um(self.ring_class,
+        b, r = iso286_deviations_um(self.bore_class, self.diameter_mm), ring_deviations_um(self.ring_class,
                                                                                            self.diameter_mm)
         return {"bore": [round(self.diameter_mm + b[0] * 1e-3, 4), round(self.diameter_mm + b[1] * 1e-3, 4)],
                 "ring": [round(self.diameter_mm + r[0] * 1e-3, 4), round(self.diameter_mm + r[1] * 1e-3, 4)]}
@@ -166,8 +177,10 @@ class IsoFit:
 
 def iso_fit(bore_class: str, ring_class: str, diameter_mm: float) -> IsoFit:
     """The clearance band of ``bore_class``/``ring_class``: min = EI − es, max = ES − ei."""
-    h_lo, h_hi = limit_deviations_um(bore_class, diameter_mm)
-    s_lo, s_hi = limit_deviations_um(ring_class, diameter_mm)
+    if not bore_class[:1].isupper():
+        raise ParameterError(f"bore class {bore_class!r}: an ISO 286 hole class is upper-case (e.g. J6)")
+    h_lo, h_hi = iso286_deviations_um(bore_class, diameter_mm)
+    s_lo, s_hi = ring_deviations_um(ring_class, diameter_mm)
     return IsoFit(bore_class, ring_class, float(diameter_mm), ((h_lo - s_hi) * 1e-3, (h_hi - s_lo) * 1e-3))
 
 

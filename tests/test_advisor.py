@@ -9,7 +9,8 @@ from hypothesis import given, settings, strategies as st
 from advisor.advise import AdviceRequest, advise, fit_state, temperature_bands
 from advisor.bands import runs as _runs
 from advisor.critical import api684_margin_pct
-from advisor.fits import (candidate_fits, clearance_at_mm, initial_from_assembly_mm, iso_fit, limit_deviations_um,
+from advisor.fits import (candidate_fits, clearance_at_mm, initial_from_assembly_mm, iso_fit, iso286_deviations_um,
+                          ring_deviations_um,
                           thermal_part_mm)
 from advisor.optimize import solve_brute_force, solve_milp
 from highfi import ModelParams
@@ -56,13 +57,29 @@ def test_api684_margins():
     # ISO 286-2:2010 tables, µm
     ("H7", 75, (0, 30)), ("J6", 75, (-6, 13)), ("K6", 75, (-15, 4)), ("F7", 75, (30, 60)),
     ("S7", 75, (-78, -48)), ("S7", 60, (-72, -42)), ("R6", 90, (-66, -44)), ("C11", 75, (150, 340)),
-    ("h5", 75, (-13, 0)), ("h6", 90, (-22, 0)),
-    # ISO 492:2014, the bearing's outer ring (tΔDmp), µm
-    ("Normal", 75, (-13, 0)), ("P6", 75, (-11, 0)), ("P5", 75, (-9, 0)), ("P4", 75, (-7, 0)), ("Normal", 90, (-15, 0)),
-    ("P5", 45, (-7, 0)),
+    ("h5", 75, (-13, 0)), ("h6", 90, (-22, 0)), ("P6", 75, (-45, -26)), ("P7", 75, (-51, -21)),
 ])
 def test_iso286_deviations_against_the_standard(cls, d, expected):
-    assert limit_deviations_um(cls, d) == expected
+    assert iso286_deviations_um(cls, d) == expected
+
+
+@pytest.mark.parametrize("cls,d,expected", [
+    # ISO 492:2014, the bearing's outer ring (tΔDmp), µm
+    ("Normal", 75, (-13, 0)), ("P6", 75, (-11, 0)), ("P5", 75, (-9, 0)), ("P4", 75, (-7, 0)), ("Normal", 90, (-15, 0)),
+    ("P5", 45, (-7, 0)), ("h5", 75, (-13, 0)),
+])
+def test_ring_deviations_against_the_standard(cls, d, expected):
+    assert ring_deviations_um(cls, d) == expected
+
+
+def test_a_bore_p6_is_the_iso_286_hole_not_the_bearing_class():
+    """Issue #38: the bore P6 was read as ISO 492 P6 (74.989…75.000 mm); ISO 286-2's P6 at
+    65–80 mm is −45/−26 µm, so the drawing and the assessed band agree."""
+    f = iso_fit("P6", "Normal", 75.0)
+    assert f.limit_sizes_mm["bore"] == [74.955, 74.974]
+    assert f.assembly_band_mm == pytest.approx((-0.045, -0.013))   # EI − es = −45 − 0, ES − ei = −26 + 13
+    with pytest.raises(ParameterError, match="neither an ISO 492 class"):
+        iso_fit("J6", "P9", 75.0)
 
 
 def test_iso_fit_band_and_bad_classes():
@@ -70,9 +87,9 @@ def test_iso_fit_band_and_bad_classes():
     assert f.assembly_band_mm == pytest.approx((-0.006, 0.026))  # EI − es, ES − ei
     assert f.label == "bore Ø75 J6, ring Ø75 h5"
     with pytest.raises(ParameterError, match="not in the shipped ISO 286 table"):
-        limit_deviations_um("Z9", 75.0)
+        iso286_deviations_um("Z9", 75.0)
     with pytest.raises(ParameterError, match="no ISO 286 limit deviations"):
-        limit_deviations_um("H7", 300.0)
+        iso286_deviations_um("H7", 300.0)
     assert len(candidate_fits(75.0)) == 37 and len(candidate_fits(75.0, ("h5", "h6"))) == 2 * 37
     assert iso_fit("C7", "h5", 75.0).assembly_band_mm == pytest.approx((0.150, 0.193))  # EI 150 + IT7 30
 
@@ -127,7 +144,7 @@ class SyntheticSurrogate:
     def domain_bounds(self):
         return {"temperature_K": [100.0, 600.0], "speed_rpm": [9000.0, 40000.0], "initial_clearance_mm": [-0.25, 0.25]}
 
-    def predict_frame(self, q, confidence=0.95, warn=True):
+    def predict_frame(self, q, confidence=0.95, warn=True, outside="nan"):   # every point in its domain
         T, n, c = q.temperature_K.to_numpy(), q.speed_rpm.to_numpy(), q.initial_clearance_mm.to_numpy()
         play = np.clip(clearance_at_mm(self.params, c, T), 0.0, None) / 2
         base = 0.1 * (1.0 + n / 10000.0)

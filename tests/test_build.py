@@ -50,3 +50,35 @@ def test_shipped_surrogate_points_another_bearing_at_build(tmp_path, capsys):
                  "--config", str(cfg)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "bearing.ball_count" in err[0] and "fitadvisor build" in err[0]
+
+
+def test_a_rebuild_after_a_kill_resumes_its_refinement(tmp_path, capsys):
+    """Issue #35.7: a build killed during its refinement, run again, reuses its first model
+    (fitted on the same start design), so the refinement keeps its folder and makes only
+    the runs the killed build had not made. The kill is stood in for by truncating the
+    refinement's runs file to the rows a killed campaign leaves (it is written atomically)."""
+    from advisor.cli import main
+    from surrogate.campaign.store import read_dataset, write_dataset
+
+    cfg = tmp_path / "m.toml"
+    cfg.write_text("[dynamics]\nrotor_mass_kg = 4.5\n", encoding="utf-8")
+    args = ["build", "--config", str(cfg), "--out", str(tmp_path / "m"), "--initial-runs", "16", "--holdout-runs",
+            "16", "--refine-runs", "6", "--workers", "2", "--json"]
+    main(args)
+    work = tmp_path / "m-build"
+    first = [p.name for p in work.glob("refine-*")]
+    assert len(first) == 1
+    runs = work / first[0] / "refine_runs.parquet"
+    df, meta = read_dataset(runs)
+    assert len(df) == 6
+    from highfi.io import named_output
+
+    with named_output(runs):   # what a kill after two runs leaves: the campaign's own (recorded) flush
+        write_dataset(runs, df.sort_values("design_index").iloc[:2], meta)
+    capsys.readouterr()
+    main(args)
+    err = capsys.readouterr().err
+    assert "was fitted on this start design: reused" in err
+    assert [p.name for p in work.glob("refine-*")] == first            # no second refinement folder
+    done = json.loads((work / first[0] / "refine.json").read_text())["campaign"]
+    assert (done["done"], done["skipped"]) == (4, 2)                    # only the runs the kill had not made

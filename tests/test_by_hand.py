@@ -64,11 +64,66 @@ def test_every_shipped_hole_class_against_iso_286_by_hand(r):
 
 
 def test_limit_deviations_read_the_right_range():
-    from advisor.fits import limit_deviations_um
+    from advisor.fits import iso286_deviations_um
 
-    assert limit_deviations_um("C6", 75.0) == pytest.approx((150, 169))    # 65–80
-    assert limit_deviations_um("C6", 65.0) == pytest.approx((140, 159))    # 65 is "up to and including" 65
-    assert limit_deviations_um("R7", 90.0) == pytest.approx((-73, -38))
+    assert iso286_deviations_um("C6", 75.0) == pytest.approx((150, 169))    # 65–80
+    assert iso286_deviations_um("C6", 65.0) == pytest.approx((140, 159))    # 65 is "up to and including" 65
+    assert iso286_deviations_um("R7", 90.0) == pytest.approx((-73, -38))
+
+
+# ------------------------------------------------------------------ ISO 492
+#: ISO 492:2014, radial bearings, outer ring: tΔDmp lower deviation (µm; upper 0) and the
+#: assembled bearing's outer-ring radial runout K_ea (µm, max), over / up to and including
+#: D (mm), typed from the standard's tables (Normal: Table 2/3, class 6: 4/5, class 5: 6/7,
+#: class 4: 8/9, as reproduced in the NTN and NSK catalogues).
+ISO492_D_MP = {(30, 50): {"Normal": -11, "P6": -9, "P5": -7, "P4": -6},
+               (50, 80): {"Normal": -13, "P6": -11, "P5": -9, "P4": -7},
+               (80, 120): {"Normal": -15, "P6": -13, "P5": -10, "P4": -8}}
+ISO492_K_EA = {(30, 50): {"Normal": 20, "P6": 10, "P5": 7, "P4": 5},
+               (50, 80): {"Normal": 25, "P6": 13, "P5": 8, "P4": 5},
+               (80, 120): {"Normal": 35, "P6": 18, "P5": 10, "P4": 6}}
+
+
+@pytest.mark.parametrize("r", list(ISO492_D_MP))
+def test_every_iso_492_class_and_range_by_hand(r):
+    """Each class in each shipped range, at both boundaries of the range: just above its
+    lower limit and exactly at its upper one (ISO 492 ranges are over / up to and including)."""
+    from advisor.fits import radial_runout_um, ring_deviations_um
+
+    for d in (r[0] + 0.001, 0.5 * (r[0] + r[1]), float(r[1])):
+        for cls, lower in ISO492_D_MP[r].items():
+            assert ring_deviations_um(cls, d) == pytest.approx((lower, 0)), (cls, d)
+            assert radial_runout_um(cls, d) == pytest.approx(ISO492_K_EA[r][cls]), (cls, d)
+    assert radial_runout_um("h5", 75.0) is None   # an ISO 286 ring class promises no K_ea
+
+
+# ------------------------------------------------------------------ ISO 20816-3
+#: ISO 10816-3:2009 / ISO 20816-3:2022, Annex A Table A.1: zone boundaries (RMS velocity,
+#: mm/s) by machine group and support.
+ISO20816_3 = {"group2-rigid": {"A/B": 1.4, "B/C": 2.8, "C/D": 4.5},
+              "group2-flexible": {"A/B": 2.3, "B/C": 4.5, "C/D": 7.1},
+              "group1-rigid": {"A/B": 2.3, "B/C": 4.5, "C/D": 7.1},
+              "group1-flexible": {"A/B": 3.5, "B/C": 7.1, "C/D": 11.0}}
+
+
+@pytest.mark.parametrize("machine_class", list(ISO20816_3))
+@pytest.mark.parametrize("zone", ["A/B", "B/C", "C/D"])
+def test_every_iso_20816_3_class_and_zone_boundary_by_hand(machine_class, zone):
+    """The criterion an advice states for each row of the table, and the one it judges by."""
+    from advisor.criterion import resolve_criterion
+    from surrogate import load_reference
+
+    crit = resolve_criterion(load_reference(), [20000.0], machine_class=machine_class, zone_boundary=zone)
+    assert crit.kind == "iso" and crit.limits([9000.0, 40000.0]) == pytest.approx([ISO20816_3[machine_class][zone]] * 2)
+    assert machine_class in crit.source and zone in crit.source
+
+
+def test_the_default_criterion_is_group_2_rigid_b_c():
+    from advisor.criterion import resolve_criterion
+    from surrogate import load_reference
+
+    crit = resolve_criterion(load_reference(), [20000.0])
+    assert crit.limits([20000.0]) == pytest.approx([2.8]) and crit.source.startswith("default: ISO 20816-3 group2-rigid")
 
 
 # ------------------------------------------------------------------ API 684 margins
