@@ -7,6 +7,22 @@ from __future__ import annotations
 import numpy as np
 
 
+def worst_point(advice) -> tuple[float, float, float]:
+    """(T in K, speed in rpm, δ0 in mm) of the window where the surrogate's upper bound of
+    the vibration is largest: over the window's speeds, the design temperatures and both
+    ends of the fit's clearance band — the point ``--verify`` reruns as "worst point"."""
+    prob = advice.problem
+    lo, hi = advice.speed_window_rpm
+    t_lo, t_hi = advice.data["design_temperature_range_K"]
+    c_lo, c_hi = advice.data["initial_clearance_band_mm"]
+    ci = [int(np.argmin(np.abs(prob.sample_clearances - c))) for c in (c_lo, c_hi)]
+    sel = np.flatnonzero((prob.fine >= lo) & (prob.fine <= hi))
+    tk = np.flatnonzero((prob.temps_all >= t_lo) & (prob.temps_all <= t_hi))
+    sub = np.stack([prob.vmap.upper_mm_s[i][np.ix_(sel, tk)] for i in ci])
+    w_c, i_s, i_t = np.unravel_index(int(np.argmax(sub)), sub.shape)
+    return float(prob.temps_all[tk[i_t]]), float(prob.fine[sel[i_s]]), float(prob.sample_clearances[ci[w_c]])
+
+
 def verify_with_highfi(advice, model, workers: int | None = None, sweep_step_rpm: float = 2000.0) -> dict:
     """Rerun the high-fidelity model at the window's corners (both band ends of the fit)
     and its worst point, and sweep it over the speed range at T_max; compare with the
@@ -16,17 +32,12 @@ def verify_with_highfi(advice, model, workers: int | None = None, sweep_step_rpm
     from highfi.peaks import find_critical_speeds
     from highfi.sweep import RunSpec, run_many
 
-    prob = advice.problem
     lo, hi = advice.speed_window_rpm
     t_lo, t_hi = advice.data["design_temperature_range_K"]
     c_lo, c_hi = advice.data["initial_clearance_band_mm"]
     c_mid = advice.initial_clearance_mm
-    ci = [int(np.argmin(np.abs(prob.sample_clearances - c))) for c in (c_lo, c_hi)]
-    sel = np.flatnonzero((prob.fine >= lo) & (prob.fine <= hi))
-    tk = np.flatnonzero((prob.temps_all >= t_lo) & (prob.temps_all <= t_hi))
-    sub = np.stack([prob.vmap.upper_mm_s[i][np.ix_(sel, tk)] for i in ci])
-    w_c, i_s, i_t = np.unravel_index(int(np.argmax(sub)), sub.shape)
-    worst = (float(prob.temps_all[tk[i_t]]), float(prob.fine[sel[i_s]]), float(prob.sample_clearances[ci[w_c]]))
+    prob = advice.problem
+    worst = worst_point(advice)
     pts = list(dict.fromkeys([(t, n, c) for t in (t_lo, t_hi) for n in (lo, hi) for c in (c_lo, c_hi)] + [worst]))
     n_lo, n_hi = advice.data["speed_range_rpm"]
     sweep = list(np.arange(n_lo, n_hi + 1e-9, sweep_step_rpm))

@@ -31,3 +31,33 @@ def test_every_mutation_applies_once_and_names_real_tests():
                 names = {n.name for n in ast.parse((ROOT / path).read_text(encoding="utf-8")).body
                          if isinstance(n, ast.FunctionDef)}
                 assert name in names, (m.id, t)
+
+
+def _at(data, path):
+    for key in path:
+        data = data[key]
+    return data
+
+
+def test_every_mutation_still_changes_something():
+    """A mutant that changes nothing is equivalent by construction and counts as a kill no
+    test earned, or hides that its rule moved (issue #35: changing a default made one
+    mutant equivalent without a sound). Each text mutation replaces its text by another,
+    and changes the code's syntax tree, not only a comment or whitespace; each JSON edit
+    sets a value other than the one the file holds now."""
+    import json
+
+    for m in _mutations():
+        text = (ROOT / m.file).read_text(encoding="utf-8")
+        if m.json_edit:
+            path, value = m.json_edit
+            assert _at(json.loads(text), path) != value, (m.id, "the JSON already holds the mutated value")
+            continue
+        assert m.old != m.new, m.id
+        if m.file.endswith(".py"):
+            mutated = text.replace(m.old, m.new, 1)
+            try:
+                changed = ast.dump(ast.parse(text)) != ast.dump(ast.parse(mutated))
+            except SyntaxError:   # a mutant that breaks the syntax changes the code too
+                changed = True
+            assert changed, (m.id, "changes no code")

@@ -90,13 +90,17 @@ def test_surrogate_answers_through_the_equivalent_point():
 
     m = load_reference()
     inv = m.for_machine(params_with("invar-36"))
-    a = inv.predict(600.0, 20000.0, 0.10)
-    T2, d02 = EquivalentClearance(STEEL, params_with("invar-36"), *BOX).map(np.array([600.0]), np.array([0.10]))
+    a = inv.predict(400.0, 20000.0, 0.10)
+    T2, d02 = EquivalentClearance(STEEL, params_with("invar-36"), *BOX).map(np.array([400.0]), np.array([0.10]))
     b = m.predict(float(T2[0]), 20000.0, float(d02[0]))
     assert a["vibration_mm_s"] == pytest.approx(b["vibration_mm_s"], rel=1e-9)
     assert a["upper_mm_s"] == pytest.approx(b["upper_mm_s"], rel=1e-9)
     assert a["initial_clearance_mm"] == 0.10 and a["pedestal_material"] == "Invar 36"   # the user's inputs echoed
-    assert a["clearance_mm"] == pytest.approx(float(fit_clearance_m(600.0, params_with("invar-36"), 1e-4)) * 1e3)
+    assert a["clearance_mm"] == pytest.approx(float(fit_clearance_m(400.0, params_with("invar-36"), 1e-4)) * 1e3)
+    # 600 K is past where Invar's constant expansion coefficient holds (473 K): answered,
+    # outside the domain, with no interval (issue #35: not the in-domain one)
+    hot = inv.predict(600.0, 20000.0, 0.10)
+    assert not hot["in_domain"] and np.isnan(hot["upper_mm_s"]) and np.isnan(hot["lower_mm_s"])
     assert inv.critical_speeds_ is None   # recomputed with the material
     lo, hi = inv.domain_bounds()["initial_clearance_mm"]
     assert lo > -0.25 and hi > 0.25   # Invar tightens: its δ0 domain shifts up

@@ -1,0 +1,161 @@
+"""The rules the advice promises, held by value and as properties, independent of how the
+code reaches them (issue #35.9: the classes of behaviour 30 fresh hand mutants showed
+unpinned — edge rules, the optimiser's promise, --verify's worst point, the service's
+counts, the model card's schema)."""
+import json
+import shutil
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+
+# ----------------------------------------------------------------------------- API 684
+def test_api684_margins_at_the_critical_af_and_just_below():
+    """API 684 §2.5: AF 2.5 is the first critical speed, with SM = 17·(1 − 1/(2.5 − 1.5)) = 0
+    below the window and 10 + 0 above; just below 2.5 there is no margin at all."""
+    from highfi.api684 import CRITICAL_AF, api684_margin_pct, exclusion_zone_rpm
+
+    assert CRITICAL_AF == 2.5
+    assert api684_margin_pct(2.5, True) == pytest.approx(0.0) and api684_margin_pct(2.5, False) == pytest.approx(10.0)
+    assert api684_margin_pct(2.4999, True) == 0.0 and api684_margin_pct(2.4999, False) == 0.0
+    assert exclusion_zone_rpm(20000.0, 2.4999) == (20000.0, 20000.0)
+    lo, hi = exclusion_zone_rpm(20000.0, 2.5)
+    assert lo == pytest.approx(20000.0 / 1.10) and hi == pytest.approx(20000.0)
+    # AF 8.5: 17·(1 − 1/7) = 14.571 %; AF 50: the caps 16 % and 26 %
+    assert api684_margin_pct(8.5, True) == pytest.approx(14.5714, abs=1e-4)
+    assert api684_margin_pct(8.5, False) == pytest.approx(24.5714, abs=1e-4)
+    assert (api684_margin_pct(50.0, True), api684_margin_pct(50.0, False)) == (16.0, 26.0)
+    lo, hi = exclusion_zone_rpm(20000.0, 50.0)   # on the operating speed's basis: N_c/(1 ± SM)
+    assert lo == pytest.approx(20000.0 / 1.26) and hi == pytest.approx(20000.0 / 0.84)
+
+
+def test_a_crossing_is_critical_from_af_2_5_exactly():
+    from advisor.critical import CriticalSpeed, is_critical
+
+    def c(af):
+        return CriticalSpeed(15000.0, af, "rotor y", "floating", "linear", False)
+
+    assert is_critical(c(2.5)) and not is_critical(c(np.nextafter(2.5, 0)))
+
+
+# ----------------------------------------------------------------------------- the optimiser
+def _longest_admissible_run(ok, admissible, min_bins):
+    best = 0
+    for c, row in enumerate(ok):
+        if not admissible[c]:
+            continue
+        run = 0
+        for v in row:
+            run = run + 1 if v else 0
+            if run >= min_bins:
+                best = max(best, run)
+    return best
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 4).flatmap(lambda n_c: st.tuples(
+    st.lists(st.lists(st.booleans(), min_size=12, max_size=12), min_size=n_c, max_size=n_c),
+    st.lists(st.booleans(), min_size=n_c, max_size=n_c),
+    st.lists(st.lists(st.floats(0.0, 5.0), min_size=12, max_size=12), min_size=n_c, max_size=n_c))))
+def test_the_widest_admissible_run_wins_whatever_the_tie_break(case):
+    """Fewer clearance rows than speed bins, any costs: the MILP's window is as wide as the
+    longest run of usable bins in an admissible row (the tie-break only chooses among
+    equally wide ones), lies inside that row's usable bins, and exists exactly when such a
+    run of at least MIN_WINDOW_BINS does."""
+    from advisor.optimize import MIN_WINDOW_BINS, solve_milp
+
+    ok, adm, cost = (np.array(x) for x in case)
+    widest = _longest_admissible_run(ok, adm, MIN_WINDOW_BINS)
+    sol = solve_milp(ok, adm, cost)
+    assert sol.feasible == (widest > 0)
+    if sol.feasible:
+        i, j = sol.window
+        assert adm[sol.clearance_index] and ok[sol.clearance_index, i:j + 1].all()
+        assert j - i + 1 == widest
+
+
+# ----------------------------------------------------------------------------- --verify
+def test_verify_reruns_the_point_of_the_largest_upper_bound(reference):
+    """The "worst point" is the largest surrogate upper bound over the window's speeds, the
+    design temperatures and both ends of the fit's band — found here by brute force."""
+    from advisor.advise import AdviceRequest, advise
+    from advisor.verify import worst_point
+
+    a = advise(AdviceRequest(), reference)
+    prob = a.problem
+    lo, hi = a.speed_window_rpm
+    t_lo, t_hi = a.data["design_temperature_range_K"]
+    best, where = -np.inf, None
+    for c in a.data["initial_clearance_band_mm"]:
+        i = int(np.argmin(np.abs(prob.sample_clearances - c)))
+        for s, n in enumerate(prob.fine):
+            for k, t in enumerate(prob.temps_all):
+                if lo <= n <= hi and t_lo <= t <= t_hi and prob.vmap.upper_mm_s[i][s, k] > best:
+                    best, where = prob.vmap.upper_mm_s[i][s, k], (float(t), float(n), float(prob.sample_clearances[i]))
+    assert worst_point(a) == where
+
+
+# ----------------------------------------------------------------------------- the service
+def test_the_advice_queue_admits_exactly_its_number():
+    from advisor.service.limits import ADVISE_CONCURRENCY, ADVISE_QUEUE, AdviceAdmission
+
+    q = AdviceAdmission()
+    n = ADVISE_CONCURRENCY + ADVISE_QUEUE
+    assert [q.admit() for _ in range(n + 2)] == [True] * n + [False, False]
+    q.release()
+    assert q.admit() and not q.admit()
+
+
+def test_a_batch_honours_its_confidence(reference):
+    from fastapi.testclient import TestClient
+
+    from advisor.service import create_app
+
+    client = TestClient(create_app())
+    pts = [{"temperature_K": 450, "speed_rpm": 27000, "initial_clearance_mm": 0.005},
+           {"temperature_K": 300, "speed_rpm": 15000, "initial_clearance_mm": 0.02}]
+    by = {}
+    for conf in (0.6, 0.95):
+        r = client.post("/predict", json={"points": pts, "confidence": conf})
+        assert r.status_code == 200 and r.json()["confidence"] == conf
+        by[conf] = r.json()["predictions"]
+        for p, got in zip(pts, by[conf]):
+            one = reference.predict(p["temperature_K"], p["speed_rpm"], p["initial_clearance_mm"], conf)
+            assert got["upper_mm_s"] == pytest.approx(one["upper_mm_s"], rel=1e-9)
+            assert got["lower_mm_s"] == pytest.approx(one["lower_mm_s"], rel=1e-9)
+    for narrow, wide in zip(by[0.6], by[0.95]):
+        assert wide["lower_mm_s"] < narrow["lower_mm_s"] < narrow["upper_mm_s"] < wide["upper_mm_s"]
+
+
+# ----------------------------------------------------------------------------- model cards
+def test_a_card_of_another_schema_version_is_refused(tmp_path):
+    """A card whose digest matches but whose schema version is not this code's is refused
+    by name, not read with today's meaning."""
+    from surrogate.persist import MODEL_SCHEMA_VERSION, ModelFileError, _card_digest, load_model, reference_model_dir
+
+    d = tmp_path / "m"
+    shutil.copytree(reference_model_dir(), d)
+    card = json.loads((d / "model_card.json").read_text())
+    card["schema_version"] = MODEL_SCHEMA_VERSION + 1
+    card["card_sha256"] = _card_digest(card)
+    (d / "model_card.json").write_text(json.dumps(card))
+    with pytest.raises(ModelFileError, match="schema version"):
+        load_model(d)
+
+
+# ----------------------------------------------------------------------------- critical speeds
+def test_another_machine_gets_its_own_critical_speeds(reference):
+    """A rotor 1.5× heavier than the trained one: its rotor-y crossings come from its own
+    modes, lower by about √1.5 (the support's √(k/m) with the ring's share on top), not the
+    training machine's."""
+    from advisor.advise import AdviceRequest, advise
+    from advisor.machine import design_params
+    from highfi.domain import with_machine
+
+    top = {}
+    for mass in (3.0, 4.5):
+        p = with_machine(design_params(reference), {"rotor_mass_kg": mass})
+        cs = advise(AdviceRequest(), reference, params=p).data["critical_speeds_rpm"]
+        top[mass] = max(c["speed_rpm"] for c in cs if c["mode"] == "rotor y")
+    assert 1.1 < top[3.0] / top[4.5] < 1.3, top
