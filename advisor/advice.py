@@ -76,7 +76,11 @@ class Advice:
         a vibration, …) unless ``full_precision``."""
         from highfi.jsonsafe import clean, rounded
 
-        return copy.deepcopy(self.data) if full_precision else rounded(clean(self.data))
+        from .glance import glance
+
+        out = copy.deepcopy(self.data) if full_precision else rounded(clean(self.data))
+        out["glance"] = glance(out)   # the headline and the check table, from the numbers as given here
+        return out
 
     def with_verification(self, verification: dict) -> "Advice":
         """A copy with the high-fidelity check attached (``verification``)."""

@@ -145,6 +145,9 @@ def advise(
                                                      "(fitadvisor inspect MODEL prints it)."),
     report: Optional[Path] = typer.Option(None, "--report", help="HTML report path (default: fitadvisor-report.html)."),
     as_json: bool = typer.Option(False, "--json", help="Print the advice as one JSON object.", metavar=""),
+    explain: bool = typer.Option(False, "--explain", metavar="",
+                                 help="After the headline and the check table, the whole advice in words: "
+                                      "the machine, the limits and their sources, what binds and why."),
     verify: bool = typer.Option(False, "--verify", help="Rerun the high-fidelity model at the window's corners.", metavar=""),
     refine_runs: Optional[int] = typer.Option(None, "--refine", help="First spend N high-fidelity runs where the advice "
                                               "is sensitive, retrain (gated) and advise with the refined model "
@@ -206,9 +209,13 @@ def advise(
     if as_json:
         _emit_json(res)
         return
-    typer.echo(res["recommendation"])
-    if res.get("binding_constraints"):
-        typer.echo("binding: " + "; ".join(res["binding_constraints"]))
+    from advisor.glance import render
+
+    typer.echo(render(res, color=sys.stdout.isatty()), nl=False)   # the headline and the check table
+    if explain:
+        typer.echo("\n" + res["recommendation"])
+        if res.get("binding_constraints"):
+            typer.echo("binding: " + "; ".join(res["binding_constraints"]))
     ver = res.get("verification")
     if ver:
         s = ver["summary"]

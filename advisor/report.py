@@ -174,6 +174,7 @@ def context(advice, refinement: dict | None = None) -> dict:
               "relaxation": a.get("relaxation") or {}, "verification": ver, "in_domain": a.get("in_domain"),
               "solve_seconds": a.get("solve_seconds", 0)},
         "figures": figures,
+        "glance": advice.to_dict()["glance"],   # the CLI's headline and check table, the numbers as the JSON's
         "fit_summary": {"ISO fit": (a.get("iso_fit") or {}).get("label"),
                         "machined at (K)": a["assembly_temperature_K"],
                         "clearance at assembly (mm)": (a.get("clearance_band_mm") or {}).get("assembly"),

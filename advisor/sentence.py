@@ -1,6 +1,8 @@
 """The one-sentence recommendation, from the advice's JSON keys."""
 from __future__ import annotations
 
+from highfi.jsonsafe import text
+
 
 def fmt_rpm(w) -> str:
     """A speed window as "9000–14000 rpm"."""
@@ -32,9 +34,13 @@ def _fit_text(out: dict, verb: str) -> str:
     sizes = fit.get("limit_sizes_mm")
     bore = (f" — bore {sizes['bore'][0]:.3f}…{sizes['bore'][1]:.3f} mm, ring {sizes['ring'][0]:.3f}…"
             f"{sizes['ring'][1]:.3f} mm —") if sizes else ""
+    t0, t_min = out.get("initial_temperature_K", 100.0), out["temperature_range_K"][0]
+    cold = (out.get("clearance_band_mm") or {}).get("T_min")
+    at_t_min = (f"; {cold['low']:.3f}…{cold['high']:.3f} mm at {t_min:g} K, the range's coldest"
+                if cold and t_min != t0 else "")
     return (f"{lead}{fit['label']}{bore} at {out['assembly_temperature_K']:g} K "
-            f"(clearance {b['low']:.3f}…{b['high']:.3f} mm; δ0 = {out['initial_clearance_mm']:.3f} mm at "
-            f"{out.get('initial_temperature_K', 100.0):g} K in the article's convention)")
+            f"(clearance {b['low']:.3f}…{b['high']:.3f} mm{at_t_min}; the model's δ0 = "
+            f"{out['initial_clearance_mm']:.3f} mm at {t0:g} K, the article's convention)")
 
 
 def _limit_text(out: dict) -> str:
@@ -76,6 +82,7 @@ def _num(x: float) -> str:
 def _bore_text(out: dict) -> str:
     """What the loose ring does to the bore in the window — each bore target's median and
     95 % upper bound — the limits judged against, with their sources, and those not limited."""
+    from .bore import IMPACT_RESOLUTION_PER_S, RECORD_S
     from .critical import BORE_QUANTITIES, IMPACT_RATE_CEILING_PER_S
 
     b = out.get("bore")
@@ -87,24 +94,30 @@ def _bore_text(out: dict) -> str:
         v = b.get(q.target)
         if v is None:
             continue
-        if q.target == "impacts_per_s" and v["upper"] >= 0.999 * IMPACT_RATE_CEILING_PER_S:
-            bound = (f"its {conf} interval reaches the {IMPACT_RATE_CEILING_PER_S:.0f}/s the count can resolve: "
-                     "not bounded")
+        if q.target == "impacts_per_s" and v["upper"] < IMPACT_RESOLUTION_PER_S:
+            # a count resolves one impact per record: below it, "none", not 4.13e-06 /s
+            parts.append(f"the ring does not hit the bore (none in the {RECORD_S:g} s record: < {IMPACT_RESOLUTION_PER_S:g} /s, "
+                         f"its {conf} upper bound too)")
         else:
-            bound = f"{conf} upper bound {_num(v['upper'])}" + ("" if q.unit == "1/s" else f" {q.unit}")
-        parts.append(_BORE_PHRASES[q.target].format(_num(v["median"])) + f" ({bound})")
+            if q.target == "impacts_per_s" and v["upper"] >= 0.999 * IMPACT_RATE_CEILING_PER_S:
+                bound = (f"its {conf} interval reaches the {IMPACT_RATE_CEILING_PER_S:.0f}/s the count can resolve: "
+                         "not bounded")
+            else:
+                bound = f"{conf} upper bound {text(v['upper'], q.target)}" + ("" if q.unit == "1/s" else f" {q.unit}")
+            parts.append(_BORE_PHRASES[q.target].format(text(v["median"], q.target)) + f" ({bound})")
         if v.get("limit") is None:
             free.append(f"{q.short_label} ({q.flag})")
         else:
-            limits.append(f"{q.short_label} ≤ {_num(v['limit'])}{_unit(q)}" + _SOURCE_WORDS.get(v.get("limit_source"), ""))
+            limits.append(f"{q.short_label} ≤ {text(v['limit'], q.target)}{_unit(q)}"
+                          + _SOURCE_WORDS.get(v.get("limit_source"), ""))
     load = f"static load through the ring is {b['static_load_through_ring_N']:.0f} N."
     if parts:
         said = parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
-        text = " In the window " + said + "; the " + load
+        words = " In the window " + said + "; the " + load
     else:   # a surrogate without bore targets: the condition of rotation is still judged
-        text = " The " + load
+        words = " The " + load
     if b.get("not_judged"):
-        text += (" Not judged (the surrogate lacks the target; retrain with --targets all): "
+        words += (" Not judged (the surrogate lacks the target; retrain with --targets all): "
                  + ", ".join(b["not_judged"]) + ".")
     w = out.get("speed_window_rpm")
     n_rot = b.get("load_rotates_above_rpm")
@@ -116,17 +129,17 @@ def _bore_text(out: dict) -> str:
                       "outweigh the static load and the load starts to rotate relative to the ring (a loose ring "
                       "creeps under a rotating load, Harris & Kotzalas §8.3; --outer-ring-pinned if it is keyed)")
     if limits:
-        text += " Judged against " + "; ".join(limits) + "."
+        words += " Judged against " + "; ".join(limits) + "."
     if free:
-        text += " Not limited: " + ", ".join(free) + "."
+        words += " Not limited: " + ", ".join(free) + "."
     if n_rot is not None and loose and not b.get("creep_judged"):
         if w and w[1] > n_rot:
-            text += (f" Above {n_rot:.0f} rpm the unbalance outweighs the static load: the load rotates relative to "
+            words += (f" Above {n_rot:.0f} rpm the unbalance outweighs the static load: the load rotates relative to "
                      "the outer ring, which would creep in a loose bore (fretting) — not applied: the request states "
                      "the ring is pinned.")
         else:
-            text += " Creep not judged: the request states the ring is pinned against rotation."
-    return text
+            words += " Creep not judged: the request states the ring is pinned against rotation."
+    return words
 
 
 def _location_text(out: dict) -> str:

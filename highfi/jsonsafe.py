@@ -65,3 +65,19 @@ def rounded(obj, key: str = ""):
     if isinstance(obj, (list, tuple)):
         return [rounded(v, key) for v in obj]
     return obj
+
+
+def text(x, key: str) -> str:
+    """``x`` as text at the digits its key's unit means — the JSON's rule (:data:`ROUNDING`),
+    so a number reads the same in a sentence, a table and the JSON: 10160 N, not 10161 N in
+    one place and 1.016e+04 in another. No exponent, no trailing zeros past the rule's."""
+    if x is None:
+        return "—"
+    x = float(x)
+    if not math.isfinite(x):
+        return "—"
+    r = _round_number(x, key)
+    rule = _rule(key) or ("sig", DEFAULT_SIGNIFICANT)
+    s = f"{r:.{rule[1]}f}" if rule[0] == "decimals" else f"{r:.12f}"
+    s = s.rstrip("0").rstrip(".") if "." in s else s
+    return s if s not in ("", "-0") else "0"

@@ -201,7 +201,7 @@ def test_the_bore_is_judged_and_can_bind(reference):
     d = advise(AdviceRequest(), reference).to_dict()
     b = d["bore"]
     assert b["impacts_per_s"]["upper"] >= b["impacts_per_s"]["median"] >= 0
-    assert b["max_pedestal_force_N"]["upper"] > 0 and "hits the bore" in d["recommendation"]
+    assert b["max_pedestal_force_N"]["upper"] > 0 and "hit the bore" in d["recommendation"]
     tight = advise(AdviceRequest(max_bore_force_N=0.5 * b["max_pedestal_force_N"]["upper"]), reference).to_dict()
     if tight["feasible"]:
         assert tight["bore"]["max_pedestal_force_N"]["upper"] <= 0.5 * b["max_pedestal_force_N"]["upper"] + 1e-9

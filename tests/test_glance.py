@@ -1,0 +1,103 @@
+"""The answer at a glance (issue #39): the headline and the check table of ``advise``, the
+numbers at what they resolve, one value per quantity in the table, the JSON and the report."""
+import json
+import re
+
+import pytest
+
+from advisor.cli import main
+
+
+@pytest.fixture(scope="module")
+def default_json(tmp_path_factory):
+    d = tmp_path_factory.mktemp("glance")
+    import contextlib
+    import io
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert main(["advise", "--json", "--report", str(d / "r.html")]) == 0
+    return json.loads(buf.getvalue()), d / "r.html"
+
+
+def test_the_default_answer_is_a_headline_and_a_table_on_25_lines(tmp_path, capsys):
+    assert main(["advise", "--report", str(tmp_path / "r.html")]) == 0
+    out = capsys.readouterr().out
+    lines = out.rstrip("\n").splitlines()
+    assert len(lines) <= 25 and max(len(l) for l in lines) <= 80, (len(lines), out)
+    assert lines[0].startswith("FIT     bore Ø75 ") and "limit" not in lines[0]
+    assert any(l.startswith("WINDOW  9000–") for l in lines) and any(l.startswith("BINDS   ") for l in lines)
+    assert "\x1b[" not in out   # piped: plain
+    table = [l for l in lines if re.search(r"(PASS|FAIL|NOT JUDGED)\s*$", l)]
+    assert len(table) >= 8 and all(l.split()[-1] in ("PASS", "FAIL", "JUDGED") for l in table)
+    assert "machine the fit as" not in out   # the long explanation moved to --explain
+
+
+def test_explain_adds_the_whole_advice_in_words(tmp_path, capsys):
+    assert main(["advise", "--explain", "--report", str(tmp_path / "r.html")]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("FIT ") and "machine the fit as" in out and "binding: " in out
+
+
+def test_the_table_and_the_json_carry_one_value_per_quantity(default_json):
+    d, _ = default_json
+    g = d["glance"]
+    rows = {c["check"]: c for c in g["checks"]}
+    force = rows["peak bore force"]
+    assert force["value"] == d["bore"]["max_pedestal_force_N"]["upper"]
+    assert force["limit"] == d["bore"]["max_pedestal_force_N"]["limit"] == 10160.0   # C0r: 10160 N everywhere
+    assert "10160 N" in force["limit_text"] and "10160 N" in d["recommendation"] and "10161" not in d["recommendation"]
+    vib = rows["ring vibration, RMS"]
+    assert vib["value"] == d["predicted_max_upper_mm_s"] and vib["status"] == "PASS"
+    assert vib["margin_pct"] == pytest.approx(100 * (1 - vib["value"] / vib["limit"]))
+    assert rows["fretting power"]["status"] == "NOT JUDGED"   # not limited by default
+    crit = [c for c in g["checks"] if c["check"].startswith("critical ")]
+    assert crit and all(c["sense"] == "≥" and c["unit"] == "%" for c in crit)
+    assert g["headline"][0].startswith("FIT ") and len(g["headline"]) == 3
+
+
+def test_a_count_that_saw_nothing_says_so(default_json):
+    d, _ = default_json
+    imp = next(c for c in d["glance"]["checks"] if c["check"] == "bore impacts")
+    assert d["bore"]["impacts_per_s"]["upper"] < 10
+    assert imp["value_text"] == "none (< 10 /s)" and imp["status"] == "PASS"
+    assert "none in the 0.1 s record" in d["recommendation"] and "4.13e-06" not in d["recommendation"]
+
+
+def test_the_clearance_is_said_at_the_ranges_own_coldest_temperature(tmp_path, capsys):
+    assert main(["advise", "--temperature-range-K", "200", "300", "--json", "--report", str(tmp_path / "r.html")]) == 0
+    d = json.loads(capsys.readouterr().out)
+    cold = d["clearance_band_mm"]["T_min"]
+    assert f"{cold['low']:.3f}…{cold['high']:.3f} mm at 200 K, the range's coldest" in d["recommendation"]
+
+
+def test_an_infeasible_answer_fails_its_row_and_says_what_would_make_it(tmp_path, capsys):
+    assert main(["advise", "--vibration-limit-mm-s", "0.3", "--report", str(tmp_path / "r.html")]) == 0
+    out = capsys.readouterr().out
+    assert "NOT FEASIBLE" in out and "feasible with a limit of" in out and "FIT     closest: " in out
+    vib = next(l for l in out.splitlines() if l.startswith("ring vibration"))
+    assert vib.rstrip().endswith("FAIL") and "no window meets it" in vib
+
+
+def test_the_reports_first_screen_is_the_headline_and_the_table(default_json):
+    d, report = default_json
+    html = report.read_text(encoding="utf-8")
+    top = html[:html.index("The advice in words")]
+    assert d["glance"]["headline"][1] in top.replace("&amp;", "&")
+    assert "<table class='checks'>" in top and top.count("class='verdict'") == len(d["glance"]["checks"])
+
+
+def test_the_record_resolution_is_the_kernels_window():
+    from advisor.bore import RECORD_S
+    from highfi.simulation import DEFAULT_DURATION_S
+
+    assert RECORD_S == DEFAULT_DURATION_S
+
+
+def test_text_rounds_as_the_json_does():
+    from highfi.jsonsafe import rounded, text
+
+    for key, x in (("max_pedestal_force_N", 10160.6), ("vibration_mm_s", 0.890345), ("x_rpm", 19450.4),
+                   ("ring_runout_um", 1.9249), ("impacts_per_s", 4.128e-06)):
+        assert float(text(x, key)) == rounded({key: x})[key]
+    assert "e" not in text(4.128e-06, "impacts_per_s") and text(10160.6, "max_pedestal_force_N") == "10160"
