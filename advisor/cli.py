@@ -340,6 +340,28 @@ def serve(
     run_serve(host, port, model, expect_digest, allow_ungated)
 
 
+@app.command()
+def ui(
+    port: int = typer.Option(8000, "--port", help="TCP port on 127.0.0.1."),
+    model: Optional[Path] = typer.Option(None, "--model", help="Model directory (default: the shipped reference)."),
+    no_browser: bool = typer.Option(False, "--no-browser", metavar="", help="Only serve; print the address."),
+) -> None:
+    """The what-if page: serve on 127.0.0.1 and open it in the browser (sliders for T, speed,
+    δ0 and the machine; vibration vs speed, the map, the Campbell diagram, the clearance; advise)."""
+    import threading
+    import webbrowser
+
+    from advisor.service import serve as run_serve
+
+    if not 0 < port < 65536:
+        raise UserError(f"--port {port} must lie in 1..65535")
+    url = f"http://127.0.0.1:{port}/"
+    typer.echo(f"what-if page: {url}  (Ctrl-C stops it)", err=True)
+    if not no_browser:
+        threading.Timer(1.5, lambda: webbrowser.open(url)).start()
+    run_serve("127.0.0.1", port, model, None, False)
+
+
 # ----------------------------------------------------------------------------- assembly
 def _assemble() -> None:
     """Every package's commands in one app, in the order of the data flow."""

@@ -85,7 +85,7 @@ def create_app(model_dir: str | Path | None = None, expect_digest: str | None = 
 
     from surrogate.persist import load_model_checked
 
-    from .routes import advise, clearance, health, model_card, predict
+    from .routes import advise, clearance, health, model_card, page, predict
 
     sys.setswitchinterval(SWITCH_INTERVAL_S)
     model = load_model_checked(model_dir, expect_digest)
@@ -101,7 +101,7 @@ def create_app(model_dir: str | Path | None = None, expect_digest: str | None = 
                                      allow_ungated, time.time())
     app.add_middleware(BodySizeLimit, max_bytes=MAX_BODY_BYTES)
     install_error_handlers(app)
-    for module in (health, model_card, predict, clearance, advise):
+    for module in (health, model_card, predict, clearance, advise, page):
         app.include_router(module.router)
     publish_hand_written_schemas(app)
     return app

@@ -118,6 +118,13 @@ class ClearanceRequest(_Strict):
     ring_temperature_K: Optional[Temperature] = None
 
 
+class CampbellRequest(Machine):
+    """The /campbell body: one temperature, δ0 and, optionally, the machine."""
+
+    temperature_K: Temperature
+    initial_clearance_mm: Clearance
+
+
 class AdviseRequest(Machine):
     """The /advise body: the same inputs as ``fitadvisor advise`` (units in the names),
     the machine's included."""

@@ -15,7 +15,12 @@ router = APIRouter()
 
 
 def compute_advice(model, body: AdviseRequest, allow_ungated: bool) -> dict:
-    """The advice of one request (runs in the advice thread)."""
+    """The advice of one request as JSON (runs in the advice thread)."""
+    return clean(advice_of(model, body, allow_ungated).to_dict())
+
+
+def advice_of(model, body: AdviseRequest, allow_ungated: bool):
+    """The :class:`advisor.advice.Advice` of one request (its JSON, or its report)."""
     from advisor.advise import AdviceRequest, advise as run_advise
 
     req = AdviceRequest(temperature_range_K=body.temperature_range_K, speed_range_rpm=body.speed_range_rpm,
@@ -40,7 +45,7 @@ def compute_advice(model, body: AdviseRequest, allow_ungated: bool) -> dict:
         params, defaults = with_machine(design_params(model, given), given), design_inputs(model, given)
         if body.pedestal_material is not None:
             params = params.replace(pedestal_material=pedestal_material(body.pedestal_material).material)
-    return clean(run_advise(req, model, params=params, design_inputs=defaults).to_dict())
+    return run_advise(req, model, params=params, design_inputs=defaults)
 
 
 @router.post("/advise", response_model=AdviceResponse, responses=error_responses(400, 413, 422, 429))
