@@ -234,4 +234,4 @@ def render(out: dict, color: bool | None = None, width: int = 80) -> str:
     console.print(table)
     console.print("values: the largest in the window over the fit's clearance band (95 % upper bounds); stresses "
                   "and losses: the fit table's largest. --explain: the reasons.", style="dim" if color else None)
-    return buf.getvalue()
+    return "".join(line.rstrip() + "\n" for line in buf.getvalue().splitlines())

@@ -82,3 +82,10 @@ def test_a_rebuild_after_a_kill_resumes_its_refinement(tmp_path, capsys):
     assert [p.name for p in work.glob("refine-*")] == first            # no second refinement folder
     done = json.loads((work / first[0] / "refine.json").read_text())["campaign"]
     assert (done["done"], done["skipped"]) == (4, 2)                    # only the runs the kill had not made
+    # the first model is reused only on the start design it was fitted on
+    from advisor.build import _first_model_of
+
+    assert _first_model_of(work / "first-model", work / "dataset.parquet") is not None
+    start, smeta = read_dataset(work / "dataset.parquet")
+    write_dataset(tmp_path / "other.parquet", start.iloc[:-1], smeta)
+    assert _first_model_of(work / "first-model", tmp_path / "other.parquet") is None

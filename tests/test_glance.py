@@ -101,3 +101,17 @@ def test_text_rounds_as_the_json_does():
                    ("ring_runout_um", 1.9249), ("impacts_per_s", 4.128e-06)):
         assert float(text(x, key)) == rounded({key: x})[key]
     assert "e" not in text(4.128e-06, "impacts_per_s") and text(10160.6, "max_pedestal_force_N") == "10160"
+
+
+def test_the_readme_shows_what_advise_prints(tmp_path, capsys):
+    """The README's block is the main job's output: its headline lines (tables, not chaos:
+    the same on every CPU) and the rows of its check table, by name."""
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    block = readme.split("What it prints (coloured on a terminal, plain when piped):\n\n```text\n", 1)[1].split("```")[0]
+    assert main(["advise", "--report", str(tmp_path / "r.html")]) == 0
+    out = capsys.readouterr().out
+    assert block.splitlines()[:2] == out.splitlines()[:2]
+    names = lambda text: [l.split("  ")[0] for l in text.splitlines() if re.search(r"(PASS|FAIL|JUDGED)$", l)]  # noqa: E731
+    assert names(block) == names(out)

@@ -159,3 +159,75 @@ def test_another_machine_gets_its_own_critical_speeds(reference):
         cs = advise(AdviceRequest(), reference, params=p).data["critical_speeds_rpm"]
         top[mass] = max(c["speed_rpm"] for c in cs if c["mode"] == "rotor y")
     assert 1.1 < top[3.0] / top[4.5] < 1.3, top
+
+
+# ----------------------------------------------------------------------------- edges of the inputs
+# (the survivors of the fresh mutants, benchmarks/mutations.py "fresh-": each test pins one)
+def test_the_required_range_maps_to_exactly_its_bins():
+    from types import SimpleNamespace
+
+    from advisor.advise import required_bins
+
+    prob = SimpleNamespace(bins=np.arange(9000.0, 40001.0, 1000.0))
+    rv = SimpleNamespace(required_speed_rpm=(10000.0, 12000.0))
+    assert required_bins(prob, rv, 1000.0) == (1, 3)            # 10000, 11000, 12000: not 13000
+    assert required_bins(prob, SimpleNamespace(required_speed_rpm=(9000.0, 40000.0)), 1000.0) == (0, 31)
+    assert required_bins(prob, SimpleNamespace(required_speed_rpm=None), 1000.0) is None
+
+
+@pytest.mark.parametrize("args,match", [
+    (["--required-speed-rpm", "5000", "12000"], "must lie inside speed_range_rpm"),    # out at the low end only
+    (["--required-speed-rpm", "10000", "45000"], "required_speed_rpm"),               # out at the high end only
+    (["--temperature-range-K", "300", "300"], "must be a range"),                     # T_min = T_max
+    (["--vary", "rotor_mass_kg=3:3"], "need finite LOW < HIGH"),                      # equal bounds
+])
+def test_the_edges_of_the_advices_inputs(capsys, args, match):
+    from advisor.cli import main
+
+    assert main(["advise", *args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and match in err[0], err
+
+
+def test_a_ratio_criterion_prints_its_decibels(reference):
+    """×10 in amplitude is +20 dB (20·log10), as the criterion states it."""
+    from advisor.criterion import resolve_criterion
+
+    c = resolve_criterion(reference, [20000.0], vibration_ratio=10.0)
+    assert "+20 dB" in c.describe() and "+10 dB" not in c.describe()
+
+
+def test_the_max_radial_play_flag_is_a_diametral_clearance(tmp_path, capsys):
+    """--max-radial-play-um P caps the fit's diametral clearance at 2P (the play is its half)."""
+    import json
+
+    from advisor.cli import main
+
+    assert main(["advise", "--max-radial-play-um", "100", "--json", "--report", str(tmp_path / "r.html")]) == 0
+    assert json.loads(capsys.readouterr().out)["request"]["max_fit_clearance_mm"] == pytest.approx(0.2)
+
+
+def test_a_batch_of_exactly_max_batch_points_is_answered():
+    from fastapi.testclient import TestClient
+
+    from advisor.service import create_app
+    from advisor.service.limits import MAX_BATCH
+
+    client = TestClient(create_app())
+    pt = {"temperature_K": 300, "speed_rpm": 15000, "initial_clearance_mm": 0.02}
+    ok = client.post("/predict", json={"points": [pt] * MAX_BATCH})
+    assert ok.status_code == 200 and len(ok.json()["predictions"]) == MAX_BATCH
+    assert client.post("/predict", json={"points": [pt] * (MAX_BATCH + 1)}).status_code == 413
+    # a flag is a boolean: "yes" or 1 is refused by name, not read as true
+    for v in ("yes", 1):
+        r = client.post("/advise", json={"outer_ring_pinned": v})
+        assert r.status_code == 422 and r.json()["detail"][0]["field"] == "outer_ring_pinned", r.text
+
+
+def test_two_campaigns_never_share_a_run_id():
+    from surrogate.campaign import store
+
+    a = store.campaign_key({"x": 1}, {"kind": "sobol", "seed": 0}, 0, 0.1, "worst", "per-run", "v1")
+    b = store.campaign_key({"x": 1}, {"kind": "sobol", "seed": 1}, 0, 0.1, "worst", "per-run", "v1")
+    assert a != b and store.run_id(a, 3) != store.run_id(b, 3) and store.run_id(a, 3) != store.run_id(a, 4)
+    assert store.run_id(a, 3) == store.run_id(a, 3)
