@@ -13,12 +13,12 @@ calls from Python (httpx, no browser), so the table shows what the browser adds.
 from __future__ import annotations
 
 import argparse
-import shutil
 import socket
 import statistics
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 TARGET_P95_MS = 100.0
 
@@ -58,13 +58,13 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--moves", type=int, default=60)
     args = ap.parse_args()
-    chromium, driver_path = shutil.which("chromium"), shutil.which("chromedriver")
-    if not (chromium and driver_path):
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    from chromium import CHROMEDRIVER, CHROMIUM, driver
+
+    if not (CHROMIUM and CHROMEDRIVER):
         print("whatif_page: needs Debian's chromium and chromium-driver (apt-get install chromium chromium-driver)",
               file=sys.stderr)
         return 2
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
 
     port = free_port()
     server = subprocess.Popen([sys.executable, "-m", "advisor.cli", "serve", "--port", str(port)],
@@ -79,13 +79,7 @@ def main() -> int:
                     break
             except httpx.HTTPError:
                 time.sleep(0.1)
-        opts = webdriver.ChromeOptions()
-        opts.binary_location = chromium
-        for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                     "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                     "--window-size=1400,1000", "--disable-dev-shm-usage"):
-            opts.add_argument(flag)
-        drv = webdriver.Chrome(service=Service(executable_path=driver_path), options=opts)
+        drv = driver()
         try:
             drv.get(base + "/")
             wait = lambda js: next(v for v in iter(lambda: drv.execute_script(js), None) if v)   # noqa: E731

@@ -90,71 +90,70 @@ def main(argv=None) -> int:
     from highfi.version import code_version
     from surrogate.campaign import store
 
-    from highfi.io import OutputPathError, json_object_with, work_folder
+    from highfi.io import in_work_folder, json_object_with
 
     # the study's own folder: a file of the user's at one of its names is refused before the
-    # work, with one line and exit 2 (highfi.io.work_folder, as docs/ring_riding.py); a folder
-    # filled before outputs were recorded is known by its summary
+    # work, with one line and exit 2 (highfi.io.in_work_folder); a folder filled before
+    # outputs were recorded is known by its summary
     legacy = ("summary.json", json_object_with(('rows', 'multivalued_fraction', 'code_version', 'command')))
-    try:
-        with work_folder(args.out, "--out", OUTPUTS, legacy) as out:
-            df = store.successful(store.read_dataset(args.dataset)[0]).copy()
-            df["multivalued"] = df["multivalued"].astype(bool)
-            k_low = np.minimum(df["support_stiffness_y_N_m"], df["support_stiffness_z_N_m"])
-            df["speed_over_support"] = (df["speed_rpm"] * 2 * math.pi / 60) / np.sqrt(k_low / df["rotor_mass_kg"])
-            summary = {
-                "rows": int(len(df)), "multivalued_fraction": round(float(df["multivalued"].mean()), 3),
-                "loose_rows": int((df["clearance_mm"] > 0).sum()), "multivalued_ratio": MULTIVALUED_RATIO,
-                "worst_start_counts": df["branch"].value_counts().to_dict(),
-                "by_temperature_K": table(df, "temperature_K", [100, 200, 300, 400, 500, 600.001]),
-                "by_speed_rpm": table(df, "speed_rpm", [9000, 15000, 20000, 25000, 30000, 35000, 40000.001]),
-                "by_clearance_mm": table(df, "clearance_mm", [-1, 0, 0.05, 0.1, 0.2, 0.3, 0.4, 1]),
-                "by_speed_over_lower_support_critical": table(df, "speed_over_support", [0, 0.5, 0.8, 1.0, 1.25, 1.6, 2.5, 10]),
-                "power_at_harmonics_1_to_6": harmonic_power(df),
-                "code_version": code_version(),
-                "command": " ".join(shlex.quote(a) for a in ["python", "docs/branches.py", *sys.argv[1:]]),
-            }
-            rows = runup_check()
-            missed = [r for r in rows if r["run_up_mm_s"] > MULTIVALUED_RATIO * r["worst_start_mm_s"]]
-            beyond = [r for r in rows if r["worst_start_mm_s"] > MULTIVALUED_RATIO * r["run_up_mm_s"]]
-            summary["run_up_vs_starts"] = {"rows": rows, "run_up_higher_than_the_starts": len(missed),
-                                           "starts_higher_than_the_run_up": len(beyond),
-                                           "multivalued_points": sum(r["worst_start_mm_s"] > MULTIVALUED_RATIO * r["rest_mm_s"]
-                                                                     or r["run_up_mm_s"] > MULTIVALUED_RATIO * r["rest_mm_s"]
-                                                                     for r in rows)}
-            atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
 
-            import matplotlib
+    def work(out):
+        df = store.successful(store.read_dataset(args.dataset)[0]).copy()
+        df["multivalued"] = df["multivalued"].astype(bool)
+        k_low = np.minimum(df["support_stiffness_y_N_m"], df["support_stiffness_z_N_m"])
+        df["speed_over_support"] = (df["speed_rpm"] * 2 * math.pi / 60) / np.sqrt(k_low / df["rotor_mass_kg"])
+        summary = {
+            "rows": int(len(df)), "multivalued_fraction": round(float(df["multivalued"].mean()), 3),
+            "loose_rows": int((df["clearance_mm"] > 0).sum()), "multivalued_ratio": MULTIVALUED_RATIO,
+            "worst_start_counts": df["branch"].value_counts().to_dict(),
+            "by_temperature_K": table(df, "temperature_K", [100, 200, 300, 400, 500, 600.001]),
+            "by_speed_rpm": table(df, "speed_rpm", [9000, 15000, 20000, 25000, 30000, 35000, 40000.001]),
+            "by_clearance_mm": table(df, "clearance_mm", [-1, 0, 0.05, 0.1, 0.2, 0.3, 0.4, 1]),
+            "by_speed_over_lower_support_critical": table(df, "speed_over_support", [0, 0.5, 0.8, 1.0, 1.25, 1.6, 2.5, 10]),
+            "power_at_harmonics_1_to_6": harmonic_power(df),
+            "code_version": code_version(),
+            "command": " ".join(shlex.quote(a) for a in ["python", "docs/branches.py", *sys.argv[1:]]),
+        }
+        rows = runup_check()
+        missed = [r for r in rows if r["run_up_mm_s"] > MULTIVALUED_RATIO * r["worst_start_mm_s"]]
+        beyond = [r for r in rows if r["worst_start_mm_s"] > MULTIVALUED_RATIO * r["run_up_mm_s"]]
+        summary["run_up_vs_starts"] = {"rows": rows, "run_up_higher_than_the_starts": len(missed),
+                                       "starts_higher_than_the_run_up": len(beyond),
+                                       "multivalued_points": sum(r["worst_start_mm_s"] > MULTIVALUED_RATIO * r["rest_mm_s"]
+                                                                 or r["run_up_mm_s"] > MULTIVALUED_RATIO * r["rest_mm_s"]
+                                                                 for r in rows)}
+        atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
 
-            matplotlib.use("Agg")
-            import matplotlib.pyplot as plt
+        import matplotlib
 
-            fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.8))
-            t_edges, n_edges = np.linspace(100, 600, 6), np.linspace(9000, 40000, 7)
-            frac = np.full((len(t_edges) - 1, len(n_edges) - 1), np.nan)
-            for i in range(len(t_edges) - 1):
-                for j in range(len(n_edges) - 1):
-                    sel = df[(df.temperature_K >= t_edges[i]) & (df.temperature_K <= t_edges[i + 1])
-                             & (df.speed_rpm >= n_edges[j]) & (df.speed_rpm <= n_edges[j + 1])]
-                    frac[i, j] = sel["multivalued"].mean() if len(sel) else np.nan
-            im = ax1.pcolormesh(n_edges, t_edges, frac, cmap="viridis", vmin=0, vmax=max(0.05, float(np.nanmax(frac))))
-            fig.colorbar(im, ax=ax1, label="fraction of runs multi-valued")
-            ax1.set(xlabel="speed (rpm)", ylabel="temperature (K)", title="over the machine domain")
-            rows = summary["by_speed_over_lower_support_critical"]
-            ax2.bar([f"{r['band'][0]:g}–{r['band'][1]:g}" for r in rows], [r["multivalued_fraction"] or 0 for r in rows])
-            ax2.set(xlabel="speed / lower support critical speed √(k/m)", ylabel="fraction multi-valued",
-                    title="by the distance to the support resonance")
-            ax2.tick_params(axis="x", labelrotation=30, labelsize=8)
-            fig.suptitle(f"Multi-valued response: worst start > {MULTIVALUED_RATIO:g}× the lowest ({len(df)} shipped runs)",
-                         fontsize=10)
-            fig.tight_layout()
-            atomic_write(out / "multivalued.png", lambda p: fig.savefig(p, dpi=110, format="png"))
-            print(json.dumps({k: summary[k] for k in ("rows", "multivalued_fraction", "worst_start_counts")}))
-            print(json.dumps({k: v for k, v in summary["run_up_vs_starts"].items() if k != "rows"}))
-            return 0
-    except OutputPathError as exc:
-        print(f"branches: {exc}", file=sys.stderr)
-        return 2
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.8))
+        t_edges, n_edges = np.linspace(100, 600, 6), np.linspace(9000, 40000, 7)
+        frac = np.full((len(t_edges) - 1, len(n_edges) - 1), np.nan)
+        for i in range(len(t_edges) - 1):
+            for j in range(len(n_edges) - 1):
+                sel = df[(df.temperature_K >= t_edges[i]) & (df.temperature_K <= t_edges[i + 1])
+                         & (df.speed_rpm >= n_edges[j]) & (df.speed_rpm <= n_edges[j + 1])]
+                frac[i, j] = sel["multivalued"].mean() if len(sel) else np.nan
+        im = ax1.pcolormesh(n_edges, t_edges, frac, cmap="viridis", vmin=0, vmax=max(0.05, float(np.nanmax(frac))))
+        fig.colorbar(im, ax=ax1, label="fraction of runs multi-valued")
+        ax1.set(xlabel="speed (rpm)", ylabel="temperature (K)", title="over the machine domain")
+        rows = summary["by_speed_over_lower_support_critical"]
+        ax2.bar([f"{r['band'][0]:g}–{r['band'][1]:g}" for r in rows], [r["multivalued_fraction"] or 0 for r in rows])
+        ax2.set(xlabel="speed / lower support critical speed √(k/m)", ylabel="fraction multi-valued",
+                title="by the distance to the support resonance")
+        ax2.tick_params(axis="x", labelrotation=30, labelsize=8)
+        fig.suptitle(f"Multi-valued response: worst start > {MULTIVALUED_RATIO:g}× the lowest ({len(df)} shipped runs)",
+                     fontsize=10)
+        fig.tight_layout()
+        atomic_write(out / "multivalued.png", lambda p: fig.savefig(p, dpi=110, format="png"))
+        print(json.dumps({k: summary[k] for k in ("rows", "multivalued_fraction", "worst_start_counts")}))
+        print(json.dumps({k: v for k, v in summary["run_up_vs_starts"].items() if k != "rows"}))
+        return 0
+
+    return in_work_folder("branches", args.out, OUTPUTS, legacy, work)
 
 
 if __name__ == "__main__":

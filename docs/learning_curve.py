@@ -93,35 +93,34 @@ def main(argv=None) -> int:
     from highfi.version import code_version
     from surrogate.campaign import store
 
-    from highfi.io import OutputPathError, json_object_with, work_folder
+    from highfi.io import in_work_folder, json_object_with
 
     # the study's own folder: a file of the user's at one of its names is refused before the
-    # work, with one line and exit 2 (highfi.io.work_folder, as docs/ring_riding.py); a folder
-    # filled before outputs were recorded is known by its summary
+    # work, with one line and exit 2 (highfi.io.in_work_folder); a folder filled before
+    # outputs were recorded is known by its summary
     legacy = ("summary.json", json_object_with(('rows', 'holdout_rows', 'code_version', 'command')))
-    try:
-        with work_folder(args.out, "--out", OUTPUTS, legacy) as out:
-            data = store.successful(store.read_dataset(args.dataset)[0]).sort_values("design_index").reset_index(drop=True)
-            hold = store.successful(store.read_dataset(args.holdout)[0])
-            rows = []
-            for n in args.sizes:
-                for kind in args.kinds:
-                    if kind == "gp" and n > args.gp_max_rows:
-                        continue
-                    r = score(kind, data.iloc[:n], hold, {})
-                    rows.append(r)
-                    print(f"{kind:>3} N={r['n_train']:>5}: log-RMSE {r['rmse_log']:.3f}, R² {r['r2_log']:.4f}, "
-                          f"coverage {r['coverage_95']:.3f}, fit {r['fit_s']:.0f} s", flush=True)
-            summary = {"rows": rows, "holdout_rows": int(len(hold)), "code_version": code_version(),
-                       "command": " ".join(shlex.quote(a) for a in ["python", "docs/learning_curve.py", *sys.argv[1:]]),
-                       "targets": {"r2_log": 0.99, "coverage_95": [0.93, 0.97]}}
-            atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
 
-            plot(rows, hold, out)
-            return 0
-    except OutputPathError as exc:
-        print(f"learning_curve: {exc}", file=sys.stderr)
-        return 2
+    def work(out):
+        data = store.successful(store.read_dataset(args.dataset)[0]).sort_values("design_index").reset_index(drop=True)
+        hold = store.successful(store.read_dataset(args.holdout)[0])
+        rows = []
+        for n in args.sizes:
+            for kind in args.kinds:
+                if kind == "gp" and n > args.gp_max_rows:
+                    continue
+                r = score(kind, data.iloc[:n], hold, {})
+                rows.append(r)
+                print(f"{kind:>3} N={r['n_train']:>5}: log-RMSE {r['rmse_log']:.3f}, R² {r['r2_log']:.4f}, "
+                      f"coverage {r['coverage_95']:.3f}, fit {r['fit_s']:.0f} s", flush=True)
+        summary = {"rows": rows, "holdout_rows": int(len(hold)), "code_version": code_version(),
+                   "command": " ".join(shlex.quote(a) for a in ["python", "docs/learning_curve.py", *sys.argv[1:]]),
+                   "targets": {"r2_log": 0.99, "coverage_95": [0.93, 0.97]}}
+        atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+
+        plot(rows, hold, out)
+        return 0
+
+    return in_work_folder("learning_curve", args.out, OUTPUTS, legacy, work)
 
 
 if __name__ == "__main__":

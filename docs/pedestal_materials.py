@@ -102,21 +102,20 @@ def main(argv=None) -> int:
     from highfi.jsonsafe import clean
     from highfi.version import code_version
 
-    from highfi.io import OutputPathError, json_object_with, work_folder
+    from highfi.io import in_work_folder, json_object_with
 
     # the study's own folder: a file of the user's at one of its names is refused before the
-    # work, with one line and exit 2 (highfi.io.work_folder, as docs/ring_riding.py); a folder
-    # filled before outputs were recorded is known by its summary
+    # work, with one line and exit 2 (highfi.io.in_work_folder); a folder filled before
+    # outputs were recorded is known by its summary
     legacy = ("summary.json", json_object_with(('pairs', 'advice_verified', 'code_version', 'command')))
-    try:
-        with work_folder(args.out, "--out", OUTPUTS, legacy) as out:
-            summary = {"pairs": pairs(), "advice_verified": verified(), "seeds": list(SEEDS), "code_version": code_version(),
-                       "command": "python docs/pedestal_materials.py " + shlex.join(argv if argv is not None else sys.argv[1:])}
-            atomic_write_text(out / "summary.json", json.dumps(clean(summary), indent=1) + "\n")
-            return 0
-    except OutputPathError as exc:
-        print(f"pedestal_materials: {exc}", file=sys.stderr)
-        return 2
+
+    def work(out):
+        summary = {"pairs": pairs(), "advice_verified": verified(), "seeds": list(SEEDS), "code_version": code_version(),
+                   "command": "python docs/pedestal_materials.py " + shlex.join(argv if argv is not None else sys.argv[1:])}
+        atomic_write_text(out / "summary.json", json.dumps(clean(summary), indent=1) + "\n")
+        return 0
+
+    return in_work_folder("pedestal_materials", args.out, OUTPUTS, legacy, work)
 
 
 if __name__ == "__main__":

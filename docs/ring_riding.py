@@ -185,7 +185,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(ROOT / "docs" / "ring_riding"))
     args = ap.parse_args(argv)
 
-    from highfi.io import OutputPathError, atomic_write, atomic_write_text, json_object_with, work_folder
+    from highfi.io import atomic_write, atomic_write_text, in_work_folder, json_object_with
     from highfi.jsonsafe import clean
     from highfi.version import code_version
 
@@ -195,21 +195,20 @@ def main(argv=None) -> int:
     # the study's own folder: a file of the user's at one of its names is refused before the
     # runs, and a folder filled before outputs were recorded is known by its summary
     legacy = ("summary.json", json_object_with(("code_version", "command", "groups", "runs")))
-    try:
-        with work_folder(args.out, "--out", OUTPUTS, legacy) as out:
-            rows = study()
-            groups = summarise(rows)
-            md = results_md(groups, command, version)
-            summary = {"code_version": version, "command": command, "groups": groups, "runs": rows}
-            atomic_write_text(out / "summary.json", json.dumps(clean(summary), indent=2, allow_nan=False) + "\n")
-            atomic_write_text(out / "results.md", md)
-            fig = figure(groups)
-            atomic_write(out / "ring_riding.png", lambda p: fig.savefig(p, dpi=110, format="png"))
-    except OutputPathError as exc:
-        print(f"ring_riding: {exc}", file=sys.stderr)
-        return 2
-    print(md)
-    return 0
+
+    def work(out):
+        rows = study()
+        groups = summarise(rows)
+        md = results_md(groups, command, version)
+        summary = {"code_version": version, "command": command, "groups": groups, "runs": rows}
+        atomic_write_text(out / "summary.json", json.dumps(clean(summary), indent=2, allow_nan=False) + "\n")
+        atomic_write_text(out / "results.md", md)
+        fig = figure(groups)
+        atomic_write(out / "ring_riding.png", lambda p: fig.savefig(p, dpi=110, format="png"))
+        print(md)
+        return 0
+
+    return in_work_folder("ring_riding", args.out, OUTPUTS, legacy, work)
 
 
 if __name__ == "__main__":

@@ -502,6 +502,18 @@ def work_folder(folder: str | Path, option: str, names, legacy=None, inputs=()):
         yield d
 
 
+def in_work_folder(tag: str, folder: str | Path, names, legacy, work: Callable[[Path], int]) -> int:
+    """A script's run into its own ``--out`` folder (the ``docs/*.py`` studies): ``work(folder)``
+    inside :func:`work_folder`, so a file of the user's at one of ``names`` is refused before
+    the work; a refusal is one line on stderr, ``tag: …``, and exit status 2."""
+    try:
+        with work_folder(folder, "--out", names, legacy) as out:
+            return work(out)
+    except OutputPathError as exc:
+        print(f"{tag}: {exc}", file=sys.stderr)
+        return 2
+
+
 def _refuse_link_or_input(p: Path, where: str, inputs=(), links: bool = False) -> None:
     """An :class:`OutputPathError` if ``p`` is one of ``inputs`` (links followed) or, unless
     ``links``, a symbolic link."""

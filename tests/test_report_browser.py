@@ -3,14 +3,11 @@
 Chromium is Debian's package (`.ci/run` installs it); without it this test is skipped.
 """
 import re
-import shutil
 import subprocess
 
 import pytest
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync", "--hide-scrollbars"]
+from chromium import CHROMIUM, FLAGS
 
 CHECK = """<script>
 window.addEventListener('load', () => {

@@ -6,14 +6,12 @@ FITADVISOR_SCREENSHOTS is set. Without Chromium or its driver the browser tests 
 (`.ci/run` installs both); the page's HTML and its offline script are checked without one.
 """
 import os
-import shutil
 import time
 from pathlib import Path
 
 import pytest
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-DRIVER = shutil.which("chromedriver")
+from chromium import CHROMEDRIVER as DRIVER, CHROMIUM, driver as _driver
 SHOTS = Path(__file__).resolve().parents[1] / "docs" / "whatif_screenshots"
 
 
@@ -51,20 +49,6 @@ def test_campbell_and_report_routes(served):
     assert bad.status_code == 422 and bad.json()["detail"][0]["field"] == "rotor_mass_kg"   # refused as /predict is
     rep = httpx.post(served + "/report", json={"temperature_range_K": [100, 300]}, timeout=120)
     assert rep.status_code == 200 and "<table class='checks'>" in rep.text
-
-
-def _driver():
-    from selenium import webdriver
-    from selenium.webdriver.chrome.service import Service
-
-    opts = webdriver.ChromeOptions()
-    opts.binary_location = CHROMIUM
-    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                 "--window-size=1400,1000", "--disable-dev-shm-usage"):
-        opts.add_argument(flag)
-    opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    return webdriver.Chrome(service=Service(executable_path=DRIVER), options=opts)
 
 
 def _wait(driver, script, timeout_s=60.0):
