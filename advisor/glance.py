@@ -153,8 +153,10 @@ def checks(out: dict) -> list[Check]:
                       min(lim) if lim else (crit.get("value") if crit.get("kind") != "relative" else None),
                       "mm/s", "x_mm_s", source=crit.get("source", ""), failed=no_window,
                       value_text="no window meets it" if no_window else ""))
-    for side in ("below window", "above window"):
-        margins = [m for m in out.get("separation_margins") or [] if m.get("side") == side]
+    groups: dict[tuple, list] = {}   # each mode's crossing on each side: its least slack over the temperatures
+    for m in out.get("separation_margins") or []:
+        groups.setdefault((m.get("side"), m.get("mode")), []).append(m)
+    for (side, _), margins in sorted(groups.items(), key=lambda kv: (kv[0][0] != "below window", str(kv[0][1]))):
         if margins:
             m = min(margins, key=lambda r: r["actual_margin_pct"] - r["required_margin_pct"])
             af = _af_of(out, m)

@@ -106,8 +106,12 @@ def simulate(
         return
     d = res.metrics_dict()
     for k, v in d.items():
-        if isinstance(v, list):  # harmonic amplitudes at k·f_r, k = 1…6
-            v = "  ".join(f"{i}×: {x:.3g}" for i, x in enumerate(v, start=1))
+        if isinstance(v, list):  # harmonic amplitudes at k·f_r, k = 1…6: 0-peak, beside RMS values
+            v = "  ".join(f"{i}×: {x:.3g}" for i, x in enumerate(v, start=1)) + "  (0-pk)"
+        elif k in ("rms_velocity_mm_s", "rms_velocity_scatter_mm_s"):
+            v = f"{_fmt(v)}  (RMS)"
+        elif k == "peak_velocity_mm_s":
+            v = f"{_fmt(v)}  (0-pk)"
         elif isinstance(v, dict):
             v = "  ".join(f"{n.replace('_Hz', '')}: {x:.4g}" for n, x in v.items()) + "  (Hz)"
         typer.echo(f"{k:>28}  {_fmt(v) if not isinstance(v, str) else v}")
