@@ -231,3 +231,84 @@ def test_two_campaigns_never_share_a_run_id():
     b = store.campaign_key({"x": 1}, {"kind": "sobol", "seed": 1}, 0, 0.1, "worst", "per-run", "v1")
     assert a != b and store.run_id(a, 3) != store.run_id(b, 3) and store.run_id(a, 3) != store.run_id(a, 4)
     assert store.run_id(a, 3) == store.run_id(a, 3)
+
+
+# ----------------------------------------------------------------------------- defaults by value
+def test_the_advices_default_limits_by_value(tmp_path, capsys):
+    """Each default limit as its source states it: the seated ring (≤ one impact in the 0.1 s
+    record: 10 /s), the bearing's static load rating C0 (10160 N for the 7009C, ISO 76 —
+    fitadvisor's own computation, pinned here), ISO 492 Normal's K_ea over 50–80 mm (25 µm),
+    the S355 pedestal's yield over 1.5 (355/1.5 = 236.67 MPa), the 6 µm of ISO 5753-1 group N;
+    the friction power and the preload are reported, not limited."""
+    import json
+
+    from advisor.cli import main
+
+    assert main(["advise", "--rotor-mass-kg", "4.5", "--json", "--report", str(tmp_path / "r.html")]) == 0
+    d = json.loads(capsys.readouterr().out)
+    limits = {k: v.get("limit") for k, v in d["bore"].items() if isinstance(v, dict)}
+    assert limits == {"impacts_per_s": 10.0, "max_pedestal_force_N": 10160.0, "bore_friction_power_W": None,
+                      "ring_runout_um": 25.0}
+    r = d["request"]
+    assert r["pedestal_stress_allowable_MPa"] == pytest.approx(355.0 / 1.5, abs=0.005)
+    assert r["internal_clearance_loss_allowable_um"] == 6.0 and r["max_preload_increase_pct"] is None
+    # the window tops out at 12000 rpm below the grade's 15000 rpm: the sentence says by how much
+    # more unbalance a rotor balanced there carries (15000/12000 = 1.25×)
+    assert d["speed_window_rpm"][1] == 12000.0
+    assert "a rotor carries 1.25× that unbalance: --balance-reference-speed-rpm 12000" in d["recommendation"]
+
+
+def test_a_changed_model_directory_is_refused_as_train_out(tmp_path, capsys):
+    """A model directory fitadvisor wrote and the user changed since (a file the card lists,
+    or the card) is the user's now: train --out refuses it before the fit, as a named file."""
+    import shutil
+
+    from advisor.cli import main
+    from surrogate.persist import ModelOutError, check_model_out, reference_model_dir
+
+    d = tmp_path / "m"
+    shutil.copytree(reference_model_dir(), d)
+    assert check_model_out(d) == d   # ours, unchanged: may be replaced
+    card = json.loads((d / "model_card.json").read_text())
+    victim = d / sorted(card["files"])[0]
+    victim.write_bytes(victim.read_bytes() + b"\0")
+    with pytest.raises(ModelOutError, match="changed since"):
+        check_model_out(d)
+    t0 = __import__("time").perf_counter()
+    assert main(["train", "--dataset", "data/reference_dataset.parquet", "--out", str(d)]) == 2
+    assert "changed since" in capsys.readouterr().err and __import__("time").perf_counter() - t0 < 30
+
+
+def test_the_fit_tables_preload_is_the_rigid_preload_of_its_radial_loss(reference):
+    """Each candidate's preload after the fit is preload_after_fit on half its diametral loss
+    of internal clearance (the raceway's radial contraction), to the JSON's digits."""
+    from advisor.advise import AdviceRequest, advise
+    from advisor.machine import design_params
+    from advisor.preload import preload_after_fit
+
+    d = advise(AdviceRequest(), reference).to_dict()
+    params = design_params(reference)
+    tight = [c for c in d["candidate_fits"] if c.get("internal_clearance_loss_um", 0) > 0]
+    assert len(tight) >= 3
+    for c in tight:
+        expect = preload_after_fit(params, 0.5 * c["internal_clearance_loss_um"] * 1e-6)
+        assert c["preload_after_fit_N"] == pytest.approx(expect["preload_after_fit_N"], rel=2e-3), c["fit"]
+        assert c["preload_increase_pct"] == pytest.approx(expect["preload_increase_pct"], abs=0.2), c["fit"]
+
+
+def test_a_ring_with_less_play_than_the_mass_eccentricity_never_floats():
+    """highfi.modes' rule: the ring floats only where its radial play δ/2 exceeds the rotor's
+    mass eccentricity e = U/m = G/Ω_ref (ISO 21940-11; G 40 at 15000 rpm: 25.46 µm) — below it
+    the bore holds the ring before any resonance builds, at every speed; δ ≤ 0 is bonded."""
+    import math
+
+    from advisor.critical import regime_of
+    from highfi import ModelParams
+
+    p = ModelParams()
+    e_m = 40e-3 / (2 * math.pi * 15000 / 60)
+    assert (p.dynamics.balance_grade_mm_s, p.dynamics.balance_reference_speed_rpm) == (40.0, 15000.0)
+    for speed in (9000.0, 20000.0, 40000.0):
+        assert regime_of(p, 2 * 0.99 * e_m * 1e3, speed) == "resting"
+        assert regime_of(p, 2 * 1.01 * e_m * 1e3, speed) == "floating"
+    assert regime_of(p, 0.0, 20000.0) == regime_of(p, -0.01, 20000.0) == "bonded"

@@ -230,7 +230,7 @@ schemathesis = pytest.importorskip("schemathesis")
 schema = schemathesis.openapi.from_asgi("/openapi.json", create_app())
 
 
-@schema.exclude(path="/advise").parametrize()
+@schema.exclude(path_regex="^/(advise|report)$").parametrize()   # the advice: slow, and cross-field rules
 @settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck))
 def test_schemathesis_every_response_conforms(case):
     """Property-based tests generated from the service's own OpenAPI schema, every check:

@@ -545,8 +545,9 @@ def test_every_200_is_published_with_a_schema(client):
     spec = client.get("/openapi.json").json()
     for path, ops in spec["paths"].items():
         for method, op in ops.items():
-            schema = op["responses"]["200"]["content"]["application/json"]["schema"]
-            assert schema, (method, path)
+            content = op["responses"]["200"]["content"]
+            kind = "text/html" if path == "/report" else "application/json"   # the report is a page
+            assert content[kind]["schema"], (method, path)
     comps = spec["components"]["schemas"]
     assert {"Prediction", "BatchPredictions", "HealthResponse", "AdviceResponse", "ClearanceRecord"} <= set(comps)
     assert "vibration_mm_s" in comps["Prediction"]["required"]

@@ -186,6 +186,33 @@ class _Open(BaseModel):
     model_config = ConfigDict(extra="allow")
 
 
+class CampbellMode(BaseModel):
+    """One mode of the Campbell diagram: the speeds where it exists and its frequency there."""
+
+    speeds_rpm: list[float]
+    frequency_Hz: list[float]
+
+
+class CampbellCrossing(_Open):
+    """A 1× crossing of a mode (a critical speed) with its AF and contact regime."""
+
+    speed_rpm: float
+    mode: str
+    frequency_Hz: float
+    amplification_factor: Optional[float]
+    regime: str
+
+
+class CampbellResponse(_Open):
+    """The /campbell answer: each mode's frequency vs speed, and the critical speeds."""
+
+    temperature_K: float
+    initial_clearance_mm: float
+    speeds_rpm: list[float]
+    modes: dict[str, CampbellMode]
+    critical_speeds: list[CampbellCrossing]
+
+
 class HealthResponse(BaseModel):
     """The /health answer: liveness, the loaded model and the advice queue."""
 

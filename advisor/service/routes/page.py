@@ -18,7 +18,7 @@ from fastapi.responses import FileResponse, HTMLResponse
 from highfi.jsonsafe import clean
 
 from ..limits import ADVISE_RETRY_AFTER_S
-from ..schemas import AdviseRequest, CampbellRequest, error_response, error_responses
+from ..schemas import AdviseRequest, CampbellRequest, CampbellResponse, error_response, error_responses
 from ..state import service_state
 
 router = APIRouter()
@@ -108,7 +108,7 @@ def _campbell(model, temperature_K: float, clearance_mm: float, machine: tuple) 
                                                          "regime")} for c in d["critical_speed_map"]]})
 
 
-@router.post("/campbell", responses=error_responses(400, 413, 422))
+@router.post("/campbell", response_model=CampbellResponse, responses=error_responses(400, 413, 422))
 async def campbell_route(body: CampbellRequest, request: Request):
     """The Campbell diagram at one temperature and δ0 for the machine of the body (the
     design machine where it gives none): each mode's frequency vs speed, and the 1×
@@ -120,7 +120,10 @@ async def campbell_route(body: CampbellRequest, request: Request):
     return await anyio.to_thread.run_sync(_campbell, s.model, float(t), float(c), machine, limiter=s.predict_pool)
 
 
-@router.post("/report", response_class=HTMLResponse, responses=error_responses(400, 413, 422, 429))
+@router.post("/report",
+             responses={200: {"description": "the advice's HTML report",
+                              "content": {"text/html": {"schema": {"type": "string"}}}},
+                        **error_responses(400, 413, 422, 429)})
 async def report(body: AdviseRequest, request: Request):
     """The advice's HTML report (as ``advise --report``) for an ``/advise`` body."""
     from advisor.report import render
