@@ -312,3 +312,21 @@ def test_a_ring_with_less_play_than_the_mass_eccentricity_never_floats():
         assert regime_of(p, 2 * 0.99 * e_m * 1e3, speed) == "resting"
         assert regime_of(p, 2 * 1.01 * e_m * 1e3, speed) == "floating"
     assert regime_of(p, 0.0, 20000.0) == regime_of(p, -0.01, 20000.0) == "bonded"
+
+
+def test_given_ball_diameters_within_one_percent_of_the_nominal():
+    """highfi.geometry.ball_diameters_m: a given ball set must hold Z positive values within
+    1 % of the nominal diameter — at 0.99 % it is taken as given, at 1.01 % refused."""
+    from highfi import ModelParams
+    from highfi.geometry import ball_diameters_m
+    from highfi.params import ParameterError
+
+    b = ModelParams().bearing
+    z, d = b.ball_count, b.ball_diameter_m
+    ok = np.full(z, d * 1.0099)
+    assert np.array_equal(ball_diameters_m(b, given_m=ok), ok)
+    for bad in (np.full(z, d * 1.0101), np.full(z, d * 0.9899), np.full(z - 1, d), np.r_[np.full(z - 1, d), -d]):
+        with pytest.raises(ParameterError, match="ball diameters"):
+            ball_diameters_m(b, given_m=bad)
+    drawn = ball_diameters_m(b, seed=0)
+    assert drawn.shape == (z,) and np.all(np.abs(drawn - d) < 6 * b.ball_diameter_scatter_m)
