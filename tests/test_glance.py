@@ -115,3 +115,38 @@ def test_the_readme_shows_what_advise_prints(tmp_path, capsys):
     assert block.splitlines()[:2] == out.splitlines()[:2]
     names = lambda text: [l.split("  ")[0] for l in text.splitlines() if re.search(r"(PASS|FAIL|JUDGED)$", l)]  # noqa: E731
     assert names(block) == names(out)
+
+
+def _made_up(**over):
+    out = {"temperature_range_K": [100.0, 300.0], "feasible": True, "assembly_temperature_K": 293.0,
+           "max_temperature_K": 600.0, "speed_window_rpm": [9000.0, 15000.0], "predicted_max_upper_mm_s": 1.0,
+           "vibration_criterion": {"kind": "iso", "value": 2.8, "source": "x"}, "vibration_limit_in_window_mm_s": [2.8],
+           "separation_margins": [{"temperature_K": 300.0, "critical_speed_rpm": 20000.0, "mode": "rotor y",
+                                   "regime": "sliding", "side": "above window", "required_margin_pct": 16.0,
+                                   "actual_margin_pct": 30.0}],
+           "critical_speeds_rpm": [{"temperature_K": 300.0, "speed_rpm": 20000.0, "amplification_factor": 12.0}],
+           "bore": {"impacts_per_s": {"upper": 0.5, "limit": 10.0},
+                    "bore_friction_power_W": {"upper": 0.01, "limit": None},
+                    "static_load_through_ring_N": 65.0, "load_rotates_above_rpm": 30000.0, "creep_judged": True},
+           "binding_constraints": [], "fit_table": [], "request": {}}
+    out.update(over)
+    return out
+
+
+def test_the_check_rows_of_a_made_up_answer():
+    """A critical speed's margin in percentage points (30 % against 16 %: +14.0 pt); a creep
+    row judged only where the ring is not pinned; "none" only for the impact count."""
+    from advisor.glance import checks
+
+    rows = {c.name: c for c in checks(_made_up())}
+    crit = rows["critical 20000 rpm, AF 12"]
+    assert crit.margin_pct == pytest.approx(14.0) and crit.cells()[3] == "+14.0 pt" and crit.status == "PASS"
+    assert rows["creep: window top"].status == "PASS" and rows["creep: window top"].limit == 30000.0
+    assert rows["bore impacts"].cells()[1] == "none (< 10 /s)"
+    assert rows["fretting power"].cells()[1] == "0.01 W" and rows["fretting power"].status == "NOT JUDGED"
+    pinned = _made_up(bore={**_made_up()["bore"], "creep_judged": False})
+    creep = next(c for c in checks(pinned) if c.name == "creep: window top")
+    assert creep.limit is None and creep.status == "NOT JUDGED"
+    short = _made_up(separation_margins=[{**_made_up()["separation_margins"][0], "actual_margin_pct": 10.0}])
+    crit = next(c for c in checks(short) if c.name.startswith("critical"))
+    assert crit.margin_pct == pytest.approx(-6.0) and crit.status == "FAIL"

@@ -330,3 +330,36 @@ def test_given_ball_diameters_within_one_percent_of_the_nominal():
             ball_diameters_m(b, given_m=bad)
     drawn = ball_diameters_m(b, seed=0)
     assert drawn.shape == (z,) and np.all(np.abs(drawn - d) < 6 * b.ball_diameter_scatter_m)
+
+
+def test_the_page_routes_answer_for_their_machine_and_give_back_their_place(reference):
+    """/campbell answers for the body's machine (its cache is keyed by it); /report gives its
+    place in the advice queue back, however many run one after the other."""
+    from fastapi.testclient import TestClient
+
+    from advisor.service import create_app
+    from advisor.service.limits import ADVISE_CONCURRENCY, ADVISE_QUEUE
+
+    app = create_app()
+    client = TestClient(app)
+    body = {"temperature_K": 300, "initial_clearance_mm": 0.02}
+    light = client.post("/campbell", json={**body, "rotor_mass_kg": 2.0}).json()
+    heavy = client.post("/campbell", json={**body, "rotor_mass_kg": 5.0}).json()
+    assert light["modes"]["rotor y"]["frequency_Hz"][0] > heavy["modes"]["rotor y"]["frequency_Hz"][0]
+    for _ in range(ADVISE_CONCURRENCY + ADVISE_QUEUE + 1):
+        assert client.post("/report", json={"temperature_range_K": [100, 300]}).status_code == 200
+    assert app.state.service.admission.admitted == 0
+
+
+def test_a_refusal_names_the_first_field_it_mentions():
+    from advisor.service.schemas import field_named
+
+    assert field_named("speed_rpm must lie below 40000 at temperature_K 600") == "speed_rpm"
+
+
+def test_a_new_output_folder_is_writable_before_it_exists(tmp_path):
+    from highfi.io import check_writable
+
+    target = tmp_path / "new" / "deeper"
+    assert check_writable(target) == target and not (tmp_path / "new").exists()
+    assert not list(tmp_path.iterdir())   # the probe left nothing behind
