@@ -363,3 +363,83 @@ def test_a_new_output_folder_is_writable_before_it_exists(tmp_path):
     target = tmp_path / "new" / "deeper"
     assert check_writable(target) == target and not (tmp_path / "new").exists()
     assert not list(tmp_path.iterdir())   # the probe left nothing behind
+
+
+# ----------------------------------------------------------------------------- third fresh set's survivors
+def test_a_speed_is_usable_only_where_every_temperature_meets_the_limit(reference):
+    """Problem.fine_ok: a (fit, speed) passes the vibration limit only if the upper bound
+    meets it at every temperature of the range for every clearance of the fit's band —
+    checked by brute force on the default advice's map."""
+    from advisor.advise import AdviceRequest, advise
+
+    prob = advise(AdviceRequest(temperature_range_K=(100.0, 600.0)), reference).problem
+    t_mask = np.ones(len(prob.temps_all), bool)
+    ok = prob.fine_ok(t_mask, use_margin=False, use_bore=False)
+    upper = np.asarray(prob.vmap.upper_mm_s)
+    for c, cand in enumerate(prob.candidates):
+        rows = upper[prob.sample_index(cand)]                       # [sample, speed, temperature]
+        brute = np.all(rows <= prob.limit_fine[None, :, None], axis=(0, 2))
+        assert np.array_equal(ok[c], brute), cand
+    some = np.all(upper <= prob.limit_fine[None, :, None], axis=2)
+    assert (some != np.any(upper <= prob.limit_fine[None, :, None], axis=2)).any()   # the map tells them apart
+
+
+def test_a_relative_criterion_is_its_ratio_times_the_tight_ring():
+    from advisor.criterion import Criterion
+
+    c = Criterion("relative", 10.0, "user ratio", (0.2, 0.4, 1.0), (10000.0, 20000.0, 30000.0))
+    assert c.limits([10000.0, 15000.0, 30000.0]) == pytest.approx([2.0, 3.0, 10.0])
+
+
+def test_refinement_points_keep_their_spacing_in_the_unit_box():
+    """advisor.refine.select: two best points 0.1 apart (unit box) are both chosen at a
+    spacing of 0.05; a third 0.03 from the first is skipped."""
+    from advisor.refine import select
+
+    box = np.array([[0.0, 1.0], [0.0, 1.0], [0.0, 1.0]])
+    pts = np.array([[0.5, 0.5, 0.5], [0.6, 0.5, 0.5], [0.53, 0.5, 0.5], [0.9, 0.9, 0.9]])
+    assert list(select(pts, np.array([4.0, 3.0, 2.0, 1.0]), 3, box, min_spacing=0.05)) == [0, 1, 3]
+
+
+def test_an_edited_model_card_is_refused_as_an_output(tmp_path):
+    import shutil
+
+    from surrogate.persist import ModelOutError, check_model_out, reference_model_dir
+
+    d = tmp_path / "m"
+    shutil.copytree(reference_model_dir(), d)
+    card = json.loads((d / "model_card.json").read_text())
+    card["kind"] = "nn "   # any edit: the digest no longer matches
+    (d / "model_card.json").write_text(json.dumps(card))
+    with pytest.raises(ModelOutError, match="model_card.json"):
+        check_model_out(d)
+
+
+def test_every_lhs_block_draws_its_own_points():
+    from highfi.domain import DESIGN_BOUNDS
+    from surrogate.campaign.design import LatinHypercube
+
+    u = LatinHypercube(DESIGN_BOUNDS, 0, block_size=4).unit(8)
+    assert len({tuple(r) for r in np.round(u, 12)}) == 8
+    assert not np.allclose(u[:4], u[4:])
+
+
+def test_zero_speed_is_refused_in_every_door():
+    from fastapi.testclient import TestClient
+
+    from advisor.service import create_app
+    from highfi.domain import MODEL_LIMITS
+    from highfi.params import ParameterError
+    from surrogate import load_reference
+
+    with pytest.raises(ParameterError, match="speed_rpm"):
+        MODEL_LIMITS["speed_rpm"].check(0.0)
+    with pytest.raises(ParameterError, match="speed_rpm"):
+        load_reference().predict(300.0, 0.0, 0.02)
+    import pandas as pd
+
+    with pytest.raises(ParameterError, match="row 1, column speed_rpm"):
+        load_reference().predict_frame(pd.DataFrame({"temperature_K": [300.0], "speed_rpm": [0.0],
+                                                     "initial_clearance_mm": [0.02]}))
+    r = TestClient(create_app()).post("/predict", json={"temperature_K": 300, "speed_rpm": 0, "initial_clearance_mm": 0.02})
+    assert r.status_code == 422 and r.json()["detail"][0]["field"] == "speed_rpm"
