@@ -40,14 +40,20 @@ class Check:
     sense: str = "≤"
     value_text: str = ""
     source: str = ""
-    #: A verdict the advice reached without one value (no window met the limit): FAIL.
+    #: A verdict the advice reached without one number against one limit: FAIL (no window
+    #: met the limit) or PASS (a relative limit, met at each speed by construction).
     failed: bool = False
+    passed: bool = False
+    #: The limit in words where it is not one number (a ratio to the tight ring, per speed).
+    limit_words: str = ""
 
     @property
     def status(self) -> str:
         """PASS / FAIL where there is a limit and a value, else NOT JUDGED."""
         if self.failed:
             return FAIL
+        if self.passed:
+            return PASS
         if self.limit is None or self.value is None:
             return NOT_JUDGED
         ok = self.value <= self.limit if self.sense == "≤" else self.value >= self.limit
@@ -66,7 +72,8 @@ class Check:
     def cells(self) -> list[str]:
         """The row as text: check, value, limit, margin, status."""
         value = self.value_text or (text(self.value, self.key) + f" {self.unit}" if self.value is not None else "—")
-        limit = f"{self.sense} {text(self.limit, self.key)} {self.unit}" if self.limit is not None else "—"
+        limit = (self.limit_words or (f"{self.sense} {text(self.limit, self.key)} {self.unit}" if self.limit is not None
+                                      else "—"))
         margin = ("" if self.margin_pct is None else f"{self.margin_pct:+.1f} pt" if self.unit == "%"
                   else f"{self.margin_pct:+.0f} %")
         return [self.name, value.strip(), limit.strip(), margin, self.status]
@@ -111,7 +118,8 @@ def headline(out: dict) -> list[str]:
     if not out.get("feasible"):
         r = out.get("relaxation") or {}
         unit = "" if (out.get("vibration_criterion") or {}).get("kind") == "relative" else " mm/s"
-        fixes = ([f"a limit of {text(r['lowest_workable_criterion'], 'x_mm_s')}{unit}"]
+        fixes = ([f"a {'ratio' if not unit else 'limit'} of {text(r['lowest_workable_criterion'], 'x_mm_s')}"
+                  f"{unit or '×'}"]
                  if r.get("lowest_workable_criterion") is not None else []) + (
             [f"T_max {r['highest_feasible_T_max_K']:g} K"] if r.get("highest_feasible_T_max_K") is not None else [])
         if fixes:
@@ -149,10 +157,15 @@ def checks(out: dict) -> list[Check]:
     crit = out.get("vibration_criterion") or {}
     lim = out.get("vibration_limit_in_window_mm_s")
     no_window = not out.get("feasible") and "vibration_limit" in (out.get("binding_constraints") or [])
-    rows.append(Check("ring vibration, RMS", out.get("predicted_max_upper_mm_s"),
-                      min(lim) if lim else (crit.get("value") if crit.get("kind") != "relative" else None),
-                      "mm/s", "x_mm_s", source=crit.get("source", ""), failed=no_window,
-                      value_text="no window meets it" if no_window else ""))
+    if crit.get("kind") == "relative":   # a limit per speed: the window meets it at each speed by construction
+        rows.append(Check("ring vibration, RMS", out.get("predicted_max_upper_mm_s"), None, "mm/s", "x_mm_s",
+                          source=crit.get("source", ""), failed=no_window, passed=bool(out.get("feasible")),
+                          value_text="no window meets it" if no_window else "",
+                          limit_words=f"≤ {crit.get('value'):g}× tight"))
+    else:
+        rows.append(Check("ring vibration, RMS", out.get("predicted_max_upper_mm_s"),
+                          min(lim) if lim else crit.get("value"), "mm/s", "x_mm_s", source=crit.get("source", ""),
+                          failed=no_window, value_text="no window meets it" if no_window else ""))
     groups: dict[tuple, list] = {}   # each mode's crossing on each side: its least slack over the temperatures
     for m in out.get("separation_margins") or []:
         groups.setdefault((m.get("side"), m.get("mode")), []).append(m)

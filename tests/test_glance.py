@@ -150,3 +150,16 @@ def test_the_check_rows_of_a_made_up_answer():
     short = _made_up(separation_margins=[{**_made_up()["separation_margins"][0], "actual_margin_pct": 10.0}])
     crit = next(c for c in checks(short) if c.name.startswith("critical"))
     assert crit.margin_pct == pytest.approx(-6.0) and crit.status == "FAIL"
+
+
+def test_a_relative_criterion_is_judged_at_each_speed(tmp_path, capsys):
+    """A ratio to the tight ring is a limit per speed: the row passes where the advice found a
+    window (it meets the ratio at each of its speeds) and says the ratio, not a number."""
+    assert main(["advise", "--vibration-ratio", "10", "--json", "--report", str(tmp_path / "r.html")]) == 0
+    d = json.loads(capsys.readouterr().out)
+    vib = d["glance"]["checks"][0]
+    assert d["feasible"] and vib["status"] == "PASS" and vib["limit_text"] == "≤ 10× tight" and vib["limit"] is None
+    assert main(["advise", "--vibration-ratio", "1.5", "--report", str(tmp_path / "r.html")]) == 0
+    out = capsys.readouterr().out
+    assert "feasible with a ratio of" in out and next(l for l in out.splitlines()
+                                                      if l.startswith("ring vibration")).endswith("FAIL")
