@@ -443,3 +443,79 @@ def test_zero_speed_is_refused_in_every_door():
                                                      "initial_clearance_mm": [0.02]}))
     r = TestClient(create_app()).post("/predict", json={"temperature_K": 300, "speed_rpm": 0, "initial_clearance_mm": 0.02})
     assert r.status_code == 422 and r.json()["detail"][0]["field"] == "speed_rpm"
+
+
+# ----------------------------------------------------------------------------- fourth fresh set's survivors
+def test_a_zone_inside_another_does_not_shrink_the_merged_range():
+    from advisor.bands import merge
+
+    assert merge([(0.0, 100.0), (10.0, 20.0)]) == [[0.0, 100.0]]
+    assert merge([(30.0, 40.0), (0.0, 10.0), (5.0, 12.0)]) == [[0.0, 12.0], [30.0, 40.0]]
+
+
+def test_the_sentence_says_the_ring_hits_the_bore_when_its_upper_bound_does():
+    """"does not hit the bore" rests on the upper bound: a median of 0.5 /s with an upper
+    bound of 30 /s is a ring that may hit it."""
+    from advisor.sentence import _bore_text
+
+    out = {"confidence": 0.95, "speed_window_rpm": [9000, 12000], "clearance_band_mm": {},
+           "bore": {"impacts_per_s": {"median": 0.5, "upper": 30.0, "limit": None, "limit_source": None},
+                    "static_load_through_ring_N": 65.0, "load_rotates_above_rpm": 30000.0}}
+    t = _bore_text(out)
+    assert "does not hit the bore" not in t and "hits the bore" in t
+    quiet = {**out, "bore": {**out["bore"], "impacts_per_s": {"median": 0.001, "upper": 9.0, "limit": None,
+                                                              "limit_source": None}}}
+    assert "does not hit the bore" in _bore_text(quiet)
+
+
+def test_a_margin_override_gives_even_a_well_damped_crossing_its_zone():
+    from advisor.critical import CriticalSpeed, exclusion_zone_rpm
+
+    damped = CriticalSpeed(20000.0, 2.0, "rotor y", "floating", "linear", False)
+    assert exclusion_zone_rpm(damped) == (20000.0, 20000.0)          # AF < 2.5: no margin (API 684)
+    lo, hi = exclusion_zone_rpm(damped, margin_pct=10.0)
+    assert lo < 20000.0 < hi
+
+
+def test_candidate_fits_loosest_first_and_their_largest_clearance_from_the_loose_end(reference):
+    from advisor.advise import AdviceRequest, advise
+    from advisor.fits import candidate_fits, clearance_at_mm
+    from advisor.machine import design_params
+
+    nominal = [f.nominal_mm for f in candidate_fits(75.0)]
+    assert nominal == sorted(nominal, reverse=True)
+    d = advise(AdviceRequest(), reference).to_dict()
+    params = design_params(reference)
+    for c in d["candidate_fits"][:8]:
+        loose = float(clearance_at_mm(params, c["initial_band_mm"][1], 300.0))
+        assert c["max_clearance_mm"] == pytest.approx(loose, abs=2e-4), c["fit"]
+
+
+def test_a_required_range_above_the_speed_range_is_refused(capsys):
+    from advisor.cli import main
+
+    assert main(["advise", "--speed-range-rpm", "9000", "30000", "--required-speed-rpm", "20000", "35000"]) == 2
+    assert "must lie inside speed_range_rpm" in capsys.readouterr().err
+
+
+def test_a_run_with_status_ok_but_no_rms_is_not_a_success():
+    import pandas as pd
+
+    from surrogate.campaign import store
+
+    df = pd.DataFrame({"status": ["ok", "ok", "failed"], "rms_velocity_mm_s": [1.0, float("nan"), 2.0]})
+    assert list(store.successful(df).index) == [0]
+
+
+def test_when_only_the_margins_leave_no_window_the_margins_bind(tmp_path, capsys):
+    """14000–24000 rpm with a 50 % margin override: the crossing near 19500 rpm excludes the
+    whole range while the vibration limit alone leaves a window — the binding constraint is
+    the margin, not the vibration limit."""
+    import json as _json
+
+    from advisor.cli import main
+
+    assert main(["advise", "--margin-pct", "50", "--speed-range-rpm", "14000", "24000", "--json",
+                 "--report", str(tmp_path / "r.html")]) == 0
+    d = _json.loads(capsys.readouterr().out)
+    assert not d["feasible"] and d["binding_constraints"] == ["critical_speed_margin"]
