@@ -81,3 +81,19 @@ def test_sweep_plot_is_log_with_limit_criticals_and_window(small_sweep):
     labels = ax.get_legend_handles_labels()[1]
     assert "limit 50 mm/s" in labels and "critical speed" in labels and "speed window" in labels
     plt.close("all")
+
+
+def test_the_sample_interval_is_the_stride_times_the_step():
+    """highfi.series reads the record stride as a whole number: the interval is exactly
+    record_every(dt) · dt, whatever the last bits of the recorded times."""
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from highfi.series import sample_interval_s
+    from highfi.simulation import record_every
+
+    for dt in (2.5e-6, 1.25e-6, 1e-6, 3e-6):
+        every = record_every(dt)
+        t = 0.0213 + np.arange(5) * every * dt * (1 + 3e-13)   # the accumulation's rounding, exaggerated
+        assert sample_interval_s(SimpleNamespace(series={"t_s": t}, dt_s=dt)) == every * dt
