@@ -1,6 +1,6 @@
 """The house's layers (issue #36): the import contracts of ``pyproject.toml`` hold, a circle
-or an upward import breaks them, the only ignored imports are the two through the hashed
-``highfi/model/params.py``, ``advise()`` reaches no study, and moving a module keeps the
+or an upward import breaks them, no import is ignored (the error type and the number
+check live in the unhashed ``highfi/validation.py``), ``advise()`` reaches no study, and moving a module keeps the
 physics code version."""
 from __future__ import annotations
 
@@ -14,10 +14,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("highfi", "surrogate", "advisor")
-#: The imports the contracts may ignore, and why: ParameterError and check_range live in the
-#: hashed params.py; they move below the file protocol and the domain table with its next
-#: physics change (the regeneration of issues #37/#38), and these go.
-KNOWN_IGNORES = {"highfi.model.domain -> highfi.model.params", "highfi.files.io -> highfi.model.params"}
+#: The imports the contracts may ignore: none since ParameterError and check_range moved out
+#: of the hashed params.py into highfi/validation.py (issue #36's last edge).
+KNOWN_IGNORES: set[str] = set()
 
 
 def _lint(cwd: Path, env=None) -> subprocess.CompletedProcess:
@@ -68,7 +67,7 @@ def test_an_upward_import_or_a_circle_breaks_a_contract(tmp_path, module, line, 
     assert any(broken in ln for ln in head), r.stdout[-3000:]
 
 
-def test_the_contracts_ignore_only_the_two_imports_through_params():
+def test_the_contracts_ignore_no_import():
     from importlinter.api import read_configuration
 
     cfg = read_configuration(str(ROOT / "pyproject.toml"))

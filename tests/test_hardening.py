@@ -68,7 +68,7 @@ def test_friction_opposes_the_slip(params):
     for vz in (0.1, -0.1):
         v = np.zeros_like(q)
         v[kern.Q_ZO] = vz  # sliding along the bore
-        fy, fz, qp, fp = pedestal_force(q, v, asm.p)
+        fy, fz, qp, fp, _ = pedestal_force(q, v, asm.p)
         assert qp > 0 and fz * vz < 0  # the tangential force opposes the sliding velocity
         acc, diag = np.empty_like(q), np.empty(kern.N_DIAG)
         kern.rhs(0.0, q, v, acc, asm.p, asm.ball_d, asm.psi0, diag)
@@ -82,7 +82,8 @@ def test_friction_alone_removes_energy(params):
     asm = assemble(params, operating_point(params, 600.0, 18000.0))
     q0 = asm.equilibrium.q.copy()
     p = asm.p.copy()
-    for i in (kern.P_ZETA, kern.P_CS, kern.P_CB, kern.P_CP, kern.P_CAX, kern.P_CXI, kern.P_U, kern.P_OMEGA, kern.P_OMEGAC):
+    for i in (kern.P_ZETA, kern.P_CS, kern.P_CB, kern.P_CP, kern.P_CT, kern.P_CAX, kern.P_CXI, kern.P_U, kern.P_OMEGA,
+              kern.P_OMEGAC, kern.P_MUS, kern.P_CTS):   # the bore's friction alone: no dampers, no shoulder
         p[i] = 0.0
     losses = {}
     for f in (0.2, 0.0):
@@ -91,7 +92,7 @@ def test_friction_alone_removes_energy(params):
         v = np.zeros_like(q)
         v[kern.Q_YO] = 0.05  # sideways: tangential to the bore at its bottom
         e0 = mechanical_energy_J(q, v, p, asm.ball_d, asm.psi0)
-        kern.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, 0.0, 0.5e-6, 4000, 4000, 1, np.zeros((1, kern.N_REC)),
+        kern.integrate_rk4(q, v, np.zeros(kern.N_STRETCH), p, asm.ball_d, asm.psi0, 0.0, 0.5e-6, 4000, 4000, 1, np.zeros((1, kern.N_REC)),
                            np.zeros(kern.N_ACC))
         losses[f] = e0 - mechanical_energy_J(q, v, p, asm.ball_d, asm.psi0)
     kin0 = 0.5 * p[kern.P_MO] * 0.05 ** 2

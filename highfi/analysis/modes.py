@@ -18,7 +18,7 @@ Three contact regimes of the outer ring (MODEL.md §3):
 * ``resting`` — the ring rests on the bore bottom (the simulation's start state) and the
   pedestal contact is linearised as a sticking contact: the normal stiffness k_p and the
   ramped damping of the pedestal contact law, and a tangential stiffness k_t = κ_M·k_p
-  (Mindlin's no-slip stiffness, :func:`mindlin_tangential_ratio`). A small vibration about
+  (Mindlin's no-slip stiffness, :func:`highfi.model.geometry.mindlin_tangential_ratio`). A small vibration about
   a contact that carries Q_p does not slip while its tangential force stays below f·Q_p; the
   simulation's regularised friction f·Q_p·tanh(v_t/v_ε) would linearise into a viscous
   damper f·Q_p/v_ε, a number set by the numerical v_ε (issue #23: the rotor-y mode at
@@ -77,7 +77,7 @@ import numpy as np
 
 from highfi.model import _kernels as kern
 from highfi.model.assembly import Assembly, assemble, dof_masses_kg, operating_point
-from highfi.model.params import Material, ModelParams, ParameterError
+from highfi.model.params import ModelParams, ParameterError
 
 REGIMES = ("auto", "floating", "sliding", "resting", "bonded")
 #: Finite-difference steps of the linearisation: positions (m), velocities (m/s). Contact
@@ -211,28 +211,6 @@ def _floating_state(asm: Assembly) -> tuple[np.ndarray, np.ndarray]:
     return p, sol.x * scale
 
 
-def mindlin_tangential_ratio(a: Material, b: Material) -> float:
-    """κ_M = k_t/k_n of an elastic contact between materials ``a`` and ``b`` that sticks:
-    Mindlin's initial tangential stiffness k_t = 8a / ((2−ν1)/G1 + (2−ν2)/G2) over the Hertz
-    normal stiffness k_n = 2a·E*, 1/E* = (1−ν1²)/E1 + (1−ν2²)/E2; the contact radius a
-    cancels, so the ratio holds whatever the normal contact law. Si3N4 on steel: 0.83.
-
-    References
-    ----------
-    .. [1] R. D. Mindlin, "Compliance of elastic bodies in contact", J. Appl. Mech. 16
-       (1949) 259–268.
-    .. [2] K. L. Johnson, *Contact Mechanics*, Cambridge University Press, 1985, §7.2,
-       eqs. (7.39)–(7.42) (tangential compliance of a circular contact at Q = 0), §3.8
-       (normal stiffness).
-    """
-    def shear(m):
-        return m.youngs_modulus_Pa / (2.0 * (1.0 + m.poisson_ratio))
-
-    e_star = 1.0 / ((1 - a.poisson_ratio ** 2) / a.youngs_modulus_Pa + (1 - b.poisson_ratio ** 2) / b.youngs_modulus_Pa)
-    tangential = (2 - a.poisson_ratio) / shear(a) + (2 - b.poisson_ratio) / shear(b)
-    return 4.0 / (e_star * tangential)
-
-
 def _stick_on_bore(asm: Assembly, p: np.ndarray, q: np.ndarray, dq: np.ndarray) -> None:
     """Add the sticking ring–bore contact's tangential stiffness k_t = κ_M·k_p to ``dq``
     (∂a/∂q of the ring's y, z), along the tangent of the contact at the ring's resting
@@ -241,9 +219,10 @@ def _stick_on_bore(asm: Assembly, p: np.ndarray, q: np.ndarray, dq: np.ndarray) 
     e = math.hypot(y, z)
     ny, nz = (y / e, z / e) if e > 0 else (0.0, -1.0)
     t = np.array([-nz, ny])
-    k_t = mindlin_tangential_ratio(asm.params.ring_material, asm.params.pedestal_material) * p[kern.P_KP]
     idx = [kern.Q_YO, kern.Q_ZO]
-    dq[np.ix_(idx, idx)] -= k_t / p[kern.P_MO] * np.outer(t, t)
+    dq[np.ix_(idx, idx)] -= p[kern.P_KT] / p[kern.P_MO] * np.outer(t, t)
+    # the shoulder face's sticking spring holds the ring in y and z alike (kernel: k_ts)
+    dq[np.ix_(idx, idx)] -= p[kern.P_KTS] / p[kern.P_MO] * np.eye(2)
 
 
 def _linear_system(asm: Assembly, regime: str):
@@ -253,16 +232,17 @@ def _linear_system(asm: Assembly, regime: str):
         p = asm.p.copy()
         p[kern.P_U] = 0.0
         q = asm.equilibrium.q.copy()
-    if regime in ("resting", "sliding"):
-        p_lin = p.copy()
-        # no regularised-friction damper f·Q/v_ε: a resting contact sticks (k_t below), a
-        # sliding one carries Coulomb friction, which has no linear equivalent
+    p_lin = p.copy()
+    if regime != "resting":
+        # a ring that slides or floats has broken free of its seat: Coulomb friction at the
+        # cap, which has no linear equivalent, so neither contact's friction is in the model
         p_lin[kern.P_F] = 0.0
-        dq, dv = jacobian(p_lin, q, np.zeros_like(q), asm.ball_d, asm.psi0)
-        if regime == "resting":
-            _stick_on_bore(asm, p, q, dq)
-    else:
-        dq, dv = jacobian(p, q, np.zeros_like(q), asm.ball_d, asm.psi0)
+        p_lin[kern.P_KTS] = 0.0
+    # unstretched springs: the Jacobian holds the contacts' tangential dampers (a resting
+    # ring's friction is under its caps); their stiffnesses are added below
+    dq, dv = jacobian(p_lin, q, np.zeros_like(q), asm.ball_d, asm.psi0)
+    if regime == "resting":
+        _stick_on_bore(asm, p, q, dq)
     return p, state_matrix(dq, dv)
 
 
@@ -306,6 +286,25 @@ def ring_bore_load_N(params: ModelParams) -> float:
         + ring_mass * loads.gravity_m_s2
 
 
+def shoulder_hold_N(params: ModelParams) -> float:
+    """The radial force the ring's axial seat holds by friction (N): μ_s·N_s with N_s the
+    normal force on its face(s) at rest — the axial load Fa on one shoulder; a clamped
+    ring max(N_c + Fa, 0) + max(N_c − Fa, 0) (the cover's clamp N_c on both faces, Fa adding
+    to one); 0 floating (the article's seat). The kernel's law, at the static axial force.
+
+    References
+    ----------
+    .. [1] T. A. Harris, M. N. Kotzalas, *Rolling Bearing Analysis*, 5th ed., Taylor &
+       Francis, 2007, §8.3 (a loose ring held by its clamping friction).
+    """
+    dyn, fa = params.dynamics, params.loads.axial_load_N
+    if dyn.ring_seat == "floating":
+        return 0.0
+    normal = fa if dyn.ring_seat == "shoulder" else \
+        max(dyn.cover_clamp_force_N + fa, 0.0) + max(dyn.cover_clamp_force_N - fa, 0.0)
+    return dyn.shoulder_friction * normal
+
+
 def _has_room(params: ModelParams, clearance_m: float) -> bool:
     """δ/2 above the rotor's mass eccentricity U/m (module docs): room for a resonance."""
     return clearance_m > 0 and 0.5 * clearance_m > params.dynamics.unbalance_kg_m / params.dynamics.rotor_mass_kg
@@ -313,9 +312,12 @@ def _has_room(params: ModelParams, clearance_m: float) -> bool:
 
 def ring_floats(params: ModelParams, clearance_m: float, speed_rpm: float) -> bool:
     """Whether the outer ring floats in the bore at this clearance and speed (module docs):
-    the unbalance lifts it off the bore bottom and δ/2 exceeds the mass eccentricity U/m."""
+    the unbalance lifts it off the bore bottom — U·Ω² above the load W through the ring and
+    the seat's hold H (:func:`shoulder_hold_N`), which must slip first — and δ/2 exceeds the
+    mass eccentricity U/m."""
     omega = speed_rpm * 2 * math.pi / 60
-    return bool(_has_room(params, clearance_m) and params.dynamics.unbalance_kg_m * omega ** 2 > ring_bore_load_N(params))
+    lift = ring_bore_load_N(params) + shoulder_hold_N(params)
+    return bool(_has_room(params, clearance_m) and params.dynamics.unbalance_kg_m * omega ** 2 > lift)
 
 
 def stick_limit_speed_rpm(params: ModelParams) -> float:
@@ -326,14 +328,18 @@ def stick_limit_speed_rpm(params: ModelParams) -> float:
     support's 1.2e7 / 3e7 N/m: ≈ 95 % of F in y, 90 % in z; taking all of F puts the limit
     ≈ 2 % low, on the safe side), so the contact carries F·cos θ tangentially and
     W + F·sin θ normally. It sticks while
-    F·|cos θ| ≤ f·(W + F·sin θ) at every θ, i.e. F·√(1 + f²) ≤ f·W (Coulomb's law): the
-    limit is Ω = √(f·W / (√(1 + f²)·U)) — √(f/√(1+f²)) = 0.44 of the lift speed √(W/U)
-    at f = 0.2. Infinite without unbalance; zero without friction.
+    F·|cos θ| ≤ f·(W + F·sin θ) at every θ, i.e. F·√(1 + f²) ≤ f·W (Coulomb's law). The
+    seat's face adds a hold H in every direction (:func:`shoulder_hold_N`): the ring sticks
+    while the load's distance from the bore's friction cone, F − f·W/√(1 + f²) at the worst
+    θ, is at most H. The limit is Ω = √((H + f·W/√(1 + f²)) / U); with the article's
+    floating seat (H = 0) √(f/√(1+f²)) = 0.44 of the lift speed √(W/U) at f = 0.2.
+    Infinite without unbalance; zero without friction on the bore or the seat.
     """
     U, f = params.dynamics.unbalance_kg_m, params.loads.friction
     if U <= 0:
         return math.inf
-    return math.sqrt(f * ring_bore_load_N(params) / (math.sqrt(1 + f * f) * U)) * 60 / (2 * math.pi)
+    held = shoulder_hold_N(params) + f * ring_bore_load_N(params) / math.sqrt(1 + f * f)
+    return math.sqrt(held / U) * 60 / (2 * math.pi)
 
 
 def ring_slides(params: ModelParams, clearance_m: float, speed_rpm: float) -> bool:
@@ -346,7 +352,7 @@ def ring_slides(params: ModelParams, clearance_m: float, speed_rpm: float) -> bo
     U/m = 1.6 µm)."""
     if clearance_m <= 0 or ring_floats(params, clearance_m, speed_rpm):
         return False
-    if params.loads.friction == 0.0:
+    if params.loads.friction == 0.0 and shoulder_hold_N(params) == 0.0:
         return True
     return bool(_has_room(params, clearance_m) and speed_rpm > stick_limit_speed_rpm(params))
 

@@ -19,7 +19,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Callable
 
-from highfi.model.params import ParameterError
+from highfi.validation import ParameterError
 
 
 class OutputPathError(ParameterError):

@@ -10,6 +10,17 @@ State layout (N = 6 + 2Z positions, the same for velocities; indices ``Q_*``):
     q[3:6]  outer ring x_o, y_o, z_o
     q[6:6+Z]      ball axial positions a_j in their azimuth planes
     q[6+Z:6+2Z]   ball radial positions r_j (from the bore axis)
+and the seat's friction state, the stretches of its sticking springs (m; indices ``S_*``):
+    s[0]    along the bore's tangent at the contact (ring–bore contact)
+    s[1:3]  in y and z on the shoulder face (ring–shoulder contact)
+
+Friction (eq. (7)'s sign() as Coulomb's set-valued law, no regularisation velocity): each
+contact is a tangential spring of Mindlin's no-slip stiffness k_t = κ_M·k_n with a damper,
+whose force is capped at f·Q (Cundall & Strack 1979). While the spring's elastic force is
+under the cap f·k_n·pen (the elastic part of the normal force) its stretch follows the
+contact's tangential velocity (the contact sticks); at the cap the stretch follows the cap
+(the contact slips). At the end of each step the stretch is returned to the cap (the
+return mapping; 0 off contact), which only corrects the integrator's drift.
 
 Equation numbers (n) are those of the article "Effect of Thermal-Related Fit Clearance
 between Outer Ring and Pedestal on the Vibration of Full Ceramic Ball Bearing", Shock and
@@ -55,7 +66,7 @@ P_DELTA = 19    # diametral fit clearance δ (m)
 P_KP = 20       # pedestal contact stiffness (N/m)
 P_CP = 21       # pedestal contact damping, full value (N s/m)
 P_F = 22        # friction coefficient
-P_VEPS = 23     # friction regularisation velocity (m/s)
+P_KT = 23       # tangential (sticking) stiffness of the bore contact, κ_M·k_p (N/m)
 P_BONDED = 24   # 1.0: interference fit, ring bonded to the bore (δ ≤ 0)
 P_KAX = 25      # axial shoulder stiffness (N/m)
 P_CAX = 26      # axial shoulder damping
@@ -70,7 +81,22 @@ P_DPEN = 34     # penetration over which the pedestal damping ramps up from 0 to
 P_CAGE_PHASE = 35  # cage angle at t = 0 (rad): ψj = ωc·t + P_CAGE_PHASE + ψ0j
 P_UNB_PHASE = 36   # phase of the unbalance force at t = 0 (rad)
 P_CB = 37       # bearing damping between the rotor and the outer ring, y and z (N s/m)
-N_PARAMS = 38
+P_CT = 38       # tangential damping of the bore contact, full value (N s/m; ramped as P_CP)
+P_MUS = 39      # friction coefficient of the ring on its shoulder face(s)
+P_KTS = 40      # tangential (sticking) stiffness of the shoulder contact, κ_M·k_ax (N/m)
+P_CTS = 41      # tangential damping of the shoulder contact (N s/m)
+P_SEAT = 42     # axial seat: 0 floating (no shoulder friction), 1 one shoulder, 2 clamped
+P_NCLAMP = 43   # clamping force of a cover on each face of a clamped ring (N)
+N_PARAMS = 44
+
+# --- the seat's friction state s ---------------------------------------------------------
+S_BORE = 0      # stretch of the bore contact's tangential spring (m)
+S_SHY = 1       # stretch of the shoulder contact's spring, y (m)
+S_SHZ = 2       # ... z
+N_STRETCH = 3
+SEAT_FLOATING = 0
+SEAT_SHOULDER = 1
+SEAT_CLAMPED = 2
 
 # --- diagnostics written by rhs ---------------------------------------------------------
 D_QP = 0        # pedestal normal force (N)
@@ -78,7 +104,9 @@ D_FP = 1        # pedestal friction force (N)
 D_QBALL = 2     # largest ball-race contact force (N)
 D_CONTACT = 3   # 1.0 while the ring touches the bore
 D_EDOT = 4      # radial velocity of the ring centre (m/s)
-N_DIAG = 5
+D_FSH = 5       # shoulder friction force on the ring, magnitude (N)
+D_STICK = 6     # 1.0 while the ring's contacts all stick (its friction forces under their caps)
+N_DIAG = 7
 
 # --- columns of the recorded time series ------------------------------------------------
 REC_COLUMNS = ("t_s", "y_o_m", "z_o_m", "vy_o_m_s", "vz_o_m_s", "pedestal_force_N",
@@ -94,7 +122,8 @@ A_MAX_QP = 2
 A_MAX_QBALL = 3
 A_MAX_IMPACT_SPEED = 4
 A_STEPS = 5
-N_ACC = 6
+A_STICK_STEPS = 6   # steps with the ring on the bore and every seat contact sticking
+N_ACC = 7
 
 #: fastmath without 'nnan'/'ninf': the blow-up checks must still see NaN and inf.
 _FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
@@ -140,9 +169,86 @@ def damping_ramp(pen, full_pen):
     return s * s * (3.0 - 2.0 * s)
 
 
+@njit(cache=True, error_model="numpy", fastmath=_FASTMATH, inline="always")
+def stick_rate_1d(stretch, velocity, elastic_cap, cap_rate):
+    """Rate of a tangential spring's stretch (m/s) on one axis: the contact's velocity while
+    the stretch is inside its elastic cap (sticking), else the cap's own rate, unless the
+    contact moves back in faster (slip at the cap, Cundall–Strack in rate form)."""
+    if abs(stretch) < elastic_cap:
+        return velocity
+    if stretch == 0.0:
+        return 0.0                 # no cap (f = 0, or the contact just closing): no spring
+    sg = 1.0 if stretch >= 0.0 else -1.0
+    out = velocity * sg
+    return sg * (out if out < cap_rate else cap_rate)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FASTMATH, inline="always")
+def shoulder_normal_N(fax, nclamp, seat):
+    """Normal force of the ring on its shoulder face(s) (N), from the shoulder spring's axial
+    force ``fax`` (+: the ring pushed onto the shoulder): one shoulder carries max(fax, 0);
+    a ring clamped by a cover carries the clamp on both faces, the axial force adding to one
+    and taking from the other, max(N_c + fax, 0) + max(N_c − fax, 0); a floating ring none."""
+    if seat < 0.5:
+        return 0.0
+    if seat < 1.5:
+        return fax if fax > 0.0 else 0.0
+    a = nclamp + fax
+    b = nclamp - fax
+    return (a if a > 0.0 else 0.0) + (b if b > 0.0 else 0.0)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FASTMATH, inline="always")
+def shoulder_normal_slope(fax, nclamp, seat):
+    """d(:func:`shoulder_normal_N`)/d``fax``: 1 on one loaded shoulder, ±1 on a clamped
+    ring whose lighter face has opened, 0 where the clamp carries both faces or none."""
+    if seat < 0.5:
+        return 0.0
+    if seat < 1.5:
+        return 1.0 if fax > 0.0 else 0.0
+    return (1.0 if nclamp + fax > 0.0 else 0.0) - (1.0 if nclamp - fax > 0.0 else 0.0)
+
+@njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
+def return_map(q, s, p):
+    """The seat's stretches returned to their caps after a step (Cundall–Strack): |s| is at
+    most the elastic cap, and 0 where the contact is open. Corrects the drift of the
+    integrated stretch only; the rate law keeps it at the cap in exact arithmetic."""
+    kt = p[P_KT]
+    if p[P_BONDED] > 0.5 or kt <= 0.0:
+        s[S_BORE] = 0.0
+    else:
+        pen = math.sqrt(q[Q_YO] * q[Q_YO] + q[Q_ZO] * q[Q_ZO]) - 0.5 * p[P_DELTA]
+        cap = p[P_F] * p[P_KP] * pen / kt if pen > 0.0 else 0.0
+        if s[S_BORE] > cap:
+            s[S_BORE] = cap
+        elif s[S_BORE] < -cap:
+            s[S_BORE] = -cap
+    kts = p[P_KTS]
+    if kts <= 0.0:
+        s[S_SHY] = 0.0
+        s[S_SHZ] = 0.0
+        return
+    cap = p[P_MUS] * shoulder_normal_N(p[P_KAX] * q[Q_XO], p[P_NCLAMP], p[P_SEAT]) / kts
+    norm = math.sqrt(s[S_SHY] * s[S_SHY] + s[S_SHZ] * s[S_SHZ])
+    if norm > cap:
+        f = cap / norm
+        s[S_SHY] *= f
+        s[S_SHZ] *= f
+
+
 @njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
 def rhs(t, q, v, acc, p, ball_d, psi0, diag):
-    """Accelerations of all DOF (m/s²) at time t; mirrors :func:`highfi.model.twin.accelerations`.
+    """Accelerations of all DOF (m/s²) at time t with the seat's springs unstretched (the
+    static equilibrium, the linearisation); mirrors :func:`highfi.model.twin.accelerations`.
+    :func:`rhs_stretched` takes the stretches and returns their rates."""
+    s = np.zeros(N_STRETCH)
+    ds = np.empty(N_STRETCH)
+    rhs_stretched(t, q, v, s, acc, ds, p, ball_d, psi0, diag)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
+def rhs_stretched(t, q, v, s, acc, ds, p, ball_d, psi0, diag):
+    """Accelerations (m/s²) and the rates of the seat's stretches ``ds`` (m/s) at time t.
 
     The friendly entry for a single evaluation (linearisation, tests): it prepares the
     per-ball constants and calls :func:`rhs_prepared`, which the integrator calls directly.
@@ -150,7 +256,7 @@ def rhs(t, q, v, acc, p, ball_d, psi0, diag):
     work = prepare_balls(ball_d, psi0)
     psic = p[P_OMEGAC] * t + p[P_CAGE_PHASE]
     wt = p[P_OMEGA] * t + p[P_UNB_PHASE]
-    rhs_prepared(math.cos(psic), math.sin(psic), math.cos(wt), math.sin(wt), q, v, acc, p, work, diag)
+    rhs_prepared(math.cos(psic), math.sin(psic), math.cos(wt), math.sin(wt), q, v, s, acc, ds, p, work, diag)
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
@@ -168,7 +274,7 @@ def prepare_balls(ball_d, psi0):
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FASTMATH, inline="always")
-def rhs_prepared(cos_cage, sin_cage, cos_unb, sin_unb, q, v, acc, p, work, diag):
+def rhs_prepared(cos_cage, sin_cage, cos_unb, sin_unb, q, v, stretch, acc, dstretch, p, work, diag):
     """Accelerations of all DOF (m/s²) with the per-ball constants of :func:`prepare_balls`
     (``work``); mirrors :func:`highfi.model.twin.accelerations`. Time enters through the cosine
     and sine of the cage angle ψc = ωc·t + P_CAGE_PHASE and of the unbalance angle
@@ -176,8 +282,10 @@ def rhs_prepared(cos_cage, sin_cage, cos_unb, sin_unb, q, v, acc, p, work, diag)
 
     Ball–race contacts, eqs. (1)–(3), through :func:`race_contact` for both races; the
     groove-centre velocity includes the orbit term ωc·(z·cos ψ − y·sin ψ). Pedestal,
-    eqs. (4)–(7): Q_p = k_p·(e − δ/2) + c_p·ramp(e − δ/2)·ė, friction f·Q_p·tanh(v_t/v_ε).
-    Rings, eqs. (8)–(10). Balls feel the centrifugal force m_b·r·ωc² and the radial part of
+    eqs. (4)–(7): Q_p = k_p·(e − δ/2) + c_p·ramp(e − δ/2)·ė; eq. (7)'s friction is the
+    sticking spring of the module docs, F = clip(k_t·s + c_t·ramp·v_t, ±f·Q_p), and the
+    shoulder face holds the ring the same way, |F_s| ≤ μ_s·N_s (``stretch`` the stretches, ``ds``
+    their rates ``dstretch``). Rings, eqs. (8)–(10). Balls feel the centrifugal force m_b·r·ωc² and the radial part of
     their weight; the tangential part (with the Coriolis force) is taken by the kinematic
     cage and not passed on (half the balls' weight, 0.2 % of the static radial load).
 
@@ -265,6 +373,8 @@ def rhs_prepared(cos_cage, sin_cage, cos_unb, sin_unb, q, v, acc, p, work, diag)
     pz = 0.0
     contact = 0.0
     edot = 0.0
+    stick = 1.0
+    dstretch[S_BORE] = 0.0
     if p[P_BONDED] > 0.5:
         py = -p[P_KP] * yo - p[P_CP] * vyo
         pz = -p[P_KP] * zo - p[P_CP] * vzo
@@ -277,14 +387,60 @@ def rhs_prepared(cos_cage, sin_cage, cos_unb, sin_unb, q, v, acc, p, work, diag)
             cphi = yo / e
             sphi = zo / e
             edot = cphi * vyo + sphi * vzo
-            qp = p[P_KP] * pen + p[P_CP] * damping_ramp(pen, p[P_DPEN]) * edot   # eq. (5)
+            ramp = damping_ramp(pen, p[P_DPEN])
+            qp = p[P_KP] * pen + p[P_CP] * ramp * edot         # eq. (5)
             if qp < 0.0:
                 qp = 0.0
             vt = vyo * sphi - vzo * cphi                       # eq. (7): slip velocity
-            fp = p[P_F] * qp * math.tanh(vt / p[P_VEPS])       # eq. (7), sign() regularised
+            # eq. (7) with sign() set-valued: the sticking spring, capped at f·Q_p
+            cap = p[P_F] * qp
+            fp = p[P_KT] * stretch[S_BORE] + p[P_CT] * ramp * vt
+            if fp > cap:
+                fp = cap
+                stick = 0.0
+            elif fp < -cap:
+                fp = -cap
+                stick = 0.0
+            kt = p[P_KT]
+            elastic = p[P_F] * p[P_KP] / kt if kt > 0.0 else 0.0   # stretch per m of penetration at the cap
+            dstretch[S_BORE] = stick_rate_1d(stretch[S_BORE], vt, elastic * pen, elastic * edot)
             py = -qp * cphi - fp * sphi
             pz = -qp * sphi + fp * cphi
             contact = 1.0
+    # the shoulder face(s): normal force from the shoulder spring's axial force, friction
+    # a sticking spring in y, z capped at μ_s·N_s (the ring held radially by its seat)
+    sy = 0.0
+    sz = 0.0
+    dstretch[S_SHY] = 0.0
+    dstretch[S_SHZ] = 0.0
+    kts = p[P_KTS]
+    if kts > 0.0:
+        fax = p[P_KAX] * xo + p[P_CAX] * vxo
+        cap = p[P_MUS] * shoulder_normal_N(fax, p[P_NCLAMP], p[P_SEAT])
+        sy = kts * stretch[S_SHY] + p[P_CTS] * vyo
+        sz = kts * stretch[S_SHZ] + p[P_CTS] * vzo
+        mag = math.sqrt(sy * sy + sz * sz)
+        if mag > cap:
+            f = cap / mag
+            sy *= f
+            sz *= f
+            stick = 0.0
+        # elastic cap and its rate, from the spring part of the axial force
+        fel = p[P_KAX] * xo
+        ecap = p[P_MUS] * shoulder_normal_N(fel, p[P_NCLAMP], p[P_SEAT]) / kts
+        ecap_rate = p[P_MUS] * shoulder_normal_slope(fel, p[P_NCLAMP], p[P_SEAT]) * p[P_KAX] * vxo / kts
+        norm = math.sqrt(stretch[S_SHY] * stretch[S_SHY] + stretch[S_SHZ] * stretch[S_SHZ])
+        if norm < ecap:
+            dstretch[S_SHY] = vyo
+            dstretch[S_SHZ] = vzo
+        elif norm > 0.0:
+            uy = stretch[S_SHY] / norm
+            uz = stretch[S_SHZ] / norm
+            vn = vyo * uy + vzo * uz
+            excess = vn - ecap_rate
+            excess = excess if excess > 0.0 else 0.0
+            dstretch[S_SHY] = vyo - uy * excess
+            dstretch[S_SHZ] = vzo - uz * excess
     unb = p[P_U] * w * w
     # the bearing's own damping (lubricant films, cage) on the rotor-to-ring velocity
     fby = p[P_CB] * (vyi - vyo)
@@ -294,21 +450,24 @@ def rhs_prepared(cos_cage, sin_cage, cos_unb, sin_unb, q, v, acc, p, work, diag)
     acc[Q_ZI] = (fzi + p[P_FSZ] - p[P_KSZ] * (zi - p[P_ZREF]) - p[P_CS] * vzi + unb * sin_unb
                  - p[P_FR] - fbz) / mi - g
     acc[Q_XO] = (fxo - p[P_KAX] * xo - p[P_CAX] * vxo) / mo            # eq. (8)
-    acc[Q_YO] = (fyo + py + fby) / mo                                   # eq. (9)
-    acc[Q_ZO] = (fzo + pz + fbz) / mo - g                               # eq. (10)
+    acc[Q_YO] = (fyo + py + fby - sy) / mo                              # eq. (9) + shoulder
+    acc[Q_ZO] = (fzo + pz + fbz - sz) / mo - g                          # eq. (10) + shoulder
     diag[D_QP] = qp
     diag[D_FP] = fp
     diag[D_QBALL] = qmax
     diag[D_CONTACT] = contact
     diag[D_EDOT] = edot
+    diag[D_FSH] = math.sqrt(sy * sy + sz * sz)
+    diag[D_STICK] = stick
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
-def integrate_rk4(q, v, p, ball_d, psi0, t0, dt, n_steps, n_skip, rec_every, rec, accum):
-    """Classical fixed-step RK4 from (q, v) at t0 for ``n_steps`` steps of ``dt`` (s).
+def integrate_rk4(q, v, s, p, ball_d, psi0, t0, dt, n_steps, n_skip, rec_every, rec, accum):
+    """Classical fixed-step RK4 from (q, v, s) at t0 for ``n_steps`` steps of ``dt`` (s),
+    the seat's stretches ``s`` returned to their caps after each step (:func:`return_map`).
 
-    Mirrors :func:`highfi.model.twin.integrate_reference` (which uses solve_ivp). ``q`` and
-    ``v`` are updated in place. From step ``n_skip`` on, every ``rec_every``-th state is
+    Mirrors :func:`highfi.model.twin.integrate_reference` (which uses solve_ivp). ``q``,
+    ``v`` and ``s`` are updated in place. From step ``n_skip`` on, every ``rec_every``-th state is
     written to ``rec`` (columns REC_COLUMNS) and ``accum`` gathers contact time, impacts
     (contact onsets), the largest forces and the largest impact speed. Returns
     (status, steps_done): STATUS_NONFINITE when the state goes non-finite or a ring
@@ -325,6 +484,12 @@ def integrate_rk4(q, v, p, ball_d, psi0, t0, dt, n_steps, n_skip, rec_every, rec
     k4a = np.empty(n)
     qt = np.empty(n)
     vt = np.empty(n)
+    ns = s.shape[0]
+    k1s = np.empty(ns)
+    k2s = np.empty(ns)
+    k3s = np.empty(ns)
+    k4s = np.empty(ns)
+    st = np.empty(ns)
     diag = np.empty(N_DIAG)
     dummy = np.empty(N_DIAG)
     work = prepare_balls(ball_d, psi0)
@@ -355,11 +520,12 @@ def integrate_rk4(q, v, p, ball_d, psi0, t0, dt, n_steps, n_skip, rec_every, rec
         sc2 = sc1 * cch + cc1 * sch
         cu2 = cu1 * cuh - su1 * suh
         su2 = su1 * cuh + cu1 * suh
-        rhs_prepared(cc0, sc0, cu0, su0, q, v, k1a, p, work, diag)
+        rhs_prepared(cc0, sc0, cu0, su0, q, v, s, k1a, k1s, p, work, diag)
         # diagnostics of the state at t (stage 1 is evaluated there anyway)
         if step >= n_skip:
             if diag[D_CONTACT] > 0.5:
                 accum[A_CONTACT_STEPS] += 1.0
+                accum[A_STICK_STEPS] += diag[D_STICK]
                 if prev_contact == 0.0 and p[P_BONDED] < 0.5:
                     accum[A_IMPACTS] += 1.0
                     if diag[D_EDOT] > accum[A_MAX_IMPACT_SPEED]:
@@ -386,21 +552,30 @@ def integrate_rk4(q, v, p, ball_d, psi0, t0, dt, n_steps, n_skip, rec_every, rec
             k1v[i] = v[i]
             qt[i] = q[i] + h2 * k1v[i]
             vt[i] = v[i] + h2 * k1a[i]
-        rhs_prepared(cc1, sc1, cu1, su1, qt, vt, k2a, p, work, dummy)
+        for i in range(ns):
+            st[i] = s[i] + h2 * k1s[i]
+        rhs_prepared(cc1, sc1, cu1, su1, qt, vt, st, k2a, k2s, p, work, dummy)
         for i in range(n):
             k2v[i] = vt[i]
             qt[i] = q[i] + h2 * k2v[i]
             vt[i] = v[i] + h2 * k2a[i]
-        rhs_prepared(cc1, sc1, cu1, su1, qt, vt, k3a, p, work, dummy)
+        for i in range(ns):
+            st[i] = s[i] + h2 * k2s[i]
+        rhs_prepared(cc1, sc1, cu1, su1, qt, vt, st, k3a, k3s, p, work, dummy)
         for i in range(n):
             k3v[i] = vt[i]
             qt[i] = q[i] + dt * k3v[i]
             vt[i] = v[i] + dt * k3a[i]
-        rhs_prepared(cc2, sc2, cu2, su2, qt, vt, k4a, p, work, dummy)
+        for i in range(ns):
+            st[i] = s[i] + dt * k3s[i]
+        rhs_prepared(cc2, sc2, cu2, su2, qt, vt, st, k4a, k4s, p, work, dummy)
         for i in range(n):
             k4v[i] = vt[i]
             q[i] += dt / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i])
             v[i] += dt / 6.0 * (k1a[i] + 2.0 * k2a[i] + 2.0 * k3a[i] + k4a[i])
+        for i in range(ns):
+            s[i] += dt / 6.0 * (k1s[i] + 2.0 * k2s[i] + 2.0 * k3s[i] + k4s[i])
+        return_map(q, s, p)
         if not (abs(v[Q_YO]) < EXPLODE_SPEED_M_S and abs(v[Q_ZO]) < EXPLODE_SPEED_M_S
                 and abs(v[Q_YI]) < EXPLODE_SPEED_M_S and abs(v[Q_ZI]) < EXPLODE_SPEED_M_S):
             return STATUS_NONFINITE, step + 1

@@ -9,9 +9,9 @@ import numpy as np
 from scipy.optimize import root
 
 from . import _kernels as kern
-from .geometry import ball_diameters_m, groove_geometry, hertz_constant
+from .geometry import ball_diameters_m, groove_geometry, hertz_constant, mindlin_tangential_ratio
 from .domain import MODEL_LIMITS
-from .params import ModelParams, ParameterError
+from .params import RING_SEATS, ModelParams, ParameterError
 from .twin import ball_forces
 from .thermal import fit_clearance_m, lame_fit, validate_temperature_K
 
@@ -88,7 +88,17 @@ def pack(params: ModelParams, op: OperatingPoint, ball_d: np.ndarray) -> np.ndar
     p[kern.P_DPEN] = dyn.pedestal_damping_full_penetration_m
     p[kern.P_CXI] = dyn.rotor_axial_damping_N_s_m
     p[kern.P_F] = op.friction
-    p[kern.P_VEPS] = dyn.friction_regularisation_m_s
+    # the seat's sticking contacts: Mindlin's k_t = κ_M·k_n, damped in proportion (kernel docs)
+    kappa = mindlin_tangential_ratio(params.ring_material, params.pedestal_material)
+    p[kern.P_KT] = kappa * dyn.tangential_stiffness_scale * dyn.pedestal_stiffness_N_m
+    p[kern.P_CT] = kappa * dyn.pedestal_damping_N_s_m
+    seat = RING_SEATS.index(dyn.ring_seat)
+    p[kern.P_SEAT] = seat
+    if seat != kern.SEAT_FLOATING and dyn.shoulder_friction > 0.0:
+        p[kern.P_MUS] = dyn.shoulder_friction
+        p[kern.P_KTS] = kappa * dyn.tangential_stiffness_scale * dyn.axial_shoulder_stiffness_N_m
+        p[kern.P_CTS] = kappa * dyn.axial_shoulder_damping_N_s_m
+    p[kern.P_NCLAMP] = dyn.cover_clamp_force_N if seat == kern.SEAT_CLAMPED else 0.0
     p[kern.P_BONDED] = 1.0 if op.clearance_m <= 0.0 else 0.0
     p[kern.P_KAX] = dyn.axial_shoulder_stiffness_N_m
     p[kern.P_CAX] = dyn.axial_shoulder_damping_N_s_m

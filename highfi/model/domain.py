@@ -15,6 +15,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from highfi.validation import check_range
+
 
 @dataclass(frozen=True)
 class Range:
@@ -29,8 +31,6 @@ class Range:
 
     def check(self, value: Any, name: str | None = None) -> float:
         """``value`` as float if finite and inside the range, else :class:`ParameterError`."""
-        from .params import check_range
-
         return check_range(name or self.name, value, self.low, self.high, unit=self.unit,
                            low_inclusive=self.low_inclusive)
 

@@ -149,3 +149,25 @@ def bearing_frequencies(bearing: BearingGeometry, speed_rpm: float,
     ftf = 0.5 * fr * (1 - g)
     return BearingFrequencies(fr, ftf, Z * ftf, 0.5 * Z * fr * (1 + g), dm / (2 * D) * fr * (1 - g * g),
                               math.degrees(alpha))
+
+
+def mindlin_tangential_ratio(a: Material, b: Material) -> float:
+    """κ_M = k_t/k_n of an elastic contact between materials ``a`` and ``b`` that sticks:
+    Mindlin's initial tangential stiffness k_t = 8a / ((2−ν1)/G1 + (2−ν2)/G2) over the Hertz
+    normal stiffness k_n = 2a·E*, 1/E* = (1−ν1²)/E1 + (1−ν2²)/E2; the contact radius a
+    cancels, so the ratio holds whatever the normal contact law. Si3N4 on steel: 0.83.
+
+    References
+    ----------
+    .. [1] R. D. Mindlin, "Compliance of elastic bodies in contact", J. Appl. Mech. 16
+       (1949) 259–268.
+    .. [2] K. L. Johnson, *Contact Mechanics*, Cambridge University Press, 1985, §7.2,
+       eqs. (7.39)–(7.42) (tangential compliance of a circular contact at Q = 0), §3.8
+       (normal stiffness).
+    """
+    def shear(m):
+        return m.youngs_modulus_Pa / (2.0 * (1.0 + m.poisson_ratio))
+
+    e_star = 1.0 / ((1 - a.poisson_ratio ** 2) / a.youngs_modulus_Pa + (1 - b.poisson_ratio ** 2) / b.youngs_modulus_Pa)
+    tangential = (2 - a.poisson_ratio) / shear(a) + (2 - b.poisson_ratio) / shear(b)
+    return 4.0 / (e_star * tangential)

@@ -25,51 +25,14 @@ try:  # Python 3.11+
 except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
+from highfi.validation import ParameterError, _short, check_range  # noqa: F401 (re-exported)
+
 from .domain import MODEL_LIMITS
 
 GRAVITY_M_S2 = 9.80665
 #: The temperature range over which the thermal model is trusted (K), from
 #: :data:`highfi.model.domain.MODEL_LIMITS`.
 TEMPERATURE_RANGE_K = MODEL_LIMITS["temperature_K"].bounds
-
-
-class ParameterError(ValueError):
-    """A user-supplied parameter is missing, unknown, non-finite or out of range."""
-
-
-def _short(value: Any, limit: int = 60) -> str:
-    """``repr(value)`` cut to ``limit`` characters: a message never echoes a huge input."""
-    r = repr(value)
-    return r if len(r) <= limit else r[:limit - 1] + "…"
-
-
-def check_range(name: str, value: Any, low: float | None = None, high: float | None = None,
-                *, low_inclusive: bool = True, high_inclusive: bool = True,
-                unit: str = "") -> float:
-    """Return ``value`` as float after checking it is a real number, finite and inside
-    [low, high].
-
-    The one place where user numbers are validated: the message names the field, the
-    value and the allowed range. Strings (``"1.25e-5"``) and booleans are refused, not
-    converted: a config that says ``true`` for a mass is a mistake.
-    """
-    import numbers
-
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ParameterError(f"{name} must be a number, got {_short(value)}")
-    x = float(value)
-    u = f" {unit}" if unit else ""
-    if not math.isfinite(x):
-        raise ParameterError(f"{name} must be finite, got {_short(value)}")
-    lo_ok = low is None or (x >= low if low_inclusive else x > low)
-    hi_ok = high is None or (x <= high if high_inclusive else x < high)
-    if not (lo_ok and hi_ok):
-        lo = "-inf" if low is None else f"{low:g}"
-        hi = "inf" if high is None else f"{high:g}"
-        lb = "[" if low_inclusive else "("
-        hb = "]" if high_inclusive else ")"
-        raise ParameterError(f"{name} = {x:g}{u} is outside the allowed range {lb}{lo}, {hi}{hb}{u}")
-    return x
 
 
 #: Upper bound of any positive parameter (SI): far above every physical value (the largest,
@@ -266,6 +229,11 @@ class Loads:
         check_range("Loads.gravity_m_s2", self.gravity_m_s2, 0.0, 100.0)
 
 
+#: The axial seats of the outer ring (:attr:`Dynamics.ring_seat`), in the kernel's order
+#: (``highfi.model._kernels.SEAT_*``).
+RING_SEATS = ("floating", "shoulder", "clamped")
+
+
 @dataclass(frozen=True)
 class Dynamics:
     """Assumed dynamic parameters: none of these is given by the article.
@@ -331,16 +299,36 @@ class Dynamics:
     #: Reference speed of the balance grade (rpm). *Assumed* 15000 rpm, the middle of the
     #: article's 10000–20000 rpm spectra; with G 40 and 3 kg this gives U = 7.64e-5 kg·m.
     balance_reference_speed_rpm: float = 15000.0
-    #: Friction regularisation velocity v_ε in F = f·Q·tanh(v_t/v_ε) (m/s). *Assumed* 1e-3,
-    #: well below (δ/2)·ω; 1e-3 → 1e-4 changes RMS by ≤ 8 % (MODEL.md §3).
-    friction_regularisation_m_s: float = 1.0e-3
+    #: How the outer ring sits axially (issue #37): ``"shoulder"`` — a preloaded
+    #: angular-contact ring bears on one housing shoulder with the axial force, and friction
+    #: there holds it radially (*assumed* default: the bearing locates the rotor axially);
+    #: ``"clamped"`` — a cover clamps the ring on both faces with ``cover_clamp_force_N``
+    #: each, the axial force adding to one face; ``"floating"`` — a non-locating ring, no
+    #: friction on its faces: the article's model (eqs. (8)–(10) have no shoulder friction),
+    #: which the replication uses (``highfi.replication.plan.ARTICLE_SEAT``).
+    ring_seat: str = "shoulder"
+    #: Friction coefficient of the ring's face on the shoulder or cover. *Assumed* 0.2, the
+    #: article's ring–bore value (the same pair: Si3N4 on the housing's steel).
+    shoulder_friction: float = 0.2
+    #: Clamping force of the cover on each face of a ``"clamped"`` ring (N): the bolts'
+    #: preload shared by the ring's faces. *Assumed* 0 (the designer's number; unused otherwise).
+    cover_clamp_force_N: float = 0.0
+    #: Multiplier of the contacts' sticking stiffness, Mindlin's no-slip k_t = κ_M·k_n
+    #: (κ_M = 0.83 for Si3N4 on steel; R. D. Mindlin, J. Appl. Mech. 16 (1949) 259–268).
+    #: 1 is the physics; the convergence tests set 2 to show that the answer does not
+    #: depend on this stiffness (the friction law has no numerical parameter left).
+    tangential_stiffness_scale: float = 1.0
     #: Damping ratio of each ball–race Hertz contact, applied as c = 2ζ·sqrt(k_lin·m_ball)
     #: with k_lin = 1.5·K·δ^0.5 (vanishes with δ, so the force stays continuous). *Assumed* 0.05.
     contact_damping_ratio: float = 0.05
 
     def __post_init__(self) -> None:
         _positive(self, "rotor_mass_kg", "pedestal_stiffness_N_m", "axial_shoulder_stiffness_N_m",
-                  "friction_regularisation_m_s")
+                  "tangential_stiffness_scale")
+        if self.ring_seat not in RING_SEATS:
+            raise ParameterError(f"Dynamics.ring_seat must be one of {', '.join(RING_SEATS)}, got {_short(self.ring_seat)}")
+        check_range("Dynamics.shoulder_friction", self.shoulder_friction, 0.0, 1.0)
+        check_range("Dynamics.cover_clamp_force_N", self.cover_clamp_force_N, 0.0, 1e6, unit="N")
         _non_negative(self, "support_stiffness_y_N_m", "support_stiffness_z_N_m", "support_damping_N_s_m",
                       "bearing_damping_N_s_m",
                       "pedestal_damping_N_s_m", "axial_shoulder_damping_N_s_m", "rotor_axial_damping_N_s_m",
@@ -409,6 +397,9 @@ class ModelParams:
                 raise ParameterError(f"parameter section {sec!r} must be a table/object, got {_short(values)}")
             base = getattr(default, sec)
             allowed = {f.name for f in fields(base)}
+            retired = sorted(set(values) & set(RETIRED_KEYS.get(sec, {})))
+            if retired:
+                raise ParameterError(f"{sec}.{retired[0]} is no longer a parameter: {RETIRED_KEYS[sec][retired[0]]}")
             unknown = set(values) - allowed
             if unknown:
                 raise ParameterError(
@@ -422,6 +413,13 @@ class ModelParams:
                 raise ParameterError(f"section {sec!r}: {str(exc)[:200]}") from None
         return cls(**kwargs)
 
+
+#: Keys of earlier versions that are gone, with why (a file, dataset or model that has one
+#: was made by a model whose physics changed: it is refused with this line, not read).
+RETIRED_KEYS = {"dynamics": {
+    "friction_regularisation_m_s": "the bore contact sticks since issue #37 (Coulomb friction with "
+                                   "Mindlin's sticking stiffness, no regularisation velocity); what was made "
+                                   "with it is stale: remove the key, and regenerate data made by that model"}}
 
 #: Largest parameter file read (bytes): a parameter set is a few kB.
 MAX_PARAMS_FILE_BYTES = 1_000_000

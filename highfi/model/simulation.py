@@ -64,12 +64,15 @@ class SimulationError(RuntimeError):
 class RunState:
     """The full dynamic state at the end of a run, to start the next one from it
     (run-up / run-down continuation, :mod:`highfi.analysis.sweep`): positions and velocities in the
-    kernel layout (m, m/s), the cage angle and the unbalance phase (rad)."""
+    kernel layout (m, m/s), the cage angle and the unbalance phase (rad), and the stretches
+    of the seat's sticking springs (m, :data:`highfi.model._kernels.N_STRETCH`; ``None``:
+    unstretched)."""
 
     q: np.ndarray = field(repr=False)
     v: np.ndarray = field(repr=False)
     cage_phase_rad: float = 0.0
     unbalance_phase_rad: float = 0.0
+    stretch_m: np.ndarray | None = field(default=None, repr=False)
 
 
 @dataclass(frozen=True)
@@ -207,21 +210,23 @@ def is_steady(vy_m_s: np.ndarray, vz_m_s: np.ndarray) -> bool:
 
 
 def _start(asm: Assembly, start: RunState | None):
-    """Initial (q, v) and the parameter vector with the start phases."""
+    """Initial (q, v, stretches) and the parameter vector with the start phases."""
     p = asm.p.copy()
     if start is None:
-        return asm.equilibrium.q.copy(), np.zeros_like(asm.equilibrium.q), p
+        return asm.equilibrium.q.copy(), np.zeros_like(asm.equilibrium.q), np.zeros(kern.N_STRETCH), p
     if start.q.shape != asm.equilibrium.q.shape or start.v.shape != asm.equilibrium.q.shape:
         raise ParameterError(f"initial_state has {start.q.size} positions; this model has {asm.equilibrium.q.size}")
     p[kern.P_CAGE_PHASE] = start.cage_phase_rad
     p[kern.P_UNB_PHASE] = start.unbalance_phase_rad
-    return np.array(start.q, float), np.array(start.v, float), p
+    s = np.zeros(kern.N_STRETCH) if start.stretch_m is None else np.array(start.stretch_m, float)
+    kern.return_map(np.array(start.q, float), s, p)     # a state from another clearance: within its caps
+    return np.array(start.q, float), np.array(start.v, float), s, p
 
 
-def _settle_until_steady(asm: Assembly, q, v, p, dt_s: float, n_min: int, every: int) -> tuple[int, int, bool]:
+def _settle_until_steady(asm: Assembly, q, v, s, p, dt_s: float, n_min: int, every: int) -> tuple[int, int, bool]:
     """The transient of :func:`run_kernel` with the steady-state test: at least ``n_min``
     steps, then block by block (:func:`steady_block_s`) until :func:`is_steady` passes on
-    the last two blocks or SETTLE_MAX_S is reached. Advances ``q``, ``v`` in place; returns
+    the last two blocks or SETTLE_MAX_S is reached. Advances ``q``, ``v``, ``s`` in place; returns
     (status, steps done, steady)."""
     n_block = max(every, int(round(steady_block_s(asm.op.speed_rpm) / dt_s)))
     n_max = max(n_min, int(round(SETTLE_MAX_S / dt_s)))
@@ -231,7 +236,7 @@ def _settle_until_steady(asm: Assembly, q, v, p, dt_s: float, n_min: int, every:
     while True:
         n_head = min(max(n_next - n_done - 2 * n_block, 0), n_next - n_done)   # steps not recorded
         piece = np.full(((n_next - n_done - n_head + every - 1) // every, kern.N_REC), np.nan)
-        status, _ = kern.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, n_done * dt_s, dt_s, n_next - n_done,
+        status, _ = kern.integrate_rk4(q, v, s, p, asm.ball_d, asm.psi0, n_done * dt_s, dt_s, n_next - n_done,
                                     n_head, every, piece, np.zeros(kern.N_ACC))
         if status != kern.STATUS_OK:
             return status, n_next, False
@@ -255,23 +260,23 @@ def run_kernel(asm: Assembly, dt_s: float, settle_s: float, duration_s: float, s
     n_skip = int(round(settle_s / dt_s))
     n_win = int(round(duration_s / dt_s))
     every = record_every(dt_s)
-    q, v, p = _start(asm, start)
+    q, v, s, p = _start(asm, start)
     steady, n_first = True, 0
     if steady_test:
-        status, n_first, steady = _settle_until_steady(asm, q, v, p, dt_s, n_skip, every)
+        status, n_first, steady = _settle_until_steady(asm, q, v, s, p, dt_s, n_skip, every)
         if status != kern.STATUS_OK:
             return status, None, None, None, n_first * dt_s, False
         n_skip = 0
     n_rec = (n_win + every - 1) // every
     rec = np.full((n_rec, kern.N_REC), np.nan)
     acc = np.zeros(kern.N_ACC)
-    status, _ = kern.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, n_first * dt_s, dt_s, n_skip + n_win, n_skip,
+    status, _ = kern.integrate_rk4(q, v, s, p, asm.ball_d, asm.psi0, n_first * dt_s, dt_s, n_skip + n_win, n_skip,
                                 every, rec, acc)
     series = {name: rec[:, i].copy() for i, name in enumerate(kern.REC_COLUMNS)}
     settle_done = (n_first + n_skip) * dt_s
     t_end = (n_first + n_skip + n_win) * dt_s
     final = RunState(q, v, float((p[kern.P_CAGE_PHASE] + p[kern.P_OMEGAC] * t_end) % (2 * math.pi)),
-                     float((p[kern.P_UNB_PHASE] + p[kern.P_OMEGA] * t_end) % (2 * math.pi)))
+                     float((p[kern.P_UNB_PHASE] + p[kern.P_OMEGA] * t_end) % (2 * math.pi)), s)
     return status, series, acc, final, settle_done, steady
 
 
@@ -288,16 +293,17 @@ def run_reference(asm: Assembly, dt_s: float, settle_s: float, duration_s: float
     n_skip = int(round(settle_s / dt_s))
     n_win = int(round(duration_s / dt_s))
     t_eval = (n_skip + np.arange(0, n_win, record_every(dt_s))) * dt_s
-    q0, v0, p = _start(asm, start)
+    q0, v0, s0, p = _start(asm, start)
     sol = integrate_reference(q0, v0, p, asm.ball_d, asm.psi0, 0.0, t_eval[-1], t_eval,
-                              method=method, rtol=rtol)
+                              method=method, rtol=rtol, s0=s0)
     n = q0.shape[0]
+    ns = s0.shape[0]
     rec = np.empty((t_eval.size, kern.N_REC))
     contact = np.zeros(t_eval.size, dtype=bool)
     edot = np.zeros(t_eval.size)
     for k, t in enumerate(t_eval):
-        q, v = sol.y[:n, k], sol.y[n:, k]
-        fy, fz, qp, fp = pedestal_force(q, v, p)
+        q, v, st = sol.y[:n, k], sol.y[n:2 * n, k], sol.y[2 * n:, k]
+        fy, fz, qp, fp, _ = pedestal_force(q, v, p, st)
         Qi, Qo, *_ = ball_forces(t, q, v, p, asm.ball_d, asm.psi0)
         e = np.hypot(q[kern.Q_YO], q[kern.Q_ZO])
         contact[k] = asm.p[kern.P_BONDED] > 0.5 or e > 0.5 * asm.p[kern.P_DELTA]
@@ -316,9 +322,10 @@ def run_reference(asm: Assembly, dt_s: float, settle_s: float, duration_s: float
     acc[kern.A_MAX_QBALL] = rec[:, kern.REC_INDEX["max_ball_force_N"]].max()
     series = {name: rec[:, i].copy() for i, name in enumerate(kern.REC_COLUMNS)}
     t_end = float(t_eval[-1])
-    final = RunState(sol.y[:n, -1].copy(), sol.y[n:, -1].copy(),
+    final = RunState(sol.y[:n, -1].copy(), sol.y[n:2 * n, -1].copy(),
                      float((p[kern.P_CAGE_PHASE] + p[kern.P_OMEGAC] * t_end) % (2 * math.pi)),
-                     float((p[kern.P_UNB_PHASE] + p[kern.P_OMEGA] * t_end) % (2 * math.pi)))
+                     float((p[kern.P_UNB_PHASE] + p[kern.P_OMEGA] * t_end) % (2 * math.pi)),
+                     sol.y[2 * n:2 * n + ns, -1].copy())
     return kern.STATUS_OK, series, acc, final, settle_s, True
 
 

@@ -44,32 +44,105 @@ def ball_forces(t, q, v, p, ball_d, psi0):
     return Qi, Qo, ui, uo, c, s
 
 
-def pedestal_force(q, v, p):
-    """Pedestal force on the outer ring (N): (F_y, F_z, Q_p, F_p), eqs. (4)–(7); with a
-    bonded (interference) fit a linear spring-damper. Mirrors :func:`highfi.model._kernels.rhs`."""
+def _unstretched(s):
+    return np.zeros(kern.N_STRETCH) if s is None else np.asarray(s, float)
+
+
+def _follow_or_slip(stretch, velocity, elastic_cap, cap_rate):
+    """Rate of a sticking spring's stretch (vector, m/s): the contact's velocity while the
+    stretch lies inside the elastic cap; on the cap, the velocity less its outward part
+    beyond the cap's own rate (the contact slips). Twin of the kernel's stick rates."""
+    norm = float(np.linalg.norm(stretch))
+    if norm < elastic_cap:
+        return velocity
+    if norm == 0.0:
+        return np.zeros_like(velocity)
+    u = stretch / norm
+    return velocity - u * max(float(velocity @ u) - cap_rate, 0.0)
+
+
+def _capped(trial, cap):
+    """``trial`` force (vector, N) scaled down to the friction cap ``cap`` (N)."""
+    mag = float(np.linalg.norm(trial))
+    return trial * (cap / mag) if mag > cap else trial
+
+
+def pedestal_force(q, v, p, s=None):
+    """Pedestal force on the outer ring (N) and the bore spring's stretch rate (m/s):
+    (F_y, F_z, Q_p, F_p, ds), eqs. (4)–(7) with eq. (7)'s friction the sticking spring
+    F_p = clip(k_t·s + c_t·ramp·v_t, ±f·Q_p) (kernel module docs); with a bonded
+    (interference) fit a linear spring-damper. Mirrors :func:`highfi.model._kernels.rhs`."""
+    s = _unstretched(s)
     yo, zo, vyo, vzo = q[4], q[5], v[4], v[5]
     if p[kern.P_BONDED] > 0.5:
         fy = -p[kern.P_KP] * yo - p[kern.P_CP] * vyo
         fz = -p[kern.P_KP] * zo - p[kern.P_CP] * vzo
-        return fy, fz, float(np.hypot(fy, fz)), 0.0
+        return fy, fz, float(np.hypot(fy, fz)), 0.0, 0.0
     e = np.hypot(yo, zo)
     half = 0.5 * p[kern.P_DELTA]
     if e <= half or e == 0.0:
-        return 0.0, 0.0, 0.0, 0.0
-    cphi, sphi = yo / e, zo / e
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    normal = np.array([yo, zo]) / e
+    tangent = np.array([normal[1], -normal[0]])
     pen = e - half
-    s = min(pen / p[kern.P_DPEN], 1.0)
-    ramp = s * s * (3.0 - 2.0 * s)  # damping grows from 0 at onset (cubic step)
-    qp = max(p[kern.P_KP] * pen + p[kern.P_CP] * ramp * (cphi * vyo + sphi * vzo), 0.0)
-    fp = p[kern.P_F] * qp * np.tanh((vyo * sphi - vzo * cphi) / p[kern.P_VEPS])
-    return -qp * cphi - fp * sphi, -qp * sphi + fp * cphi, qp, fp
+    x = min(pen / p[kern.P_DPEN], 1.0)
+    ramp = x * x * (3.0 - 2.0 * x)  # damping grows from 0 at onset (cubic step)
+    edot = float(normal @ v[4:6])
+    qp = max(p[kern.P_KP] * pen + p[kern.P_CP] * ramp * edot, 0.0)
+    vt = float(tangent @ v[4:6])
+    fp = float(_capped(np.array([p[kern.P_KT] * s[kern.S_BORE] + p[kern.P_CT] * ramp * vt]), p[kern.P_F] * qp)[0])
+    per_pen = p[kern.P_F] * p[kern.P_KP] / p[kern.P_KT] if p[kern.P_KT] > 0 else 0.0
+    ds = float(_follow_or_slip(np.array([s[kern.S_BORE]]), np.array([vt]), per_pen * pen, per_pen * edot)[0])
+    force = -qp * normal - fp * tangent
+    return float(force[0]), float(force[1]), qp, fp, ds
 
 
-def accelerations(t, q, v, p, ball_d, psi0):
-    """All accelerations (m/s²); the numpy twin of :func:`highfi.model._kernels.rhs`."""
+def shoulder_normal_N(axial_force_N, p):
+    """Normal force of the ring on its shoulder face(s) (N) for the seat ``P_SEAT``: none
+    floating; one shoulder max(F, 0); clamped max(N_c + F, 0) + max(N_c − F, 0)."""
+    seat = round(p[kern.P_SEAT])
+    if seat == kern.SEAT_FLOATING:
+        return 0.0
+    if seat == kern.SEAT_SHOULDER:
+        return max(axial_force_N, 0.0)
+    return max(p[kern.P_NCLAMP] + axial_force_N, 0.0) + max(p[kern.P_NCLAMP] - axial_force_N, 0.0)
+
+
+def shoulder_force(q, v, p, s=None):
+    """Friction of the shoulder face(s) on the outer ring (N) and its spring's stretch
+    rates (m/s): (F_y, F_z, ds_y, ds_z). The face holds the ring in y, z with a sticking
+    spring k_ts = κ_M·k_ax capped at μ_s·N_s. Mirrors :func:`highfi.model._kernels.rhs`."""
+    s = _unstretched(s)
+    if p[kern.P_KTS] <= 0:
+        return 0.0, 0.0, 0.0, 0.0
+    vel = v[4:6]
+    stretch = s[kern.S_SHY:kern.S_SHZ + 1]
+    normal = shoulder_normal_N(p[kern.P_KAX] * q[3] + p[kern.P_CAX] * v[3], p)
+    force = _capped(p[kern.P_KTS] * stretch + p[kern.P_CTS] * vel, p[kern.P_MUS] * normal)
+    elastic = shoulder_normal_N(p[kern.P_KAX] * q[3], p)
+    h = 1e-3   # N: the slope of the piecewise-linear normal law, by a difference on one piece
+    slope = (shoulder_normal_N(p[kern.P_KAX] * q[3] + h, p) - elastic) / h
+    ds = _follow_or_slip(stretch, vel, p[kern.P_MUS] * elastic / p[kern.P_KTS],
+                         p[kern.P_MUS] * slope * p[kern.P_KAX] * v[3] / p[kern.P_KTS])
+    return -float(force[0]), -float(force[1]), float(ds[0]), float(ds[1])
+
+
+def stretch_rates(q, v, p, s=None):
+    """Rates of the seat's spring stretches (m/s), kernel layout ``S_*``."""
+    ds = np.zeros(kern.N_STRETCH)
+    ds[kern.S_BORE] = pedestal_force(q, v, p, s)[4]
+    ds[kern.S_SHY:kern.S_SHZ + 1] = shoulder_force(q, v, p, s)[2:]
+    return ds
+
+
+def accelerations(t, q, v, p, ball_d, psi0, stretch=None):
+    """All accelerations (m/s²) with the seat's springs at ``stretch`` (m; ``None``
+    unstretched); the numpy twin of :func:`highfi.model._kernels.rhs_stretched`."""
     Z = ball_d.shape[0]
     Qi, Qo, ui, uo, c, s = ball_forces(t, q, v, p, ball_d, psi0)
-    fy, fz, _, _ = pedestal_force(q, v, p)
+    fy, fz, _, _, _ = pedestal_force(q, v, p, stretch)
+    shy, shz, _, _ = shoulder_force(q, v, p, stretch)
+    fy, fz = fy + shy, fz + shz
     acc = np.empty_like(q)
     g, w, wc = p[kern.P_G], p[kern.P_OMEGA], p[kern.P_OMEGAC]
     unb = p[kern.P_U] * w * w
@@ -124,20 +197,23 @@ def mechanical_energy_J(q, v, p, ball_d, psi0):
 
 
 def integrate_reference(q0, v0, p, ball_d, psi0, t0, t_end, t_eval=None, method="RK45",
-                        rtol=1e-8, atol=None, max_step=np.inf):
+                        rtol=1e-8, atol=None, max_step=np.inf, s0=None):
     """Integrate the numpy equations with ``scipy.integrate.solve_ivp`` (``method``).
 
-    Returns the ``OdeResult``; ``y`` stacks positions then velocities. ``atol`` defaults
-    to 1e-12 m on positions and 1e-8 m/s on velocities.
+    Returns the ``OdeResult``; ``y`` stacks positions, velocities, then the seat's spring
+    stretches (from ``s0``, m; ``None`` unstretched), integrated by their rate law alone
+    (no return mapping: the adaptive step resolves the cap). ``atol`` defaults to 1e-12 m
+    on positions and stretches and 1e-8 m/s on velocities.
     """
     n = q0.shape[0]
 
     def f(t, y):
-        return np.concatenate([y[n:], accelerations(t, y[:n], y[n:], p, ball_d, psi0)])
+        q, v, st = y[:n], y[n:2 * n], y[2 * n:]
+        return np.concatenate([v, accelerations(t, q, v, p, ball_d, psi0, st), stretch_rates(q, v, p, st)])
 
     if atol is None:
-        atol = np.concatenate([np.full(n, 1e-12), np.full(n, 1e-8)])
-    sol = solve_ivp(f, (t0, t_end), np.concatenate([q0, v0]), method=method, t_eval=t_eval,
+        atol = np.concatenate([np.full(n, 1e-12), np.full(n, 1e-8), np.full(kern.N_STRETCH, 1e-12)])
+    sol = solve_ivp(f, (t0, t_end), np.concatenate([q0, v0, _unstretched(s0)]), method=method, t_eval=t_eval,
                     rtol=rtol, atol=atol, max_step=max_step)
     if not sol.success:
         raise RuntimeError(f"reference integration failed: {sol.message}")

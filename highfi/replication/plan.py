@@ -43,6 +43,23 @@ SPEED_GRID_RPM = tuple(float(n) for n in range(10000, 40001, 1000))
 #: than that between neighbouring temperatures. A trend is read on the mean of these runs,
 #: not on one draw; the standard error is printed beside it.
 ENSEMBLE_SEEDS = (0, 1, 2, 3)
+#: The article's seat of the outer ring: eqs. (8)–(10) hold the ring axially by a spring and
+#: give its faces no friction, so the replication floats it axially
+#: (``Dynamics.ring_seat``); the toolkit's default seats a preloaded ring on its shoulder.
+ARTICLE_SEAT = "floating"
+
+
+def article_params() -> ModelParams:
+    """The article's model: the defaults of :class:`highfi.ModelParams` (its Table 1 and the
+    calibrated assumptions) with the ring's seat the article's, :data:`ARTICLE_SEAT`.
+
+    References
+    ----------
+    .. [1] Shock and Vibration 2019, 8357807, eqs. (8)–(10); MODEL.md §3.
+    """
+    return ModelParams().replace(**{"dynamics.ring_seat": ARTICLE_SEAT})
+
+
 @dataclass(frozen=True)
 class Spec:
     """One run of a replication study: operating point, friction, window (s) and ball-set seed."""

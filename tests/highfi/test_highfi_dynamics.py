@@ -17,7 +17,7 @@ from highfi.model.twin import accelerations, mechanical_energy_J
 
 def _conservative(asm):
     p = asm.p.copy()
-    for i in (K.P_ZETA, K.P_CS, K.P_CB, K.P_CP, K.P_CAX, K.P_CXI, K.P_F, K.P_U, K.P_OMEGA, K.P_OMEGAC):
+    for i in (K.P_ZETA, K.P_CS, K.P_CB, K.P_CP, K.P_CAX, K.P_CXI, K.P_F, K.P_MUS, K.P_U, K.P_OMEGA, K.P_OMEGAC):
         p[i] = 0.0
     return p
 
@@ -29,7 +29,7 @@ def _energy_drift(asm, p, dt):
     v[4] = 0.03   # ring kicked sideways across the 150 µm clearance, into the bore
     e0 = mechanical_energy_J(q, v, p, asm.ball_d, asm.psi0)
     n = int(round(0.02 / dt))  # 20 ms: ~800 periods of the ball contact modes
-    status, _ = K.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, 0.0, dt, n, n, 1, np.zeros((1, K.N_REC)),
+    status, _ = K.integrate_rk4(q, v, np.zeros(K.N_STRETCH), p, asm.ball_d, asm.psi0, 0.0, dt, n, n, 1, np.zeros((1, K.N_REC)),
                                 np.zeros(K.N_ACC))
     assert status == K.STATUS_OK
     return mechanical_energy_J(q, v, p, asm.ball_d, asm.psi0) - e0
@@ -57,7 +57,7 @@ def test_energy_check_detects_damping(params):
     v[2] = 0.05
     kin0 = 0.5 * p[K.P_MI] * 0.05 ** 2
     e0 = mechanical_energy_J(q, v, p, asm.ball_d, asm.psi0)
-    K.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, 0.0, 0.5e-6, 20000, 20000, 1, np.zeros((1, K.N_REC)),
+    K.integrate_rk4(q, v, np.zeros(K.N_STRETCH), p, asm.ball_d, asm.psi0, 0.0, 0.5e-6, 20000, 20000, 1, np.zeros((1, K.N_REC)),
                     np.zeros(K.N_ACC))
     assert e0 - mechanical_energy_J(q, v, p, asm.ball_d, asm.psi0) > 1e-2 * kin0
 
@@ -74,6 +74,32 @@ def test_kernel_rhs_matches_reference(params):
         K.rhs(t, q, v, a_k, asm.p, asm.ball_d, asm.psi0, np.empty(K.N_DIAG))
         a_r = accelerations(t, q, v, asm.p, asm.ball_d, asm.psi0)
         assert np.allclose(a_k, a_r, rtol=1e-9, atol=1e-9 * np.abs(a_r).max())
+
+
+@pytest.mark.parametrize("seat", ["shoulder", "clamped", "floating"])
+def test_kernel_rhs_with_stretched_seat_springs_matches_reference(seat):
+    """The seat's sticking springs (issue #37): with random stretches — inside and beyond
+    their caps — the kernel's accelerations and stretch rates are the twin's, for each seat."""
+    from highfi.model.twin import stretch_rates
+
+    p0 = ModelParams().replace(**{"dynamics.ring_seat": seat, "dynamics.cover_clamp_force_N": 300.0})
+    asm = assemble(p0, operating_point(p0, 300.0, 18000.0))
+    rng = np.random.default_rng(7)
+    half = 0.5 * asm.p[K.P_DELTA]
+    hits = {"stick": 0, "slip": 0}
+    for k in range(40):
+        q = asm.equilibrium.q + rng.normal(0, 2e-7, asm.equilibrium.q.size)
+        ang = rng.uniform(0, 2 * np.pi)
+        q[K.Q_YO], q[K.Q_ZO] = (half + rng.uniform(-2e-8, 3e-7)) * np.array([np.cos(ang), np.sin(ang)])
+        v = rng.normal(0, 0.01, q.size)
+        s = rng.normal(0, 10.0 ** rng.uniform(-10, -7), K.N_STRETCH)
+        a_k, ds_k, diag = np.empty_like(q), np.empty(K.N_STRETCH), np.empty(K.N_DIAG)
+        K.rhs_stretched(0.001, q, v, s, a_k, ds_k, asm.p, asm.ball_d, asm.psi0, diag)
+        a_r = accelerations(0.001, q, v, asm.p, asm.ball_d, asm.psi0, s)
+        assert np.allclose(a_k, a_r, rtol=1e-9, atol=1e-9 * np.abs(a_r).max())
+        assert np.allclose(ds_k, stretch_rates(q, v, asm.p, s), rtol=1e-9, atol=1e-12)
+        hits["stick" if diag[K.D_STICK] > 0.5 else "slip"] += 1
+    assert min(hits.values()) >= 5, hits     # both branches of the law were compared
 
 
 def test_bearing_damping_acts_on_the_rotor_to_ring_velocity_only(params):
@@ -131,8 +157,11 @@ def test_kernel_trajectory_matches_reference(temperature_K):
     scale = max(0.5 * fast.op.clearance_m, 1e-6)
     # first 5 ms: the same trajectory
     first = slice(0, 500)
+    # 5e-4 of the play: the seat's stick–slip switches make both integrators first order
+    # there (measured at 100 K: kernel − reference 3.5e-10 m on a 1.5 µm track; the
+    # reference's own rtol 1e-7 against 1e-9 differs by 2.2e-10 m)
     for key in ("y_o_m", "z_o_m"):
-        assert np.abs(fast.series[key][first] - ref[key][first]).max() < 1e-4 * scale
+        assert np.abs(fast.series[key][first] - ref[key][first]).max() < 5e-4 * scale
     assert fast.metrics.rms_velocity_mm_s == pytest.approx(ref["rms_velocity_mm_s"], rel=0.01)
     assert fast.metrics.harmonics_mm_s[0] == pytest.approx(ref["harmonic_1x_mm_s"], rel=0.03, abs=0.05)
 

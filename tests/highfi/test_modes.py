@@ -70,7 +70,7 @@ def test_floating_mode_matches_free_vibration_simulation(params):
     v[kern.Q_YI] = 0.01  # kick the rotor sideways
     dt, n = 2e-6, 200_000
     rec = np.zeros((n // 5, kern.N_REC))
-    status, _ = kern.integrate_rk4(q, v, p, asm.ball_d, asm.psi0, 0.0, dt, n, 0, 5, rec, np.zeros(kern.N_ACC))
+    status, _ = kern.integrate_rk4(q, v, np.zeros(kern.N_STRETCH), p, asm.ball_d, asm.psi0, 0.0, dt, n, 0, 5, rec, np.zeros(kern.N_ACC))
     assert status == kern.STATUS_OK
     y = rec[:, 8] - rec[:, 8].mean()  # y_i
     spec = np.abs(np.fft.rfft(y * np.hanning(y.size), 16 * y.size))
@@ -283,7 +283,7 @@ def test_resting_ring_modes_do_not_depend_on_the_friction_regularisation():
 def test_mindlin_ratio_by_hand():
     """κ_M = 4 / (E*·Σ(2−ν)/G) for Si3N4 on steel (Johnson 1985 §7.2), by hand: E* = 138.8 GPa,
     Σ(2−ν)/G = 1.73/122.0 + 1.70/83.08 GPa⁻¹ → 0.832; identical materials give 2(1−ν)/(2−ν)."""
-    from highfi.analysis.modes import mindlin_tangential_ratio
+    from highfi.model.geometry import mindlin_tangential_ratio
     from highfi.model.params import pedestal_steel, silicon_nitride
 
     assert mindlin_tangential_ratio(silicon_nitride(), pedestal_steel()) == pytest.approx(0.832, abs=0.002)
