@@ -8,9 +8,12 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 @pytest.fixture(scope="session")
 def params():
-    from highfi import ModelParams
+    """The article's model (the defaults with its floating seat, no shoulder friction):
+    the model most highfi tests were written against (its loose ring rattles, floats and
+    slides at the calibrated G 40). Tests of the toolkit's default seat say so."""
+    from highfi.replication.plan import article_params
 
-    return ModelParams()
+    return article_params()
 
 
 @pytest.fixture(scope="session")

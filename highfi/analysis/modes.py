@@ -18,12 +18,13 @@ Three contact regimes of the outer ring (MODEL.md §3):
 * ``resting`` — the ring rests on the bore bottom (the simulation's start state) and the
   pedestal contact is linearised as a sticking contact: the normal stiffness k_p and the
   ramped damping of the pedestal contact law, and a tangential stiffness k_t = κ_M·k_p
-  (Mindlin's no-slip stiffness, :func:`highfi.model.geometry.mindlin_tangential_ratio`). A small vibration about
-  a contact that carries Q_p does not slip while its tangential force stays below f·Q_p; the
-  simulation's regularised friction f·Q_p·tanh(v_t/v_ε) would linearise into a viscous
-  damper f·Q_p/v_ε, a number set by the numerical v_ε (issue #23: the rotor-y mode at
-  100 K, 20000 rpm was 1735 / 605 / 640 Hz at v_ε = 1e-4 / 1e-3 / 1e-2 m/s), so it is
-  left out of the linear model.
+  (Mindlin's no-slip stiffness, :func:`highfi.model.geometry.mindlin_tangential_ratio`), the
+  kernel's sticking spring, with its damper; a ring on its shoulder adds the face's
+  sticking spring k_ts = κ_M·k_ax in y and z. A small vibration about a contact that
+  carries Q_p does not slip while its tangential force stays below f·Q_p. The simulation
+  has the same contact (issue #37): a free decay of the held ring rings at this model's
+  rotor-y mode within 0.1 % (``tests/highfi/test_modes.py``; with the regularised friction
+  of earlier versions it rang at 1735 / 605 / 640 Hz for v_ε = 1e-4 / 1e-3 / 1e-2 m/s).
 * ``sliding`` — the ring stays on the bore bottom but slides along it: the unbalance's
   tangential pull exceeds what friction can hold. Linearised like ``resting`` without the
   tangential stiffness: the normal contact k_p and the bore's curvature, which turns the

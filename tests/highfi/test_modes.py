@@ -260,24 +260,42 @@ def test_floating_state_found_where_a_direct_solve_stalls(params):
     assert modal_analysis(params, temperature_K=200.0, speed_rpm=14000.0).modes
 
 
-def test_resting_ring_modes_do_not_depend_on_the_friction_regularisation():
-    """Issue #23.2: the ring at rest on the bore is linearised as a sticking contact (Mindlin's
-    tangential stiffness, highfi.analysis.modes.mindlin_tangential_ratio), not through the numerical
-    friction regularisation: the 100 K modes change by less than 2 % over v_ε = 1e-4…1e-2 m/s
-    (before: the rotor-y mode was 1735 / 605 / 640 Hz)."""
-    freqs = []
-    for v_eps in (1e-4, 1e-3, 1e-2):
-        p = ModelParams().replace(**{"dynamics.friction_regularisation_m_s": v_eps})
-        r = modal_analysis(p, temperature_K=100.0, speed_rpm=20000.0)
-        assert r.regime == "resting"
-        freqs.append({m.name: m.frequency_Hz for m in r.modes})
-    for name in freqs[0]:
-        vals = [f[name] for f in freqs]
-        assert max(vals) / min(vals) - 1 < 0.02, (name, vals)
-    # the sticking contact holds the ring tangentially: the rotor-y mode is the stiff one
-    # (1496 Hz; without Mindlin's k_t the ring would be free along the tangent and the mode
-    # fall to the rotor on its bearing alone)
-    assert freqs[0]["rotor y"] == pytest.approx(1496.1, rel=0.01)
+def test_a_held_ring_rings_at_its_linear_resting_mode():
+    """Issue #37: the bore contact sticks (Mindlin's k_t, no regularisation velocity), so a
+    free decay of the held ring (100 K, 20000 rpm, no unbalance, equal balls; kicked minus
+    unkicked rotor) rings at the linear resting model's rotor-y mode, within 3 % — for the
+    article's floating seat and for a ring held by its shoulder (whose sticking face adds
+    stiffness: 1496 → 1610 Hz). Before: 1740 / ≈ 600 / 641 Hz for v_ε = 1e-4 / 1e-3 / 1e-2."""
+    from highfi.model import _kernels as kern
+    from highfi.model.assembly import assemble, operating_point
+    from highfi.model.simulation import RunState, run_kernel
+
+    found = {}
+    for seat in ("floating", "shoulder"):
+        p = ModelParams().replace(**{"dynamics.balance_grade_mm_s": 0.0, "dynamics.ring_seat": seat})
+        Z = p.bearing.ball_count
+        asm = assemble(p, operating_point(p, 100.0, 20000.0), given_ball_diameters_m=np.full(Z, p.bearing.ball_diameter_m))
+        lin = modal_analysis(p, temperature_K=100.0, speed_rpm=20000.0)
+        assert lin.regime == "resting"
+        f_lin = {m.name: m.frequency_Hz for m in lin.modes}["rotor y"]
+        runs = []
+        for kick in (0.0, 2e-3):
+            q = asm.equilibrium.q.copy()
+            v = np.zeros_like(q)
+            v[kern.Q_YI] = kick
+            runs.append(run_kernel(asm, 0.5e-6, 0.0, 0.02, start=RunState(q, v))[1])
+        t = runs[0]["t_s"]
+        y = runs[1]["y_i_m"] - runs[0]["y_i_m"]
+        y = y - np.polyval(np.polyfit(t, y, 2), t)
+        n_fft = 1 << 20
+        spec = np.abs(np.fft.rfft(y * np.hanning(y.size), n_fft))
+        f = np.fft.rfftfreq(n_fft, t[1] - t[0])
+        band = (f > 300) & (f < 5000)
+        f_sim = f[band][np.argmax(spec[band])]
+        assert f_sim == pytest.approx(f_lin, rel=0.03), (seat, f_sim, f_lin)
+        found[seat] = f_lin
+    assert found["floating"] == pytest.approx(1496.1, rel=0.01)
+    assert found["shoulder"] > found["floating"] * 1.05      # the shoulder's face holds the ring too
 
 
 def test_mindlin_ratio_by_hand():
@@ -319,13 +337,13 @@ def test_sliding_crossings_interpolate_between_the_mapped_clearances():
     assert floating < speeds[-1] < 1.02 * floating
 
 
-def test_stick_limit_by_hand():
+def test_stick_limit_by_hand(params):
     """The ring slips on the bore bottom where U·Ω²·√(1+f²) passes f·W (Coulomb, worst angle
     of the rotating force), W the static load through the ring plus its weight: by hand with
-    the default set, W = 0.5·(100 + 3·9.81) + m_ring·g; the rule flips within 1 rpm of it."""
+    the article's set (floating seat), W = 0.5·(100 + 3·9.81) + m_ring·g; the rule flips
+    within 1 rpm of it."""
     from highfi.analysis.modes import ring_bore_load_N, stick_limit_speed_rpm
 
-    params = ModelParams()
     d = params.dynamics
     # 0.5·(100 N + 3 kg·9.81) + the ring's 0.0457 kg·9.81 (Si3N4, 7009C outer ring)
     W = 65.15
@@ -341,3 +359,37 @@ def test_stick_limit_by_hand():
     assert stick_limit_speed_rpm(frictionless) == 0.0
     assert resolve_regime(frictionless, 3e-6, 1000.0) == "sliding"
     assert resolve_regime(frictionless, 0.38e-3, 20000.0) == "floating"
+
+
+def test_the_shoulder_holds_the_ring_by_hand_and_in_the_simulation():
+    """Issue #37.2: on its shoulder the ring is held by μ_s·Fa = 0.2·1000 = 200 N more, so
+    the G 40 rotor slips it above √((200 + 0.2·W/√1.04)/U) = 15937 rpm (3905 floating) and
+    lifts it above √((W + 200)/U); a cover's clamp adds 2·μ_s·N_c while it exceeds Fa. In
+    the simulation (300 K, δ0 0.1 mm) the ring below the limit is held by its seat — its
+    centre moves 0.3 µm, the face's elastic stretch (measured; the bore contact may open
+    and micro-slip under it) — and above it breaks free (61 µm at 1.25×)."""
+    from highfi.analysis.modes import ring_bore_load_N, shoulder_hold_N, stick_limit_speed_rpm
+    from highfi.model import _kernels as kern
+    from highfi.model.assembly import assemble, operating_point
+    from highfi.model.simulation import run_kernel
+
+    seated = ModelParams()
+    assert seated.dynamics.ring_seat == "shoulder"
+    assert shoulder_hold_N(seated) == pytest.approx(200.0)
+    assert shoulder_hold_N(seated.replace(**{"dynamics.ring_seat": "clamped", "dynamics.cover_clamp_force_N": 1500.0})) \
+        == pytest.approx(0.2 * 3000.0)                       # both faces clamped: 2·N_c
+    assert shoulder_hold_N(seated.replace(**{"dynamics.ring_seat": "clamped", "dynamics.cover_clamp_force_N": 400.0})) \
+        == pytest.approx(0.2 * 1400.0)                       # the lighter face open: N_c + Fa
+    W, U = ring_bore_load_N(seated), seated.dynamics.unbalance_kg_m
+    n = math.sqrt((200.0 + 0.2 * W / math.sqrt(1.04)) / U) * 60 / (2 * math.pi)
+    assert n == pytest.approx(15937, abs=3)
+    assert stick_limit_speed_rpm(seated) == pytest.approx(n, rel=1e-6)
+    lift = math.sqrt((W + 200.0) / U) * 60 / (2 * math.pi)
+    assert resolve_regime(seated, 0.2e-3, lift - 10) == "sliding" and resolve_regime(seated, 0.2e-3, lift + 10) == "floating"
+    span_um = []
+    for speed in (0.8 * n, 1.25 * n):
+        asm = assemble(seated, operating_point(seated, 300.0, speed, 0.1))
+        status, series, *_ = run_kernel(asm, 2.5e-6, 0.05, 0.05)
+        assert status == kern.STATUS_OK
+        span_um.append(float(np.ptp(series["y_o_m"])) * 1e6)
+    assert span_um[0] < 1.0 and span_um[1] > 10.0, span_um

@@ -67,3 +67,25 @@ def test_pedestal_must_fit_the_ring():
         ModelParams(pedestal=Pedestal(bore_m=0.09))
     with pytest.raises(ParameterError, match="bore_m"):
         Pedestal(outer_diameter_m=0.07)
+
+
+def test_the_ring_seat_is_one_of_three_and_its_numbers_are_checked():
+    """Issue #37's seat inputs: a seat outside floating / shoulder / clamped, a shoulder
+    friction outside [0, 1] or a negative clamp force is one line naming the field."""
+    from highfi.model.params import Dynamics
+
+    for kw, needle in (({"ring_seat": "loose"}, "floating, shoulder, clamped"),
+                       ({"ring_seat": 1}, "ring_seat"),
+                       ({"shoulder_friction": 1.5}, "Dynamics.shoulder_friction"),
+                       ({"cover_clamp_force_N": -1.0}, "Dynamics.cover_clamp_force_N"),
+                       ({"tangential_stiffness_scale": 0.0}, "tangential_stiffness_scale")):
+        with pytest.raises(ParameterError, match=needle):
+            Dynamics(**kw)
+    assert Dynamics().ring_seat == "shoulder"
+
+
+def test_a_retired_key_is_refused_with_why():
+    """A file, dataset or model made with the regularised friction names the key that went
+    and why, instead of 'unknown key'."""
+    with pytest.raises(ParameterError, match="no longer a parameter: the bore contact sticks"):
+        ModelParams.from_dict({"dynamics": {"friction_regularisation_m_s": 1e-3}})
