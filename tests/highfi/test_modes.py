@@ -140,7 +140,11 @@ def test_cli_modes_json_contract(capsys):
 
     assert main(["modes", "--temperature-K", "600", "--speed-rpm", "10000:40000:3000", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert all(isinstance(x, float) for x in d["critical_speeds_rpm"]) and len(d["critical_speeds_rpm"]) == 2
+    # the default seat holds the G 40 rotor's ring to 17.8k rpm (lift √((W + μ_s·Fa)/U)): on this
+    # 3000 rpm grid the free-ring y crossing (18901 rpm) falls between a sliding and a floating
+    # point and is not read; the z crossing is
+    assert all(isinstance(x, float) for x in d["critical_speeds_rpm"])
+    assert [round(x, -2) for x in d["critical_speeds_rpm"]] == [29900.0]
     assert d["modes"] and {"name", "frequency_Hz", "damping_ratio"} <= set(d["modes"][0])
 
 
