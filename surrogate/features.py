@@ -11,8 +11,13 @@ groups that decide the response rather than one by one: the speed over each supp
 critical speed Ω/√(k/m) (a resonance sits at 1 whatever k and m are), the mass
 eccentricity e = G/Ω_ref of ISO 21940-11 (the balance grade and its reference speed only
 act through it: U = m·e), and the static load pressing the ring on the bore over the
-unbalance force, log((F_r + m·g)/(m·e·Ω²)) (above 0 the ring is held down). The raw
-inputs follow (log of those that span decades), so the network can correct the groups.
+unbalance force, log((F_r + m·g)/(m·e·Ω²)) (above 0 the ring is held down), and the
+unbalance force over what the ring's seat and the bore's friction hold,
+log(m·e·Ω²/(μ_s·N_s + f·W/√(1+f²))) — above 0 the ring slips its seat (the stick limit of
+:func:`highfi.analysis.modes.stick_limit_speed_rpm`, issue #37; measured: without it the
+ensemble's 95 % upper bound of the impacts of the design machine's held ring at 100 K reached
+2·10⁴ /s where the high-fidelity model counts none). The raw inputs follow (log of those
+that span decades), so the network can correct the groups.
 """
 from __future__ import annotations
 
@@ -42,9 +47,28 @@ FEATURES = ["temperature_K", "speed_krpm", "initial_clearance_mm", "clearance_mm
 #: without them the shipped ensemble predicted 0.21 mm/s at 100 K, 9000 rpm, δ0 = 3 µm
 #: where the high-fidelity model gives 1.2 mm/s, outside its 95 % interval).
 MACHINE_GROUPS = ["speed_over_support_y", "speed_over_support_z", "log_eccentricity_um", "log_static_over_unbalance",
-                  "loose", "log_play_um"]
+                  "loose", "log_play_um", "log_unbalance_over_hold"]
 _DYNAMIC = {"balance_grade_mm_s", "balance_reference_speed_rpm", "support_stiffness_y_N_m", "support_stiffness_z_N_m",
             "rotor_mass_kg", "radial_load_N"}
+
+
+def seat_hold_N(params: ModelParams, axial_load_N, friction, radial_load_N, rotor_mass_kg):
+    """What holds the ring against the rotating unbalance force (N), vectorised over rows:
+    the seat's face, μ_s·N_s (:func:`highfi.analysis.modes.shoulder_hold_N`), plus the bore's
+    friction at the worst angle f·W/√(1+f²), W the static load through the ring and its
+    weight (:func:`highfi.analysis.modes.ring_bore_load_N`)."""
+    dyn, g = params.dynamics, params.loads.gravity_m_s2
+    fa = np.asarray(axial_load_N, float)
+    if dyn.ring_seat == "floating":
+        normal = np.zeros_like(fa)
+    elif dyn.ring_seat == "shoulder":
+        normal = fa
+    else:
+        normal = np.maximum(dyn.cover_clamp_force_N + fa, 0.0) + np.maximum(dyn.cover_clamp_force_N - fa, 0.0)
+    ring_w = params.bearing.outer_ring_mass_kg(params.ring_material) * g
+    w = (1 - dyn.static_load_share) * (np.asarray(radial_load_N, float) + np.asarray(rotor_mass_kg, float) * g) + ring_w
+    f = np.asarray(friction, float)
+    return dyn.shoulder_friction * normal + f * w / np.sqrt(1 + f * f)
 
 
 def validate_inputs(df: pd.DataFrame, columns=INPUTS, optional=()) -> pd.DataFrame:
@@ -149,7 +173,10 @@ def physics_features(inputs: pd.DataFrame, params: ModelParams | None = None,
                  np.log(np.maximum(ecc_m, 1e-9) * 1e6),
                  np.log((mach["radial_load_N"] + m * g) / np.maximum(m * ecc_m * omega ** 2, 1e-9)),
                  (delta_mm > 0).astype(float),
-                 np.log(np.maximum(0.5 * delta_mm * 1e3, 0.1))]
+                 np.log(np.maximum(0.5 * delta_mm * 1e3, 0.1)),
+                 np.log(np.maximum(m * ecc_m * omega ** 2, 1e-9)
+                        / np.maximum(seat_hold_N(params, mach["axial_load_N"], mach["friction"], mach["radial_load_N"], m),
+                                     1e-9))]
     for c in extra:
         v = np.asarray(inputs[c], float)
         cols.append(np.log(np.maximum(v, 1e-300)) if MACHINE_INPUTS[c].log_scale else v)

@@ -5,6 +5,7 @@ physics code version."""
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -63,8 +64,12 @@ def test_an_upward_import_or_a_circle_breaks_a_contract(tmp_path, module, line, 
     env = dict(os.environ, PYTHONPATH=str(root))
     r = _lint(root, env)
     assert r.returncode != 0, r.stdout[-2000:]
-    head = [ln for ln in r.stdout.splitlines() if "BROKEN" in ln]
-    assert any(broken in ln for ln in head), r.stdout[-3000:]
+    # the summary lines "<contract name> KEPT|BROKEN", unwrapped (import-linter folds a long name)
+    flat = " ".join(r.stdout.split())
+    summary = flat.split(" dependencies.", 1)[-1].split("Contracts:", 1)[0].strip(" -")
+    parts = re.split(r"\s*(KEPT|BROKEN)\s*", summary)
+    broke = [name for name, status in zip(parts[0::2], parts[1::2]) if status == "BROKEN"]
+    assert any(name.startswith(broken) for name in broke), r.stdout[-3000:]
 
 
 def test_the_contracts_ignore_no_import():

@@ -9,7 +9,7 @@ import numpy as np
 
 from advisor.solve.bands import HoldSearch, best_partial, edge_reason, fit_binding
 from advisor.checks.candidates import FitCandidate, fit_state
-from advisor.checks.critical import actual_margin_pct, api684_margin_pct, is_critical
+from advisor.checks.critical import actual_margin_pct, api684_margin_pct, keeps_margin
 from advisor.standards.fits import clearance_at_mm, radial_runout_um
 from advisor.solve.optimize import Solution
 from .pedestal import pedestal_record
@@ -176,7 +176,7 @@ def _critical_rows(o: Outcome, idx, lo_rpm: float, hi_rpm: float) -> tuple[list[
         for s in idx:
             for cs in prob.crit[s][k]:
                 below = cs.speed_rpm < lo_rpm
-                critical = is_critical(cs) or req.margin_pct is not None
+                critical = keeps_margin(cs, req.margin_pct)
                 where = ("band",) if cs.regime == "sliding" else (round(cs.speed_rpm),)
                 groups.setdefault((float(prob.temps_all[k]), cs.mode, cs.regime, below, critical, *where), []).append(cs)
     crit_rows, damped, margins = [], [], []

@@ -9,11 +9,15 @@ modes do not depend on δ, the resting and bonded ones barely, so one Campbell d
 regime serves every clearance and temperature of the advice; the sliding ones do (the
 bore's pendulum stiffness), so they come from a map over δ, interpolated.
 
-How strong: the amplification factor of the linear damped response, AF = 1/(2ζ) (API 684
-§2.5; for a single mode the half-power width is 2ζ·N_c), unless the surrogate's response
-vs speed shows a peak within ±10 % of the crossing, whose half-power AF is used instead
-(the nonlinear response: the bore caps a resonance). A crossing whose AF < 2.5 needs no
-margin (API 684).
+How strong: read from the response it binds (API 684 takes the AF from the unbalance
+response's half-power points, issue #37.4). Where the surrogate's predicted response vs
+speed (the median at that clearance and temperature) shows a peak within ±10 % of the
+crossing, the crossing carries that peak's speed and half-power AF; where the response
+spans the crossing and shows no peak there, the crossing is listed as such (``response:
+"no peak"``) and is not used as a margin — the vibration limit still holds at every speed
+of a window, so a window passes it only where the response stays under the limit. Only
+where no response is read (outside its speeds) does the AF of the linear damped response,
+1/(2ζ) (API 684 §2.5), stand. A crossing whose AF < 2.5 needs no margin (API 684).
 
 References
 ----------
@@ -38,10 +42,16 @@ from highfi.analysis.peaks import find_critical_speeds
 RESPONSE_PEAK_MATCH = 0.10
 
 
+#: What the predicted response says of a crossing (:attr:`CriticalSpeed.response`).
+RESPONSE_PEAK, RESPONSE_NO_PEAK, RESPONSE_NOT_READ = "peak", "no peak", "not read"
+
+
 @dataclass(frozen=True)
 class CriticalSpeed:
-    """One critical speed of the advice: speed (rpm), AF, the mode and regime it comes
-    from, and where its AF comes from (``linear`` or ``response``)."""
+    """One critical speed of the advice: the modal crossing's speed (rpm), its AF, the mode
+    and regime it comes from, where the AF comes from (``linear`` or ``response``), and what
+    the predicted response shows there (``response``: peak / no peak / not read) with the
+    response peak's speed (rpm) and the linear AF 1/(2ζ) beside the one used."""
 
     speed_rpm: float
     amplification_factor: float
@@ -49,17 +59,32 @@ class CriticalSpeed:
     regime: str = ""
     af_source: str = "linear"
     bore_limited: bool = False
+    response: str = RESPONSE_NOT_READ
+    response_peak_rpm: float | None = None
+    linear_amplification_factor: float | None = None
 
     def to_dict(self) -> dict:
-        """JSON-ready fields of the critical speed."""
-        return {"speed_rpm": float(self.speed_rpm), "amplification_factor": round(float(self.amplification_factor), 2),
+        """JSON-ready fields of the critical speed: ``speed_rpm`` (the crossing, also as
+        ``crossing_rpm``), the AF in use and its source, the response's reading."""
+        lin = self.amplification_factor if self.linear_amplification_factor is None else self.linear_amplification_factor
+        return {"speed_rpm": float(self.speed_rpm), "crossing_rpm": float(self.speed_rpm),
+                "amplification_factor": round(float(self.amplification_factor), 2),
                 "mode": self.mode, "regime": self.regime, "af_source": self.af_source,
-                "bore_limited": bool(self.bore_limited)}
+                "bore_limited": bool(self.bore_limited), "response": self.response,
+                "response_peak_rpm": None if self.response_peak_rpm is None else float(self.response_peak_rpm),
+                "linear_amplification_factor": round(float(lin), 2)}
 
 
 def is_critical(c: CriticalSpeed) -> bool:
-    """Whether a crossing is a critical speed in API 684's sense (AF ≥ 2.5)."""
-    return c.amplification_factor >= CRITICAL_AF
+    """Whether a crossing is a critical speed in API 684's sense (AF ≥ 2.5) that the
+    predicted response does not deny: a crossing it spans without a peak is not one."""
+    return c.response != RESPONSE_NO_PEAK and c.amplification_factor >= CRITICAL_AF
+
+
+def keeps_margin(c: CriticalSpeed, margin_pct: float | None) -> bool:
+    """Whether a window keeps a separation margin from ``c``: API 684's critical speeds, or
+    with a user's ``margin_pct`` every crossing but one the response spans without a peak."""
+    return is_critical(c) or (margin_pct is not None and c.response != RESPONSE_NO_PEAK)
 
 
 #: How far above its linear crossing a sliding ring's simulated resonance peaks: 7–20 %
@@ -81,8 +106,8 @@ def exclusion_zone_rpm(c: CriticalSpeed, margin_pct: float | None = None) -> tup
     """Speeds the window must avoid around critical speed ``c`` (API 617 §2.6.2.10, on the
     operating speed: :func:`highfi.standards.api684.exclusion_zone_rpm`; for a sliding ring's, from
     :func:`reference_speeds_rpm`); ``margin_pct`` overrides the margins."""
-    if margin_pct is None and not is_critical(c):
-        return c.speed_rpm, c.speed_rpm   # AF < 2.5: no margin (API 684)
+    if not keeps_margin(c, margin_pct):
+        return c.speed_rpm, c.speed_rpm   # AF < 2.5 (API 684), or the response shows no peak
     above_ref, below_ref = reference_speeds_rpm(c)
     return (api684_zone(below_ref, c.amplification_factor, margin_pct)[0],
             api684_zone(above_ref, c.amplification_factor, margin_pct)[1])
@@ -174,16 +199,25 @@ def critical_speeds_at(params, crossings: RegimeCrossings, clearance_mm: float,
     ring is in at each crossing speed, with the AF of the response where it peaks there."""
     out = []
     peaks = []
+    span = None
     if response_speeds_rpm is not None and len(response_speeds_rpm) >= 3:
         peaks = find_critical_speeds(response_speeds_rpm, response_mm_s)
+        sp = np.sort(np.asarray(response_speeds_rpm, float))
+        span = (sp[1], sp[-2])        # a peak needs a point of the response on each side
     for regime in ("floating", "sliding", "resting", "bonded"):
         for c in crossings.at(regime, clearance_mm):
             if regime_of(params, clearance_mm, c.speed_rpm) != regime:
                 continue
             match = [p for p in peaks if abs(p.speed_rpm - c.speed_rpm) <= RESPONSE_PEAK_MATCH * c.speed_rpm]
+            lin = c.amplification_factor
             if match:
                 p = max(match, key=lambda p: p.amplitude_mm_s)
-                c = CriticalSpeed(c.speed_rpm, p.amplification_factor, c.mode, regime, "response", c.bore_limited)
+                c = CriticalSpeed(c.speed_rpm, p.amplification_factor, c.mode, regime, "response", c.bore_limited,
+                                  RESPONSE_PEAK, float(p.speed_rpm), lin)
+            elif span is not None and span[0] <= c.speed_rpm <= span[1]:
+                c = CriticalSpeed(c.speed_rpm, lin, c.mode, regime, "linear", c.bore_limited, RESPONSE_NO_PEAK, None, lin)
+            else:
+                c = CriticalSpeed(c.speed_rpm, lin, c.mode, regime, "linear", c.bore_limited, RESPONSE_NOT_READ, None, lin)
             out.append(c)
     return out
 

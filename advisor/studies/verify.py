@@ -1,7 +1,10 @@
 """``--verify``: the high-fidelity model rerun at the window's corners and its worst point,
 and swept over the speed range at T_max, against the surrogate's intervals — each rerun on
 the worst of its branches (from rest, two large-orbit starts and a step-up,
-:mod:`highfi.model.branches`) — and the bore targets the advice limited against their limits."""
+:mod:`highfi.model.branches`) — and the bore targets the advice limited against their limits;
+and every critical speed the window keeps a margin from, swept through in both directions
+(run-up and run-down, :func:`highfi.analysis.sweep.continuation_sweep`), with the peak each
+direction found (issue #37.4)."""
 from __future__ import annotations
 
 import numpy as np
@@ -21,6 +24,44 @@ def worst_point(advice) -> tuple[float, float, float]:
     sub = np.stack([prob.vmap.upper_mm_s[i][np.ix_(sel, tk)] for i in ci])
     w_c, i_s, i_t = np.unravel_index(int(np.argmax(sub)), sub.shape)
     return float(prob.temps_all[tk[i_t]]), float(prob.fine[sel[i_s]]), float(prob.sample_clearances[ci[w_c]])
+
+
+#: The speeds a binding critical speed is swept through: this span around its crossing, in
+#: this many steps (a peak of the sliding ring sits 7–20 % above its crossing).
+CRITICAL_SWEEP_SPAN = (0.8, 1.3)
+CRITICAL_SWEEP_POINTS = 11
+
+
+def sweep_through_critical_speeds(advice, model, workers: int | None = None) -> list[dict]:
+    """Run-up and run-down high-fidelity sweeps through each critical speed the window
+    keeps a margin from (its ``separation_margins``), at its temperature and the fit's
+    initial clearance: the peak speed, amplitude and half-power AF each direction found,
+    beside the crossing the margin was kept from (``null`` where a direction shows none)."""
+    from highfi.analysis.sweep import continuation_sweep
+
+    c0 = advice.initial_clearance_mm
+    n_lo, n_hi = advice.data["speed_range_rpm"]
+    out = []
+    for m in advice.data.get("separation_margins") or []:
+        n_c, T = float(m["critical_speed_rpm"]), float(m["temperature_K"])
+        speeds = np.linspace(max(CRITICAL_SWEEP_SPAN[0] * n_c, 0.5 * n_lo), CRITICAL_SWEEP_SPAN[1] * n_c,
+                             CRITICAL_SWEEP_POINTS)
+        sw = continuation_sweep(model.params, [T], [float(x) for x in speeds], direction="both",
+                                initial_clearance_mm=c0, workers=workers, progress=False)
+        peaks = sw.critical_speeds()
+        row = {"temperature_K": T, "crossing_rpm": n_c, "mode": m["mode"], "regime": m["regime"],
+               "swept_rpm": [float(speeds[0]), float(speeds[-1])]}
+        for (_, _, direction), rows in sw.branches().items():
+            found = [p for p in peaks if p["direction"] == direction]
+            rms = np.array([r.get("rms_velocity_mm_s", np.nan) for r in rows])
+            k = int(np.nanargmax(rms)) if np.isfinite(rms).any() else None
+            best = min(found, key=lambda p: abs(p["speed_rpm"] - n_c)) if found else None
+            row[direction] = {"largest_mm_s": None if k is None else float(rms[k]),
+                              "at_rpm": None if k is None else float(rows[k]["speed_rpm"]),
+                              "peak_rpm": None if best is None else float(best["speed_rpm"]),
+                              "amplification_factor": None if best is None else best.get("amplification_factor")}
+        out.append(row)
+    return out
 
 
 def verify_with_highfi(advice, model, workers: int | None = None, sweep_step_rpm: float = 2000.0) -> dict:
@@ -72,6 +113,7 @@ def verify_with_highfi(advice, model, workers: int | None = None, sweep_step_rpm
     k_hi = int(np.argmin(np.abs(prob.temps_all - t_hi)))
     mid = int(np.argmin(np.abs(prob.sample_clearances - c_mid)))
     return {"points": points,
+            "critical_speed_sweeps": sweep_through_critical_speeds(advice, model, workers),
             "critical_speeds_at_T_max_rpm": {"highfi_sweep_peaks": hf_crit, "modal": [c.speed_rpm for c in prob.crit[mid][k_hi]],
                                              "sweep_step_rpm": sweep_step_rpm},
             "summary": {"points": len(points), "inside_interval": sum(p["inside_interval"] for p in points),

@@ -505,3 +505,35 @@ def test_when_only_the_margins_leave_no_window_the_margins_bind(tmp_path, capsys
                  "--report", str(tmp_path / "r.html")]) == 0
     d = _json.loads(capsys.readouterr().out)
     assert not d["feasible"] and d["binding_constraints"] == ["critical_speed_margin"]
+
+
+def test_a_crossing_is_read_from_the_response_it_binds(params):
+    """Issue #37.4: a floating crossing at 20000 rpm (AF 15 from the modal damping) carries the
+    response's peak and half-power AF where the predicted response peaks within ±10 % of it;
+    where the response spans it with no peak it is listed as 'no peak' and keeps no margin
+    (not even a user's margin_pct); outside the response's speeds the linear AF stands."""
+    from advisor.checks.critical import (RESPONSE_NO_PEAK, RESPONSE_NOT_READ, RESPONSE_PEAK, CriticalSpeed,
+                                         RegimeCrossings, critical_speeds_at, exclusion_zone_rpm, is_critical,
+                                         keeps_margin)
+
+    cross = RegimeCrossings(floating=(CriticalSpeed(20000.0, 15.0, "rotor y", "floating"),), resting=(), bonded=())
+    from highfi.analysis.modes import resolve_regime
+
+    speeds = np.arange(9000.0, 30001.0, 500.0)
+    play_mm = 0.6          # the G 40 article rotor's ring floats at 20000 rpm with this play
+    assert resolve_regime(params, play_mm * 1e-3, 20000.0) == "floating"
+    peak = 1.0 + 9.0 / (1.0 + ((speeds - 21000.0) / 2500.0) ** 2)     # a broad resonance at 21000 rpm
+    flat = np.linspace(1.0, 3.0, speeds.size)                          # a steady rise, no peak
+    (c_peak,) = critical_speeds_at(params, cross, play_mm, speeds, peak)
+    assert c_peak.response == RESPONSE_PEAK and c_peak.af_source == "response"
+    assert c_peak.response_peak_rpm == pytest.approx(21000.0) and c_peak.linear_amplification_factor == 15.0
+    assert 2.5 < c_peak.amplification_factor < 15.0 and is_critical(c_peak)
+    (c_flat,) = critical_speeds_at(params, cross, play_mm, speeds, flat)
+    assert c_flat.response == RESPONSE_NO_PEAK and not is_critical(c_flat) and not keeps_margin(c_flat, 20.0)
+    assert exclusion_zone_rpm(c_flat, 20.0) == (20000.0, 20000.0)
+    d = c_flat.to_dict()
+    assert d["crossing_rpm"] == 20000.0 and d["response"] == "no peak" and d["response_peak_rpm"] is None
+    (c_out,) = critical_speeds_at(params, cross, play_mm, speeds[speeds < 19000.0], flat[speeds < 19000.0])
+    assert c_out.response == RESPONSE_NOT_READ and is_critical(c_out) and c_out.amplification_factor == 15.0
+    (c_none,) = critical_speeds_at(params, cross, play_mm)
+    assert c_none.response == RESPONSE_NOT_READ and keeps_margin(c_none, None)

@@ -8,14 +8,14 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from highfi.standards.api684 import exclusion_zone_rpm  # noqa: E402
-from highfi.model.params import ModelParams  # noqa: E402
+from highfi.replication.plan import article_params  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def campbell_300_600():
     from highfi.analysis.modes import campbell
 
-    return campbell(ModelParams(), temperatures_K=[300.0, 600.0], speeds_rpm=list(range(9000, 40001, 1000)))
+    return campbell(article_params(), temperatures_K=[300.0, 600.0], speeds_rpm=list(range(9000, 40001, 1000)))
 
 
 def test_campbell_one_panel_per_temperature_with_bands_labels_and_window(campbell_300_600):
@@ -50,7 +50,7 @@ def test_campbell_one_panel_per_temperature_with_bands_labels_and_window(campbel
 def small_sweep():
     from highfi.analysis.sweep import continuation_sweep
 
-    return continuation_sweep(ModelParams(), [600.0], [16000.0, 20000.0, 24000.0], direction="up", duration_s=0.05,
+    return continuation_sweep(article_params(), [600.0], [16000.0, 20000.0, 24000.0], direction="up", duration_s=0.05,
                               workers=1, progress=False)
 
 

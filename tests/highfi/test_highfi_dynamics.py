@@ -359,11 +359,14 @@ def test_sliding_ring_resonates_where_its_linear_mode_crosses():
     rise moves with the clearance as the crossing does: at 100 K, δ0 0.004 mm (crossing
     ≈ 35000 rpm) the ring is still quiet at that speed. Both points lie above the stick limit
     (15621 rpm). Mean of two ball sets; the margins (≥ 3× where 6× was measured) are far
-    above their scatter."""
+    above their scatter. The article's floating seat: on its shoulder this ring is held to
+    63800 rpm (μ_s·Fa = 200 N, issue #37), and slides nowhere in the domain."""
     from highfi.model.domain import with_machine
     from highfi.analysis.modes import campbell, campbell_speeds_rpm, stick_limit_speed_rpm
+    from highfi.replication.plan import article_params
 
-    p = with_machine(ModelParams(), {"balance_grade_mm_s": 2.5})
+    p = with_machine(article_params(), {"balance_grade_mm_s": 2.5})
+    assert stick_limit_speed_rpm(with_machine(ModelParams(), {"balance_grade_mm_s": 2.5})) > 60000.0
     grid = campbell_speeds_rpm((9000.0, 40000.0))
 
     def crossing(T, d0, regime):
@@ -396,10 +399,11 @@ def test_the_loose_ring_rides_the_bore_bottom_along_the_chord_at_its_lift():
     regime is narrow in speed), the law within 8 % per run (≤ 3 % measured), an exponent
     below 0.8 on the ensemble means."""
     from highfi.analysis.riding import RIDING_CONTACT_FRACTION, growth_exponents, read_riding
+    from highfi.replication.plan import article_params
 
     rms, delta = [], []
-    for t in (300.0, 500.0):
-        runs = [simulate(temperature_K=t, speed_rpm=18000.0, seed=s) for s in (0, 1)]
+    for t in (300.0, 500.0):     # the article's floating seat: the replication's model
+        runs = [simulate(article_params(), temperature_K=t, speed_rpm=18000.0, seed=s) for s in (0, 1)]
         contact = [r.metrics.contact_fraction for r in runs]
         assert np.mean(contact) >= RIDING_CONTACT_FRACTION and min(contact) >= 0.6, (t, contact)
         for r in runs:

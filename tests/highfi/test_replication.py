@@ -16,7 +16,7 @@ from highfi.replication.study import replicate
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("replication")
     res = replicate(out, quick=True, progress=False)
-    results = rep.run_all(rep.ModelParams(), [s for ss in rep.studies(True).values() for s in ss], out / "cache",
+    results = rep.run_all(rep.article_params(), [s for ss in rep.studies(True).values() for s in ss], out / "cache",
                           progress=False)
     return out, res, results
 
@@ -56,7 +56,7 @@ def test_100K_spectrum_needs_the_bearing_damping():
     friction-sustained oscillation, the mechanism docs/calibration.md describes."""
     import dataclasses
 
-    base = rep.ModelParams()
+    base = rep.article_params()
     undamped = base.replace(dynamics=dataclasses.replace(base.dynamics, bearing_damping_N_s_m=0.0))
 
     def top(spec):
