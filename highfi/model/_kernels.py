@@ -106,7 +106,8 @@ D_CONTACT = 3   # 1.0 while the ring touches the bore
 D_EDOT = 4      # radial velocity of the ring centre (m/s)
 D_FSH = 5       # shoulder friction force on the ring, magnitude (N)
 D_STICK = 6     # 1.0 while the ring's contacts all stick (its friction forces under their caps)
-N_DIAG = 7
+D_HELD = 7      # 1.0 while the seat's face holds the ring (loaded, its friction under the cap)
+N_DIAG = 8
 
 # --- columns of the recorded time series ------------------------------------------------
 REC_COLUMNS = ("t_s", "y_o_m", "z_o_m", "vy_o_m_s", "vz_o_m_s", "pedestal_force_N",
@@ -123,6 +124,9 @@ A_MAX_QBALL = 3
 A_MAX_IMPACT_SPEED = 4
 A_STEPS = 5
 A_STICK_STEPS = 6   # steps with the ring on the bore and every seat contact sticking
+# (A_IMPACTS counts the bore contact's onsets of a ring its seat does not hold: a ring held
+# by its shoulder that lifts off the bore within the face's elastic stretch and touches down
+# again — sub-mm/s, once a revolution where U·Ω² passes W — has not crossed its clearance)
 N_ACC = 7
 
 #: fastmath without 'nnan'/'ninf': the blow-up checks must still see NaN and inf.
@@ -414,6 +418,7 @@ def rhs_prepared(cos_cage, sin_cage, cos_unb, sin_unb, q, v, stretch, acc, dstre
     dstretch[S_SHY] = 0.0
     dstretch[S_SHZ] = 0.0
     kts = p[P_KTS]
+    held = 0.0
     if kts > 0.0:
         fax = p[P_KAX] * xo + p[P_CAX] * vxo
         cap = p[P_MUS] * shoulder_normal_N(fax, p[P_NCLAMP], p[P_SEAT])
@@ -425,6 +430,8 @@ def rhs_prepared(cos_cage, sin_cage, cos_unb, sin_unb, q, v, stretch, acc, dstre
             sy *= f
             sz *= f
             stick = 0.0
+        elif cap > 0.0:
+            held = 1.0
         # elastic cap and its rate, from the spring part of the axial force
         fel = p[P_KAX] * xo
         ecap = p[P_MUS] * shoulder_normal_N(fel, p[P_NCLAMP], p[P_SEAT]) / kts
@@ -459,6 +466,7 @@ def rhs_prepared(cos_cage, sin_cage, cos_unb, sin_unb, q, v, stretch, acc, dstre
     diag[D_EDOT] = edot
     diag[D_FSH] = math.sqrt(sy * sy + sz * sz)
     diag[D_STICK] = stick
+    diag[D_HELD] = held
 
 
 @njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
@@ -494,6 +502,7 @@ def integrate_rk4(q, v, s, p, ball_d, psi0, t0, dt, n_steps, n_skip, rec_every, 
     dummy = np.empty(N_DIAG)
     work = prepare_balls(ball_d, psi0)
     prev_contact = -1.0
+    prev_held = 0.0
     irec = 0
     h2 = 0.5 * dt
     # rotations by half a step of the cage and the unbalance angles (angle-sum formulas)
@@ -526,7 +535,7 @@ def integrate_rk4(q, v, s, p, ball_d, psi0, t0, dt, n_steps, n_skip, rec_every, 
             if diag[D_CONTACT] > 0.5:
                 accum[A_CONTACT_STEPS] += 1.0
                 accum[A_STICK_STEPS] += diag[D_STICK]
-                if prev_contact == 0.0 and p[P_BONDED] < 0.5:
+                if prev_contact == 0.0 and p[P_BONDED] < 0.5 and prev_held < 0.5:
                     accum[A_IMPACTS] += 1.0
                     if diag[D_EDOT] > accum[A_MAX_IMPACT_SPEED]:
                         accum[A_MAX_IMPACT_SPEED] = diag[D_EDOT]
@@ -536,6 +545,7 @@ def integrate_rk4(q, v, s, p, ball_d, psi0, t0, dt, n_steps, n_skip, rec_every, 
                 accum[A_MAX_QBALL] = diag[D_QBALL]
             accum[A_STEPS] += 1.0
             prev_contact = diag[D_CONTACT]
+            prev_held = diag[D_HELD]
             if (step - n_skip) % rec_every == 0 and irec < rec.shape[0]:
                 rec[irec, 0] = t
                 rec[irec, 1] = q[Q_YO]

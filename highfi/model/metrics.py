@@ -126,6 +126,8 @@ class Metrics:
     rotation_frequency_Hz: float
     clearance_mm: float
     contact_fraction: float
+    #: Onsets of the ring's contact with the bore per second, of a ring its seat does not
+    #: hold (a shoulder-held ring that lifts off within the face's stretch is not an impact).
     impacts_per_s: float
     max_impact_speed_mm_s: float
     max_pedestal_force_N: float

@@ -288,7 +288,7 @@ def run_reference(asm: Assembly, dt_s: float, settle_s: float, duration_s: float
     Samples at the kernel's record times; contact time, impacts and the largest forces are
     taken from those samples (the kernel gathers them at every step). The transient is
     ``settle_s`` exactly (no steady-state test: this path validates the kernel)."""
-    from .twin import ball_forces, integrate_reference, pedestal_force
+    from .twin import ball_forces, integrate_reference, pedestal_force, seat_holds
 
     n_skip = int(round(settle_s / dt_s))
     n_win = int(round(duration_s / dt_s))
@@ -300,6 +300,7 @@ def run_reference(asm: Assembly, dt_s: float, settle_s: float, duration_s: float
     ns = s0.shape[0]
     rec = np.empty((t_eval.size, kern.N_REC))
     contact = np.zeros(t_eval.size, dtype=bool)
+    held = np.zeros(t_eval.size, dtype=bool)
     edot = np.zeros(t_eval.size)
     for k, t in enumerate(t_eval):
         q, v, st = sol.y[:n, k], sol.y[n:2 * n, k], sol.y[2 * n:, k]
@@ -307,6 +308,7 @@ def run_reference(asm: Assembly, dt_s: float, settle_s: float, duration_s: float
         Qi, Qo, *_ = ball_forces(t, q, v, p, asm.ball_d, asm.psi0)
         e = np.hypot(q[kern.Q_YO], q[kern.Q_ZO])
         contact[k] = asm.p[kern.P_BONDED] > 0.5 or e > 0.5 * asm.p[kern.P_DELTA]
+        held[k] = seat_holds(q, v, p, st)
         edot[k] = (q[kern.Q_YO] * v[kern.Q_YO] + q[kern.Q_ZO] * v[kern.Q_ZO]) / e if e > 0 else 0.0
         row = {"t_s": t, "y_o_m": q[kern.Q_YO], "z_o_m": q[kern.Q_ZO], "vy_o_m_s": v[kern.Q_YO],
                "vz_o_m_s": v[kern.Q_ZO], "pedestal_force_N": qp, "friction_force_N": fp,
@@ -315,7 +317,9 @@ def run_reference(asm: Assembly, dt_s: float, settle_s: float, duration_s: float
     acc = np.zeros(kern.N_ACC)
     acc[kern.A_STEPS] = t_eval.size
     acc[kern.A_CONTACT_STEPS] = contact.sum()
-    onsets = np.flatnonzero(contact[1:] & ~contact[:-1]) + 1 if asm.p[kern.P_BONDED] < 0.5 else np.array([], int)
+    # an onset of a ring its seat held through the flight is no impact (kernel: A_IMPACTS)
+    onsets = np.flatnonzero(contact[1:] & ~contact[:-1] & ~held[:-1]) + 1 if asm.p[kern.P_BONDED] < 0.5 \
+        else np.array([], int)
     acc[kern.A_IMPACTS] = onsets.size
     acc[kern.A_MAX_IMPACT_SPEED] = edot[onsets].max() if onsets.size else 0.0
     acc[kern.A_MAX_QP] = rec[:, kern.REC_INDEX["pedestal_force_N"]].max()

@@ -127,6 +127,17 @@ def shoulder_force(q, v, p, s=None):
     return -float(force[0]), -float(force[1]), float(ds[0]), float(ds[1])
 
 
+def seat_holds(q, v, p, s=None) -> bool:
+    """Whether the seat's face holds the ring (loaded, its friction under the cap μ_s·N_s):
+    a bore contact's onset then is not an impact (kernel ``D_HELD``)."""
+    s = _unstretched(s)
+    if p[kern.P_KTS] <= 0:
+        return False
+    cap = p[kern.P_MUS] * shoulder_normal_N(p[kern.P_KAX] * q[3] + p[kern.P_CAX] * v[3], p)
+    trial = p[kern.P_KTS] * s[kern.S_SHY:kern.S_SHZ + 1] + p[kern.P_CTS] * v[4:6]
+    return bool(cap > 0 and np.linalg.norm(trial) <= cap)
+
+
 def stretch_rates(q, v, p, s=None):
     """Rates of the seat's spring stretches (m/s), kernel layout ``S_*``."""
     ds = np.zeros(kern.N_STRETCH)
