@@ -413,3 +413,18 @@ def test_the_loose_ring_rides_the_bore_bottom_along_the_chord_at_its_lift():
         rms.append(np.mean([r.metrics.rms_velocity_mm_s for r in runs]))
         delta.append(runs[0].metrics.clearance_mm)
     assert 0.3 < growth_exponents(delta, rms)[0] < 0.8
+
+
+def test_a_ring_its_seat_holds_lifts_off_without_impacts():
+    """The G 40 rotor at 300 K, 12750 rpm (0.8× its stick limit on the shoulder), δ0 0.1 mm:
+    held by its shoulder the ring lifts off the bore bottom part of each revolution (the
+    unbalance's pull passes its weight, the face holds it within its stretch) and touches
+    down again at sub-mm/s — not an impact; floating (the article's seat) the same rotor
+    rattles across its clearance hundreds of times a second."""
+    from highfi.replication.plan import article_params
+
+    kw = dict(temperature_K=300.0, speed_rpm=12750.0, initial_clearance_mm=0.1)
+    held = simulate(ModelParams(), **kw).metrics
+    free = simulate(article_params(), **kw).metrics
+    assert held.contact_fraction < 0.95 and held.impacts_per_s == 0.0
+    assert free.impacts_per_s > 100.0

@@ -136,7 +136,7 @@ def test_the_reports_first_line_is_the_strict_score(full_run):
         assert ("**PASS**" in verdict) == (f["passed"] and not f["calibrated"]), row
 
 
-@pytest.mark.parametrize("fid", ["1", "2a", "4a", "5b", "6a"])
+@pytest.mark.parametrize("fid", ["1", "4a", "5b", "6a"])
 def test_full_replication_reproduced(full, fid):
     assert full[fid]["passed"] and not full[fid]["calibrated"], full[fid]["evidence"]
 
@@ -150,27 +150,28 @@ def test_calibrated_input_is_marked_and_still_holds(full):
 # The strict rules (issue #23.3: each harmonic, each temperature step, each temperature the
 # article names), read on the mean of 4 ball sets; the numbers are this machine's.
 NOT_REPRODUCED = {
-    "2b": "at 200 K the 2× (37.5 mm/s) and the 3× (33.0) exceed the 1× (30.0); at 100 K the 4× (1.9) exceeds the 2× "
-          "(1.6): f_r and 2f_r are the two largest orders only from 300 K up",
-    "3a": "only the 1× rises at every step: among the falls, the 2× from 200 to 300 K (37.5 → 31.7 mm/s) and from 500 "
-          "to 600 K, the 3× at every step from 200 to 500 K, the 4×…6× from 200 to 300 K",
-    "3b": "the harmonic sum rises most from 100 to 200 K (+106.1 mm/s), against +12.6 from 200 to 300 K and +21.4 from "
+    "2a": "at 100 K the 18000 rpm spectrum's three largest peaks are 1330–1340 Hz, 300 Hz and 1030–1040 Hz (all four "
+          "ball sets): the ring held on the bore by a contact that sticks (issue #37) sustains a friction-driven "
+          "oscillation at the rotor-on-held-ring mode, which the regularised law's creep damped (docs/calibration.md)",
+    "2b": "at 200 K the 2× (35.6 mm/s) and the 3× (32.2) exceed the 1× (29.8); f_r and 2f_r are the two largest "
+          "orders only from 300 K up",
+    "3a": "only the 1× rises at every step: among the falls, the 2× from 200 to 300 K (35.6 → 31.5 mm/s) and from 500 "
+          "to 600 K, the 3× from 200 to 400 K",
+    "3b": "the harmonic sum rises most from 100 to 200 K (+105.8 mm/s), against +15.5 from 200 to 300 K and +20.3 from "
           "500 to 600 K: not slow below 300 K; above 300 K the ring rides the bore bottom, its travel the chord "
           "√(h(2c−h)) at a lift h the vertical support caps, so the RMS grows as ≈ √δ (highfi.analysis.riding)",
-    "4b": "at 600 K the response peaks at 21000 and 29000 rpm: the 29000 rpm peak is within 2000 rpm of the 29900 rpm "
-          "critical speed, the 21000 rpm one 2100 rpm above the 18900 rpm critical speed (bore-limited: its linear "
+    "4b": "at 600 K the response peaks at 21000 and 29000 rpm: the 29000 rpm peak is within 2000 rpm of the 29895 rpm "
+          "critical speed, the 21000 rpm one 2100 rpm above the 18901 rpm critical speed (bore-limited: its linear "
           "orbit exceeds δ/2), so not every critical speed has its peak",
-    "4c-300K": "the modal critical speeds are the same (18900/29900 rpm), but the track covers ≥ 0.5 of the clearance "
-               "only from 33000 rpm and the 300 K response rises with speed (U·Ω²) but for a 14 % dip at 22000 rpm "
-               "(coverage 0.21): no dips where the track covers the clearance, no maxima at 15000/25000 rpm",
-    "5a": "the track covers the whole bore at 100 K (1.00) but only 0.09 of it at 200 K: at 200 K the ring bounces "
-          "low in the bore (in contact 30 % of the window)",
-    "6b": "the friction gap (mean of 4 ball sets) is 14.5 % at 300 K, 15.0 % at 450 K, 12.3 % at 600 K: it shrinks "
-          "from 450 to 600 K but grows from 300 to 450 K — by one speed: at 40000 rpm the frictionless ring at 450 K runs "
-          "on an upper branch in all four ball sets (526–565 vs 238–241 mm/s); without it 15.2 → 12.3 → 11.3 %",
-    "8": "the 1…3× rise from 100 to 200 to 300 K except the 3× (16.0 → 12.6 mm/s from 200 to 300 K), and the three "
-         "largest peaks are not 400/800/1200 Hz: 1360 Hz at 100 K (the ring's friction-sustained line on the bore), "
-         "600 Hz at 200 K, 510 Hz at 300 K",
+    "4c-300K": "the modal critical speeds are the same (18901/29895 rpm), but the 300 K response shows no dip where the "
+               "track covers the clearance and no maxima at 15000/25000 rpm",
+    "5a": "the track covers the whole bore at 100 K (1.00) but only 0.08 of it at 200 K: at 200 K the ring bounces "
+          "low in the bore",
+    "6b": "the friction gap (mean of 4 ball sets) is 14.3 % at 300 K, 16.7 % at 450 K, 13.0 % at 600 K: it shrinks "
+          "from 450 to 600 K but grows from 300 to 450 K",
+    "8": "the 1…3× rise from 100 to 200 to 300 K except the 3× (12.9 → 11.1 mm/s from 200 to 300 K), and the three "
+         "largest peaks are not 400/800/1200 Hz: 1350 Hz at 100 K (the held ring's friction-sustained line, as in "
+         "2a), 570 Hz at 200 K, 510 Hz at 300 K",
 }
 
 
