@@ -46,7 +46,7 @@ PICKLE_SUFFIXES = {".pkl", ".pickle", ".joblib", ".pt", ".pth", ".bin"}
 #: a card edited and re-digested (tampering), not only a corrupt one. Regenerating the
 #: shipped model means updating this value (``fitadvisor inspect data/reference_surrogate``
 #: prints it; tests/test_trust.py checks the two agree). Threat model: docs/architecture.md.
-REFERENCE_CARD_SHA256 = "d65ffadccac2a1f276765094dce556553bd26302611923f78dfa5f2a00ec125d"
+REFERENCE_CARD_SHA256 = "b7fceb8f5f1c35681db9014089b2c1a852b6991140b4c7beefe16e8684a457d0"
 #: A model card is a few tens of kB (the shipped one: 20 kB); 16 MB is far above any real one.
 MAX_CARD_BYTES = 16 * 2 ** 20
 
