@@ -11,8 +11,10 @@ another pedestal *is* the trained pedestal's point (T′, δ0′) with the same 
 with T′ = T where δ0′ lies inside the training box, else the nearest temperature of the
 training range where it does (the trained pedestal opens with temperature, so every
 clearance it covered at some temperature is reachable). ``tests/advisor/test_pedestal.py`` checks
-the exactness: the kernel's parameter vector of the two points is the same but for
-rounding. For a bonded ring (δ ≤ 0) the raceway's Lamé contraction depends on the
+it: the kernel's parameter vector of the two points is the same but for rounding — and for
+the seat's sticking stiffness (issue #37), Mindlin's κ_M·k, whose ratio κ_M reads the
+pedestal's E and ν (3.0 % off for Ti-6Al-4V, 2.1 % for Invar 36): to that, the mapped point
+is an approximation too. For a bonded ring (δ ≤ 0) the raceway's Lamé contraction depends on the
 pedestal's modulus and Poisson ratio and on T: the mapped point is then an
 approximation, measured in ``docs/pedestal_materials.md`` (a bonded ring's vibration is
 the model's smallest; the mapped point keeps the interference, not the contraction).

@@ -363,14 +363,13 @@ def test_default_main_job_has_a_window_that_the_high_fidelity_model_confirms():
     assert a["machine"]["balance_grade_mm_s"] == 2.5
     lo, hi = a.speed_window_rpm
     high_edge = a["binding_constraints"][-1]
-    assert hi - lo >= 3000 and "critical_speed_margin" in high_edge and "sliding" in high_edge, high_edge
-    sliding = [c for c in a["critical_speeds_rpm"] if c["regime"] == "sliding"]
-    assert sliding and all(c["speed_rpm"] > hi for c in sliding)
-    n_c = min(c["speed_rpm"] for c in sliding)
-    assert 18500 < n_c < 21000 and hi <= n_c / 1.16   # at least API 684's smallest margin above
+    # the ring held by its shoulder (issue #37): no critical speed in the range, nothing to
+    # sweep through; the load's rotation relative to the ring (creep) tops the window
+    assert hi - lo >= 3000 and "creep" in high_edge, high_edge
+    assert not a["critical_speeds_rpm"] and a["verification"]["critical_speed_sweeps"] == []
     free = advise(AdviceRequest(machine_class="group1-flexible"), load_reference())
     assert free.feasible and hi - lo <= free.speed_window_rpm[1] - free.speed_window_rpm[0]
-    assert free.speed_window_rpm[1] <= n_c / 1.16
+    assert free.speed_window_rpm[1] <= a["bore"]["load_rotates_above_rpm"]
     pts = a["verification"]["points"]
     assert len(pts) >= 8 and all(p["status"] == "ok" for p in pts)
     assert all(p["within_limit"] for p in pts), pts
@@ -481,17 +480,18 @@ def test_the_condition_of_rotation_is_a_constraint_unless_the_ring_is_pinned():
     assert pinned["feasible"] and not pinned["bore"]["creep_judged"]
     assert pinned["speed_window_rpm"][0] > pinned["bore"]["load_rotates_above_rpm"]
     assert "not applied: the request states the ring is pinned" in pinned["recommendation"]
-    # the report says which way it was judged; the G 2.5 ring is seated but slides: its
-    # critical speeds are the sliding regime's, each with the span over the fit's band
+    # the report says which way it was judged; the G 2.5 ring is held by its shoulder (issue
+    # #37: μ_s·Fa = 200 N against a 21 N unbalance force at 20000 rpm): no critical speed in the
+    # range, and the report says why
     from advisor.present.report import render
 
     page = render(advise(AdviceRequest()))
-    assert "By default it is a constraint" in page and "No critical speed in the speed range" not in page
-    assert a["separation_margins"] and {c["regime"] for c in a["critical_speeds_rpm"]} == {"sliding"}
-    assert all(c["speed_span_rpm"][0] == c["speed_rpm"] for c in a["critical_speeds_rpm"])
+    assert "By default it is a constraint" in page and "No critical speed in the speed range" in page
+    assert not a["separation_margins"] and not a["critical_speeds_rpm"]
     page = render(advise(AdviceRequest(outer_ring_pinned=True, **loose), model, params=g40))
     assert "pinned against rotation, so the window was not held below" in page
-    assert "No critical speed in the speed range" not in page   # the G 40 ring floats: 18901 rpm crossing
+    # the G 40 ring floats: its 18901 rpm crossing is listed, where the response shows no peak
+    assert "No critical speed in the speed range" in page and "the response shows no peak there" in page
     # the mask itself: seated below n_rot, or where the clearance is closed (an interference
     # cannot creep)
     from advisor.answer.advise import build_problem, validate
@@ -516,7 +516,7 @@ def test_the_condition_of_rotation_inside_the_range_sets_the_high_edge_and_the_f
     """G 16 (n_rot = 13896 rpm, inside the range): the window ends at the last bin below it,
     the creep named as the high edge; G 40 (8789 rpm, below the range) has none, and the
     balance grade the diagnosis says would do (G·(n_rot/n_top)², rounded down) does; with
-    the default impact limit too, pinning alone is not enough and the answer says what else."""
+    the default impact limit, pinning alone does it (the ring held by its shoulder makes no impacts)."""
     from highfi.model.domain import with_machine
     from surrogate import load_reference
 
@@ -528,12 +528,13 @@ def test_the_condition_of_rotation_inside_the_range_sets_the_high_edge_and_the_f
     assert g16["binding_constraints"][-1] == "window high edge: bore limit (creep)"
     g40 = advise(AdviceRequest(**free), model, params=with_machine(model.params, {"balance_grade_mm_s": 40.0}))
     g = g40["relaxation"]["finer_balance_grade_mm_s"]
-    assert not g40.feasible and 16.0 < g < 40.0 and f"balanced to G {g:g} or finer" in g40.recommendation
+    assert not g40.feasible and 0.4 <= g < 40.0 and f"balanced to G {g:g} or finer" in g40.recommendation
     assert "below the whole speed range" in g40.recommendation and "8789 rpm" in g40.recommendation
     finer = advise(AdviceRequest(**free), model, params=with_machine(model.params, {"balance_grade_mm_s": g}))
     assert finer.feasible
-    assert g40["relaxation"]["pinned_window_rpm"] == [9000.0, 10000.0] and "pinned against creep (--outer-ring-pinned; " \
-        "then 9000–10000 rpm)" in g40.recommendation
+    lo, hi = g40["relaxation"]["pinned_window_rpm"]
+    assert 9000.0 <= lo < hi and f"pinned against creep (--outer-ring-pinned; then {lo:.0f}–{hi:.0f} rpm)" \
+        in g40.recommendation
     # a required range above the load-rotation speed: pinning is offered (with its window), not only dropping the range
     req = advise(AdviceRequest(required_speed_rpm=(12000.0, 14500.0), **free), model,
                  params=with_machine(model.params, {"balance_grade_mm_s": 16.0}))
@@ -541,11 +542,12 @@ def test_the_condition_of_rotation_inside_the_range_sets_the_high_edge_and_the_f
     assert "bore_limit (creep) over the required range" in req["binding_constraints"]
     lo, hi = req["relaxation"]["pinned_window_rpm"]
     assert lo <= 12000 and hi >= 14000 and "13896 rpm" in req.recommendation
+    # with the default impact limit, pinning alone does it now: below its stick limit the G 40
+    # ring is held by its shoulder and makes no impacts (issue #37; before, it needed the
+    # impact limit dropped too)
     both = advise(AdviceRequest(vibration_ratio=10.0), model, params=with_machine(model.params, {"balance_grade_mm_s": 40.0}))
-    assert not both.feasible and "outer_ring_pinned" not in both["relaxation"]
-    assert both["relaxation"]["with_outer_ring_pinned"]["drop_impact_limit"]
-    assert "--outer-ring-pinned) together with no limit on the impacts" in both.recommendation
-    assert advise(AdviceRequest(vibration_ratio=10.0, max_impacts_per_s=50000.0, outer_ring_pinned=True), model,
+    assert not both.feasible and both["relaxation"].get("outer_ring_pinned")
+    assert advise(AdviceRequest(vibration_ratio=10.0, outer_ring_pinned=True), model,
                   params=with_machine(model.params, {"balance_grade_mm_s": 40.0})).feasible
 
 
@@ -560,10 +562,11 @@ def test_the_robust_window_keeps_below_the_most_unbalanced_variants_load_rotatio
     assert b["load_rotates_above_rpm_nominal"] == pytest.approx(35155, abs=1)
     assert a["speed_window_rpm"][1] <= b["load_rotates_above_rpm"]
     assert "below 22234 rpm (the most unbalanced variant's)" in a["recommendation"]
-    # the window tops out below the 15000 rpm the default grade refers to: the answer says so
+    # a window topping out below the 15000 rpm the default grade refers to says so; this one
+    # (the ring held by its shoulder, issue #37) reaches the variant's creep speed, above it
     top = a["speed_window_rpm"][1]
-    assert top < 15000 and f"--balance-reference-speed-rpm {top:.0f}" in a["recommendation"]
-    assert "--balance-reference-speed-rpm" not in advise(AdviceRequest()).recommendation   # 17000 ≥ 15000
+    assert top >= 15000 and "--balance-reference-speed-rpm" not in a["recommendation"]
+    assert "--balance-reference-speed-rpm" not in advise(AdviceRequest()).recommendation
 
 
 def test_static_load_rating_by_its_definition_and_hertz_scaling():
@@ -649,6 +652,44 @@ def test_verify_reruns_every_point_on_the_worst_branch(default_advice, syn, monk
         return [{"status": "ok", "rms_velocity_mm_s": 1.0, "branch": "orbit180", "multivalued": True} for _ in specs]
 
     monkeypatch.setattr(sweep, "run_many", fake_run_many)
+    monkeypatch.setattr(sweep, "continuation_sweep", lambda *a, **k: sweep.SweepResult(()))   # its own test
     v = verify_with_highfi(default_advice, syn)
     assert asked and all(s.branches == "worst" for s in asked), {s.branches for s in asked}
     assert all(p["branch"] == "orbit180" and p["multivalued"] for p in v["points"])
+
+
+def test_verify_sweeps_up_and_down_through_each_binding_critical_speed(monkeypatch):
+    """Issue #37.4: --verify sweeps through every critical speed the window keeps a margin
+    from, in both directions, and reports the peak each direction found beside the crossing
+    (a made-up advice with one margin; the sweep replaced by a resonance 8 % above it on the
+    way up and none on the way down)."""
+    from types import SimpleNamespace
+
+    import highfi.analysis.sweep as sweep
+    from advisor.studies.verify import CRITICAL_SWEEP_POINTS, sweep_through_critical_speeds
+
+    calls = []
+
+    def fake_sweep(params, temps, speeds, direction="both", initial_clearance_mm=None, **kw):
+        calls.append((tuple(temps), tuple(speeds), direction, initial_clearance_mm))
+        rows = []
+        for d in ("up", "down"):
+            for n in speeds:
+                peak = 1.0 + 8.0 / (1.0 + ((n - 21600.0) / 1500.0) ** 2) if d == "up" else 1.0 + n / 1e5
+                rows.append({"temperature_K": temps[0], "friction": 0.2, "direction": d, "speed_rpm": n,
+                             "rms_velocity_mm_s": peak})
+        return sweep.SweepResult(tuple(rows))
+
+    monkeypatch.setattr(sweep, "continuation_sweep", fake_sweep)
+    advice = SimpleNamespace(initial_clearance_mm=0.166, data={
+        "speed_range_rpm": [9000.0, 40000.0],
+        "separation_margins": [{"temperature_K": 300.0, "critical_speed_rpm": 20000.0, "mode": "rotor y",
+                                "regime": "floating"}]})
+    (row,) = sweep_through_critical_speeds(advice, SimpleNamespace(params=None))
+    (temps, speeds, direction, c0), = calls
+    assert temps == (300.0,) and direction == "both" and c0 == 0.166 and len(speeds) == CRITICAL_SWEEP_POINTS
+    assert speeds[0] < 20000.0 < speeds[-1]
+    assert row["crossing_rpm"] == 20000.0 and row["up"]["peak_rpm"] is not None
+    assert abs(row["up"]["at_rpm"] - 21600.0) <= (speeds[1] - speeds[0])
+    assert row["up"]["amplification_factor"] > 2.5
+    assert row["down"]["peak_rpm"] is None and row["down"]["at_rpm"] == speeds[-1]

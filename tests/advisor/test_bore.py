@@ -48,16 +48,13 @@ def test_fretting_and_location_are_judged_with_their_sources(reference):
     # P5: K_ea 8 µm — above what the G 2.5 rotor's ring runs out, so the window stands ...
     p5 = advise(AdviceRequest(ring_classes=("P5",)), reference).to_dict(full_precision=True)
     assert p5["feasible"] and p5["bore"]["ring_runout_um"]["limit"] == 8.0 and p5["bore"]["ring_runout_um"]["upper"] <= 8
-    # ... below what any window of the calibration's G 40 rotor needs: it binds and says from what to what
-    from highfi.model.domain import with_machine
-
-    g40 = with_machine(reference.params, {"balance_grade_mm_s": 40.0})
-    p5 = advise(AdviceRequest(ring_classes=("P5",), vibration_ratio=10.0, max_impacts_per_s=1e6,
-                              outer_ring_pinned=True), reference,
-                params=g40).to_dict()
-    assert not p5["feasible"] and any("ring_runout_um" in b for b in p5["binding_constraints"])
-    assert p5["relaxation"]["current_limit_ring_runout_um"] == 8.0
-    assert p5["relaxation"]["lowest_workable_ring_runout_um"] > 8.0 and "from 8 to" in p5["recommendation"]
+    # ... a limit below what any window needs (the G 2.5 ring, held by its shoulder, runs out
+    # ≈ 0.2 µm, issue #37; the G 40 rotor's held ring too, so no class binds): it binds and
+    # says from what to what
+    tight_r = advise(AdviceRequest(max_ring_runout_um=0.01), reference).to_dict()
+    assert not tight_r["feasible"] and any("ring_runout_um" in b for b in tight_r["binding_constraints"])
+    assert tight_r["relaxation"]["current_limit_ring_runout_um"] == 0.01
+    assert tight_r["relaxation"]["lowest_workable_ring_runout_um"] > 0.01 and "from 0.01 to" in tight_r["recommendation"]
     # a friction-power limit the window meets: the same window, the limit the request's
     loose = advise(AdviceRequest(max_bore_friction_power_W=2 * f["upper"]), reference).to_dict(full_precision=True)
     assert loose["speed_window_rpm"] == d["speed_window_rpm"]
@@ -101,14 +98,9 @@ def test_an_infeasible_bore_limit_says_the_lowest_that_works(reference):
     # no impact at all: the seated G 2.5 ring's surrogate bound (≈ 1e-4 /s) is what works
     i = advise(AdviceRequest(max_impacts_per_s=0.0, **fine), reference).to_dict()
     assert not i["feasible"] and 0 < i["relaxation"]["lowest_workable_impacts_per_s"] < 0.01
-    # an impact limit no window of the G 40 rotor can meet: the answer is no limit, not the count's ceiling
-    from highfi.model.domain import with_machine
-
-    g40 = with_machine(reference.params, {"balance_grade_mm_s": 40.0})
-    i = advise(AdviceRequest(max_impacts_per_s=0.0, vibration_ratio=10.0, outer_ring_pinned=True), reference,
-               params=g40).to_dict()
-    assert not i["feasible"] and "lowest_workable_impacts_per_s" not in i["relaxation"]
-    assert i["relaxation"].get("drop_impact_limit") and "--max-impacts-per-s 50000" in i["recommendation"]
+    # (an impact limit no window can meet, answered "no limit": the G 40 rotor was that case;
+    # held by its shoulder below its stick limit it now meets any limit there, issue #37 —
+    # the rule is held by the synthetic tests of advisor.solve.diagnose)
 
 
 def test_the_bore_limits_reach_the_advice_from_the_cli_and_http(reference, capsys):
@@ -148,8 +140,8 @@ def test_the_bore_limits_reach_the_advice_from_the_cli_and_http(reference, capsy
     assert garbled.status_code == 422 and {d["field"] for d in garbled.json()["detail"]} == {"temperature_K"}
     assert r.status_code == 200, r.text
     for ans in (cli, r.json()):
-        assert not ans["bore"]["creep_judged"] and "Creep not judged: the request states the ring is pinned" in ans[
-            "recommendation"]
+        assert not ans["bore"]["creep_judged"] and ("Creep not judged: the request states the ring is pinned" in ans[
+            "recommendation"] or "not applied: the request states the ring is pinned" in ans["recommendation"])
         # the default class's A/B boundary (advisor/standards/limits.json), not the default criterion
         assert ans["vibration_criterion"]["value"] == _default_class_limit("A/B")
         assert "default" not in ans["vibration_criterion"]["source"]

@@ -6,6 +6,7 @@ import re
 import pytest
 
 from advisor.cli import main
+from advisor.present.glance import checks
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +27,7 @@ def test_the_default_answer_is_a_headline_and_a_table_on_25_lines(tmp_path, caps
     lines = out.rstrip("\n").splitlines()
     assert len(lines) <= 25 and max(len(l) for l in lines) <= 80, (len(lines), out)
     assert lines[0].startswith("FIT     bore Ø75 ") and "limit" not in lines[0]
-    assert any(l.startswith("WINDOW  9000–") for l in lines) and any(l.startswith("BINDS   ") for l in lines)
+    assert any(re.match(r"WINDOW  \d+–\d+ rpm", l) for l in lines) and any(l.startswith("BINDS   ") for l in lines)
     assert "\x1b[" not in out   # piped: plain
     table = [l for l in lines if re.search(r"(PASS|FAIL|NOT JUDGED)\s*$", l)]
     assert len(table) >= 8 and all(l.split()[-1] in ("PASS", "FAIL", "JUDGED") for l in table)
@@ -51,8 +52,11 @@ def test_the_table_and_the_json_carry_one_value_per_quantity(default_json):
     assert vib["value"] == d["predicted_max_upper_mm_s"] and vib["status"] == "PASS"
     assert vib["margin_pct"] == pytest.approx(100 * (1 - vib["value"] / vib["limit"]))
     assert rows["fretting power"]["status"] == "NOT JUDGED"   # not limited by default
-    crit = [c for c in g["checks"] if c["check"].startswith("critical ")]
-    assert crit and all(c["sense"] == "≥" and c["unit"] == "%" for c in crit)
+    # the design machine's ring is held by its shoulder (issue #37): no critical speed row; a
+    # critical speed's row is a margin in % (made-up answers below)
+    assert not [c for c in g["checks"] if c["check"].startswith("critical ")]
+    crit = [c for c in checks(_made_up()) if c.name.startswith("critical ")]
+    assert crit and all(c.sense == "≥" and c.unit == "%" for c in crit)
     assert g["headline"][0].startswith("FIT ") and len(g["headline"]) == 3
 
 
@@ -72,7 +76,7 @@ def test_the_clearance_is_said_at_the_ranges_own_coldest_temperature(tmp_path, c
 
 
 def test_an_infeasible_answer_fails_its_row_and_says_what_would_make_it(tmp_path, capsys):
-    assert main(["advise", "--vibration-limit-mm-s", "0.3", "--report", str(tmp_path / "r.html")]) == 0
+    assert main(["advise", "--vibration-limit-mm-s", "0.02", "--report", str(tmp_path / "r.html")]) == 0
     out = capsys.readouterr().out
     assert "NOT FEASIBLE" in out and "feasible with a limit of" in out and "FIT     closest: " in out
     vib = next(l for l in out.splitlines() if l.startswith("ring vibration"))
@@ -159,7 +163,7 @@ def test_a_relative_criterion_is_judged_at_each_speed(tmp_path, capsys):
     d = json.loads(capsys.readouterr().out)
     vib = d["glance"]["checks"][0]
     assert d["feasible"] and vib["status"] == "PASS" and vib["limit_text"] == "≤ 10× tight" and vib["limit"] is None
-    assert main(["advise", "--vibration-ratio", "1.5", "--report", str(tmp_path / "r.html")]) == 0
+    assert main(["advise", "--vibration-ratio", "1.05", "--report", str(tmp_path / "r.html")]) == 0
     out = capsys.readouterr().out
     assert "feasible with a ratio of" in out and next(l for l in out.splitlines()
                                                       if l.startswith("ring vibration")).endswith("FAIL")

@@ -4,6 +4,7 @@ high-fidelity model cannot tell apart for a loose ring."""
 import numpy as np
 import pytest
 
+from highfi.model import _kernels as kern
 from highfi.model.assembly import operating_point, pack
 from highfi.model.materials import PEDESTAL_MATERIALS, pedestal_material
 from highfi.model.params import ModelParams, ParameterError
@@ -51,7 +52,10 @@ def test_mapped_point_has_the_same_clearance_inside_the_box(key, T, d0):
 @pytest.mark.parametrize("key", ["ti-6al-4v", "invar-36"])
 def test_loose_ring_kernel_parameters_are_the_same(key):
     """The claim the equivalence rests on: for δ > 0 the kernel reads nothing of the pedestal
-    but δ (the Lamé contraction acts only on an interference)."""
+    but δ (the Lamé contraction acts only on an interference) — and, since the seat's
+    contacts stick (issue #37), Mindlin's tangential stiffness, whose ratio κ_M reads the
+    pedestal's E and ν: 3.0 % (Ti-6Al-4V) and 2.1 % (Invar 36) from the steel's. The
+    equivalence is that close, not exact (a held ring's elastic motion scales with it)."""
     given = params_with(key)
     eq = EquivalentClearance(STEEL, given, *BOX)
     T, d0 = 600.0, 0.1   # Invar: δ = 0.04 mm, loose; the steel has it only below 600 K
@@ -61,7 +65,10 @@ def test_loose_ring_kernel_parameters_are_the_same(key):
     a = pack(given, operating_point(given, T, 20000.0, d0), ball_d)
     b = pack(STEEL, operating_point(STEEL, float(T2[0]), 20000.0, float(d02[0])), ball_d)
     assert a[np.nonzero(a)].size > 10
-    np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-15)
+    mindlin = [kern.P_KT, kern.P_CT, kern.P_KTS, kern.P_CTS]
+    rest = np.setdiff1d(np.arange(a.size), mindlin)
+    np.testing.assert_allclose(a[rest], b[rest], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(a[mindlin], b[mindlin], rtol=0.035)
 
 
 def test_bonded_ring_differs_only_by_the_raceway_contraction():
@@ -73,7 +80,7 @@ def test_bonded_ring_differs_only_by_the_raceway_contraction():
     b = pack(STEEL, operating_point(STEEL, float(T2[0]), 20000.0, float(d02[0])), ball_d)
     differ = np.nonzero(~np.isclose(a, b, rtol=1e-12, atol=1e-15))[0]
     from highfi.model import _kernels as kern
-    assert set(differ) <= {kern.P_ROC, kern.P_RO, kern.P_AOC}
+    assert set(differ) <= {kern.P_ROC, kern.P_RO, kern.P_AOC, kern.P_KT, kern.P_CT, kern.P_KTS, kern.P_CTS}
     assert differ.size > 0   # the softer titanium takes more of the interference: less contraction
 
 

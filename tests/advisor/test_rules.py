@@ -148,16 +148,18 @@ def test_a_card_of_another_schema_version_is_refused(tmp_path):
 def test_another_machine_gets_its_own_critical_speeds(reference):
     """A rotor 1.5× heavier than the trained one: its rotor-y crossings come from its own
     modes, lower by about √1.5 (the support's √(k/m) with the ring's share on top), not the
-    training machine's."""
+    training machine's. A G 40 rotor, whose ring breaks free of its shoulder and floats in
+    the range (the design machine's G 2.5 ring is held there: no crossing to compare)."""
     from advisor.answer.advise import AdviceRequest, advise
     from advisor.answer.machine import design_params
     from highfi.model.domain import with_machine
 
     top = {}
     for mass in (3.0, 4.5):
-        p = with_machine(design_params(reference), {"rotor_mass_kg": mass})
-        cs = advise(AdviceRequest(), reference, params=p).data["critical_speeds_rpm"]
-        top[mass] = max(c["speed_rpm"] for c in cs if c["mode"] == "rotor y")
+        p = with_machine(design_params(reference), {"rotor_mass_kg": mass, "balance_grade_mm_s": 40.0})
+        prob = advise(AdviceRequest(), reference, params=p).problem
+        cs = [c for row in prob.crit for at_t in row for c in at_t]
+        top[mass] = max(c.speed_rpm for c in cs if c.mode == "rotor y" and c.regime == "floating")
     assert 1.1 < top[3.0] / top[4.5] < 1.3, top
 
 
@@ -245,7 +247,8 @@ def test_the_advices_default_limits_by_value(tmp_path, capsys):
 
     from advisor.cli import main
 
-    assert main(["advise", "--rotor-mass-kg", "4.5", "--json", "--report", str(tmp_path / "r.html")]) == 0
+    assert main(["advise", "--rotor-mass-kg", "4.5", "--speed-range-rpm", "9000", "12000", "--json", "--report",
+                 str(tmp_path / "r.html")]) == 0
     d = json.loads(capsys.readouterr().out)
     limits = {k: v.get("limit") for k, v in d["bore"].items() if isinstance(v, dict)}
     assert limits == {"impacts_per_s": 10.0, "max_pedestal_force_N": 14130.0, "bore_friction_power_W": None,
@@ -253,8 +256,8 @@ def test_the_advices_default_limits_by_value(tmp_path, capsys):
     r = d["request"]
     assert r["pedestal_stress_allowable_MPa"] == pytest.approx(355.0 / 1.5, abs=0.005)
     assert r["internal_clearance_loss_allowable_um"] == 6.0 and r["max_preload_increase_pct"] is None
-    # the window tops out at 12000 rpm below the grade's 15000 rpm: the sentence says by how much
-    # more unbalance a rotor balanced there carries (15000/12000 = 1.25×)
+    # the window tops out at 12000 rpm (the range asked) below the grade's 15000 rpm: the sentence
+    # says by how much more unbalance a rotor balanced there carries (15000/12000 = 1.25×)
     assert d["speed_window_rpm"][1] == 12000.0
     assert "a rotor carries 1.25× that unbalance: --balance-reference-speed-rpm 12000" in d["recommendation"]
 
@@ -304,9 +307,9 @@ def test_a_ring_with_less_play_than_the_mass_eccentricity_never_floats():
     import math
 
     from advisor.checks.critical import regime_of
-    from highfi import ModelParams
+    from highfi.replication.plan import article_params
 
-    p = ModelParams()
+    p = article_params()     # floating seat: no shoulder hold, so the lift is the weight's
     e_m = 40e-3 / (2 * math.pi * 15000 / 60)
     assert (p.dynamics.balance_grade_mm_s, p.dynamics.balance_reference_speed_rpm) == (40.0, 15000.0)
     for speed in (9000.0, 20000.0, 40000.0):
@@ -493,18 +496,24 @@ def test_a_run_with_status_ok_but_no_rms_is_not_a_success():
     assert list(store.successful(df).index) == [0]
 
 
-def test_when_only_the_margins_leave_no_window_the_margins_bind(tmp_path, capsys):
-    """14000–24000 rpm with a 50 % margin override: the crossing near 19500 rpm excludes the
-    whole range while the vibration limit alone leaves a window — the binding constraint is
-    the margin, not the vibration limit."""
+def test_a_crossing_its_response_does_not_show_is_listed_and_binds_nothing(tmp_path, capsys):
+    """Issue #37.4 at the advice's level: a G 40 rotor (its ring pinned against creep) at
+    14000–24000 rpm with a 50 % margin override. Its floating rotor-y crossing near 18900 rpm
+    (AF ≈ 15 from the modal damping) is where the predicted response shows no peak: it is
+    listed as such and keeps no margin, so the margin override binds nothing (before issue
+    #37 the sliding crossing near 19500 rpm excluded the whole range)."""
     import json as _json
 
     from advisor.cli import main
 
-    assert main(["advise", "--margin-pct", "50", "--speed-range-rpm", "14000", "24000", "--json",
-                 "--report", str(tmp_path / "r.html")]) == 0
+    assert main(["advise", "--balance-grade-mm-s", "40", "--outer-ring-pinned", "--margin-pct", "50",
+                 "--speed-range-rpm", "14000", "24000", "--json", "--report", str(tmp_path / "r.html")]) == 0
     d = _json.loads(capsys.readouterr().out)
-    assert not d["feasible"] and d["binding_constraints"] == ["critical_speed_margin"]
+    rows = (d.get("critical_speeds_rpm") or []) + (d.get("well_damped_crossings_rpm") or [])
+    near = [c for c in rows if abs(c["speed_rpm"] - 18900.0) < 500.0]
+    assert near and all(c["response"] == "no peak" and c["regime"] == "floating" for c in near), rows
+    assert d["feasible"] and not any("critical_speed_margin" in b for b in d["binding_constraints"])
+    assert not d.get("separation_margins")
 
 
 def test_a_crossing_is_read_from_the_response_it_binds(params):

@@ -38,7 +38,11 @@ def test_every_file_a_replication_writes_is_one_it_names(quick):
     assert set(rep.OUTPUTS) - written == {"fig13_branches.png", "fig13_speed.png"}
 
 
-@pytest.mark.parametrize("temperature_K", [100.0, 300.0, 600.0])
+@pytest.mark.parametrize("temperature_K", [
+    pytest.param(100.0, marks=pytest.mark.xfail(strict=True, reason="finding 2a at 100 K: the held ring's "
+                                                 "friction-sustained 1330–1340 Hz line is among the three largest "
+                                                 "(the contact that sticks, issue #37)")),
+    300.0, 600.0])
 def test_spectrum_peaks_at_harmonics_with_1x_or_2x_largest(quick, temperature_K):
     r = quick[2][Spec(temperature_K, 18000.0)]
     ok, top = spectral_peaks_at_harmonics(r, 18000.0)
