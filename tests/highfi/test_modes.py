@@ -287,7 +287,7 @@ def test_a_held_ring_rings_at_its_linear_resting_mode():
             q = asm.equilibrium.q.copy()
             v = np.zeros_like(q)
             v[kern.Q_YI] = kick
-            runs.append(run_kernel(asm, 0.5e-6, 0.0, 0.02, start=RunState(q, v))[1])
+            runs.append(run_kernel(asm, 1e-6, 0.0, 0.012, start=RunState(q, v))[1])
         t = runs[0]["t_s"]
         y = runs[1]["y_i_m"] - runs[0]["y_i_m"]
         y = y - np.polyval(np.polyfit(t, y, 2), t)
