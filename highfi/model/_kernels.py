@@ -288,8 +288,8 @@ def rhs_prepared(cos_cage, sin_cage, cos_unb, sin_unb, q, v, stretch, acc, dstre
     groove-centre velocity includes the orbit term ωc·(z·cos ψ − y·sin ψ). Pedestal,
     eqs. (4)–(7): Q_p = k_p·(e − δ/2) + c_p·ramp(e − δ/2)·ė; eq. (7)'s friction is the
     sticking spring of the module docs, F = clip(k_t·s + c_t·ramp·v_t, ±f·Q_p), and the
-    shoulder face holds the ring the same way, |F_s| ≤ μ_s·N_s (``stretch`` the stretches, ``ds``
-    their rates ``dstretch``). Rings, eqs. (8)–(10). Balls feel the centrifugal force m_b·r·ωc² and the radial part of
+    shoulder face holds the ring the same way, |F_s| ≤ μ_s·N_s (``stretch`` the stretches,
+    ``dstretch`` their rates). Rings, eqs. (8)–(10). Balls feel the centrifugal force m_b·r·ωc² and the radial part of
     their weight; the tangential part (with the Coriolis force) is taken by the kinematic
     cage and not passed on (half the balls' weight, 0.2 % of the static radial load).
 
